@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/python -m eostool.demo
+	$(BIN)/python tables/demo.py
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -30,7 +30,7 @@ format: $(STAMP)
 	$(BIN)/ruff check --fix .
 
 tables: $(STAMP)
-	$(BIN)/python -m eostool.bundled
+	$(BIN)/python tables/make_tables.py
 
 docs gallery: $(STAMP)
 	$(BIN)/python docs/make_gallery.py

@@ -2,7 +2,7 @@
 
 Each figure is drawn by running the command shown beside it in ``docs/gallery.md``, through the
 command line itself (in process), so the page shows exactly what a user types. The tables come from
-``make tables`` (``python -m eostool.bundled``). Figures go to ``docs/gallery/*.png`` at 100 dpi.
+``make tables`` (``python tables/make_tables.py``). Figures go to ``docs/gallery/*.png`` at 100 dpi.
 """
 
 from __future__ import annotations

@@ -15,13 +15,14 @@ from pathlib import Path
 from typing import Any
 
 from eostool import materials
-from eostool.datadir import data_dir as data_dir_path
-from eostool.datadir import find_table
 from eostool.eos.base import EoS
 from eostool.errors import FormatError, MaterialError, TableNotFoundError
-from eostool.formats.registry import detect, read_head, read_table
+from eostool.fetch.datadir import data_dir as data_dir_path
+from eostool.fetch.datadir import find_table
+from eostool.files import read_head
+from eostool.formats.registry import detect, read_table
 from eostool.materials import MaterialInfo
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
 
 logger = logging.getLogger("eostool")
 

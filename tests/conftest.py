@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -36,3 +37,16 @@ def real_table_path(relative: str) -> Path:
 def real_table():
     """A function: ``real_table("swift/HM80_ice.txt")`` gives the path or skips the test."""
     return real_table_path
+
+
+def load_repo_script(relative: str):
+    """Import one of the repository's scripts (``tables/make_tables.py``, ...) as a module."""
+    import importlib.util
+
+    path = REPO / relative
+    name = f"eostool_repo_{path.stem}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses look their module up while the file runs
+    spec.loader.exec_module(module)
+    return module

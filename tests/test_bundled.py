@@ -8,11 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from conftest import load_repo_script
 
 import eostool
-from eostool import bundled
 from eostool.cli.main import cli
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
+
+bundled = load_repo_script("tables/make_tables.py")
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +38,7 @@ def test_check_reports_a_changed_and_a_missing_file(fresh, tmp_path):
     (tmp_path / "manifest.json").write_text("{}\n")  # the fetch manifest is not generated here
     problems = bundled.check(tmp_path)
     assert len(problems) == 3
-    assert any("stray.txt is not made by eostool.bundled" in p for p in problems)
+    assert any("stray.txt is not made by tables/make_tables.py" in p for p in problems)
     assert any("Til_iron_custom.txt differs" in p for p in problems)
     assert any("Til_water_hm80.h5 is missing" in p for p in problems)
     assert bundled.main(["--check", "--out", str(tmp_path)]) == 1

@@ -12,7 +12,7 @@ from click.testing import CliRunner
 
 import eostool
 from eostool.cli.main import cli
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
 
 TIL_GRID = ["--rho-grid", "1000:20000:6", "--T-grid", "100:1e4:5"]
 
@@ -61,8 +61,8 @@ def test_unknown_material_id_is_an_error_listing_the_ones_present(real_table, tm
 
 
 def test_material_id_selects_one_material_of_a_multi_material_file(real_table, tmp_path):
+    from eostool.convert.lanl import from_sesame_table
     from eostool.formats import lanl
-    from eostool.lanl_convert import from_sesame_table
 
     small = small_tables(tmp_path, ("Til_iron",))[0]
     combined = lanl.read(real_table("lanl/matr_009999.ses"))
@@ -326,8 +326,8 @@ def test_the_hm80_help_example_asks_for_the_hm80_material(real_table, tmp_path):
 
 
 def test_hm80_material_mends_an_hm80_table_that_names_none(real_table, tmp_path):
+    from eostool.convert.tabulate import resample_to_hm80, uniform_log_grid
     from eostool.formats.registry import write_table
-    from eostool.tabulate import resample_to_hm80, uniform_log_grid
 
     # what `--to hm80` wrote before it asked for the material: "# Material SESAME_iron, resampled ..."
     iron = eostool.read_table(real_table("swift/SESAME_iron_2140.txt"))

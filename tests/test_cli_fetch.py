@@ -15,8 +15,8 @@ import pytest
 from click.testing import CliRunner
 from fetch_helpers import TableServer, dead_url, hm80_text, listing, make_manifest, sesame_text
 
-from eostool import fetch as fetching
 from eostool.cli.main import cli
+from eostool.fetch import download as fetching
 
 TABLES = {
     "HM80_ice.txt": hm80_text("HM80_ice").encode(),

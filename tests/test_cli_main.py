@@ -39,7 +39,7 @@ def test_sigterm_removes_the_temporary_output(tmp_path):
         import time
         from pathlib import Path
         from eostool.cli.main import _exit_on_sigterm
-        from eostool.formats.registry import atomic_path
+        from eostool.files import atomic_path
 
         _exit_on_sigterm()
         with atomic_path(Path({str(tmp_path / "out.txt")!r})) as tmp:

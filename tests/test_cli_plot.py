@@ -10,7 +10,7 @@ from click.testing import CliRunner
 
 from eostool import write_table
 from eostool.cli.main import cli
-from eostool.tables import HM80Table
+from eostool.model import HM80Table
 
 MAGIC = {"png": b"\x89PNG", "svg": b"<?xml", "pdf": b"%PDF"}
 

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import eostool
-from eostool import convert as conv
+from eostool.convert import core as conv
 from eostool.errors import OutputExistsError, UnsupportedError
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
 
 LANL_SAMPLE = "lanl/matr_009999.ses"
 

@@ -24,9 +24,9 @@ from fetch_helpers import (
     sha256,
 )
 
-from eostool import fetch as fetching
 from eostool import materials
 from eostool.errors import FetchError, MaterialError
+from eostool.fetch import download as fetching
 from eostool.formats.registry import read_table
 
 REPO = Path(__file__).resolve().parent.parent

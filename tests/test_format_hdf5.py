@@ -10,9 +10,9 @@ import pytest
 
 import eostool
 from eostool.errors import FormatError, OutputExistsError
+from eostool.files import read_head
 from eostool.formats import hdf5, hm80
-from eostool.formats.registry import read_head
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
 
 HM80_TABLES = ["swift/HM80_HHe.txt", "swift/HM80_ice.txt", "swift/HM80_rock.txt"]
 SESAME_TABLES = [

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from eostool.errors import FormatError, OutputExistsError
+from eostool.files import read_head
 from eostool.formats import hm80
-from eostool.formats.registry import read_head, write_table
-from eostool.tables import HM80Table
+from eostool.formats.registry import write_table
+from eostool.model import HM80Table
 
 REAL = ["swift/HM80_HHe.txt", "swift/HM80_ice.txt", "swift/HM80_rock.txt"]
 HEADER = "".join(line + "\n" for line in hm80.default_header("HM80_rock"))

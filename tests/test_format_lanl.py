@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from eostool.errors import FormatError, MaterialError
+from eostool.files import read_head
 from eostool.formats import lanl
 from eostool.formats.lanl import LanlFile, LanlMaterial, LanlRecord, encode_grid_table
-from eostool.formats.registry import read_head, write_table
+from eostool.formats.registry import write_table
 
 SAMPLE = "lanl/matr_009999.ses"
 

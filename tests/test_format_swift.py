@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from eostool.errors import FormatError
+from eostool.files import read_head
 from eostool.formats import registry, swift
-from eostool.tables import SesameTable
+from eostool.model import SesameTable
 
 REAL = [
     "SESAME_iron_2140.txt",
@@ -96,8 +97,8 @@ def test_gzip_file_reads_as_the_plain_one(real_table, tmp_path):
 def test_identifies_swift_tables_and_not_hm80(real_table):
     sesame = real_table("swift/SESAME_iron_2140.txt")
     hm80 = real_table("swift/HM80_ice.txt")
-    assert swift.identify(sesame, registry.read_head(sesame))
-    assert not swift.identify(hm80, registry.read_head(hm80))
+    assert swift.identify(sesame, read_head(sesame))
+    assert not swift.identify(hm80, read_head(hm80))
     assert registry.detect(sesame).name == "swift"
 
 

@@ -11,7 +11,7 @@ from eostool.eos.base import Flag
 from eostool.eos.hm80 import BLOCK, HM80, HYDRO_GAMMA
 from eostool.errors import FormatError, InputError, MaterialError
 from eostool.formats import hm80 as hm80_format
-from eostool.tables import HM80Table
+from eostool.model import HM80Table
 
 
 def make_table(P, T=None, log_rho=(0.0, 2.0), log_u=(0.0, 1.0)) -> HM80Table:

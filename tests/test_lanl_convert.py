@@ -9,12 +9,12 @@ import logging
 import numpy as np
 import pytest
 
+from eostool.convert.lanl import fill_invalid, from_sesame_table, reference_state, to_sesame_table
 from eostool.errors import FormatError, MaterialError, UnsupportedError
 from eostool.formats import lanl, stewart
 from eostool.formats.lanl import LanlFile, LanlMaterial, LanlRecord, encode_grid_table
-from eostool.lanl_convert import fill_invalid, from_sesame_table, reference_state, to_sesame_table
 from eostool.materials import by_material_line
-from eostool.tables import SesameTable
+from eostool.model import SesameTable
 
 GAMMA = 5.0 / 3.0
 C_V = 3.0e3  # J/K/kg

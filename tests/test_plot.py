@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 from matplotlib.colors import LogNorm
 
-from eostool import plot
 from eostool.eos.base import EoS, vectorised
 from eostool.errors import MaterialError, OutputExistsError, UnsupportedError
-from eostool.plot_data import PlotSource, edges
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
+from eostool.plot import figures as plot
+from eostool.plot.data import PlotSource, edges
 
 RHO = np.array([0.0, 10.0, 100.0, 1000.0, 1.0e4])
 TEMPS = np.array([0.0, 100.0, 1000.0, 1.0e4, 1.0e5])
@@ -536,8 +536,8 @@ def test_sesame_iron_against_itself_resampled_is_small_at_nodes(real_table):
 def test_figures_are_drawn_headless_without_pyplot(tmp_path):
     code = (
         "import sys, numpy as np\n"
-        "from eostool import plot\n"
-        "from eostool.tables import HM80Table\n"
+        "from eostool.plot import figures as plot\n"
+        "from eostool.model import HM80Table\n"
         "t = HM80Table(0.0, 1.0, 0.0, 1.0, np.ones((2, 2)), np.ones((2, 2)), 1)\n"
         "plot.save_figure(plot.map_figure(t), sys.argv[1])\n"
         "print('matplotlib.pyplot' in sys.modules)\n"

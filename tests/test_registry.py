@@ -8,7 +8,8 @@ import pytest
 
 import eostool
 from eostool.errors import FormatError, OutputExistsError
-from eostool.formats.registry import atomic_path, detect, table_files_in
+from eostool.files import atomic_path
+from eostool.formats.registry import detect, table_files_in
 
 
 def test_detection_reads_content_not_names(tmp_path, real_table):

@@ -17,7 +17,7 @@ from eostool.eos.bracket import RowSearch, clamp_cell, swift_find
 from eostool.eos.sesame import FLT_MAX, Sesame, prepare_table
 from eostool.errors import InputError, UnsupportedError
 from eostool.formats import swift
-from eostool.tables import SesameTable
+from eostool.model import SesameTable
 
 E = math.e
 

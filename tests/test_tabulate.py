@@ -9,10 +9,7 @@ import pytest
 
 import eostool
 from eostool import materials
-from eostool.eos.base import EoS, vectorised
-from eostool.errors import EosToolError, UnsupportedError
-from eostool.tables import SesameTable
-from eostool.tabulate import (
+from eostool.convert.tabulate import (
     GridError,
     check_grid,
     default_hm80_grid,
@@ -22,6 +19,9 @@ from eostool.tabulate import (
     tabulate_rho_T,
     uniform_log_grid,
 )
+from eostool.eos.base import EoS, vectorised
+from eostool.errors import EosToolError, UnsupportedError
+from eostool.model import SesameTable
 
 
 # --- grids ----------------------------------------------------------------------------------------

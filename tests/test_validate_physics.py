@@ -15,7 +15,7 @@ from test_validate_tables import (
     write_sesame,
 )
 
-from eostool.tables import HM80Table
+from eostool.model import HM80Table
 from eostool.validate import validate_file
 
 PHYSICS = ["energy-consistency", "maxwell", "sound-speed", "cv-positive", "s-monotonic-T"]

@@ -15,7 +15,7 @@ import numpy as np
 
 from eostool.formats import hm80 as hm80_format
 from eostool.formats import swift as swift_format
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
 
 GAMMA = 5.0 / 3.0
 C_V = 1.0e4  # J/K/kg

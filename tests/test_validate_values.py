@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from test_validate_tables import copy_table, hm80_text, ideal_gas, ideal_gas_hm80, row_line, write_sesame
 
-from eostool.tables import HM80Table
+from eostool.model import HM80Table
 from eostool.validate import validate_file
 
 VALUE_CHECKS = [

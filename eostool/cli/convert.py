@@ -9,7 +9,6 @@ from pathlib import Path
 
 import click
 
-from eostool import convert as conv
 from eostool.api import material as load_material
 from eostool.cli.options import (
     cv_option,
@@ -21,10 +20,11 @@ from eostool.cli.options import (
     out_dir_option,
     table_option,
 )
-from eostool.datadir import find_table
+from eostool.convert import core as conv
+from eostool.convert.tabulate import GridError, parse_grid
 from eostool.errors import EosToolError, MaterialError, OutputExistsError, TableNotFoundError
+from eostool.fetch.datadir import find_table
 from eostool.materials import lookup
-from eostool.tabulate import GridError, parse_grid
 
 log = logging.getLogger("eostool.convert")
 

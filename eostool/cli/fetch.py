@@ -9,10 +9,10 @@ from pathlib import Path
 
 import click
 
-from eostool import fetch as fetching
 from eostool.cli.options import is_quiet
-from eostool.datadir import ENV_DATA_DIR, data_dir
 from eostool.errors import FetchError
+from eostool.fetch import download as fetching
+from eostool.fetch.datadir import ENV_DATA_DIR, data_dir
 
 
 @click.command("fetch")

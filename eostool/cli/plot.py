@@ -257,7 +257,7 @@ def plot(
     $ eostool plot compare Til_iron Til_granite --u 1e6 -o iron_granite.png
     $ eostool plot findings tables/*.txt --out-dir figures/
     """
-    from eostool import plot as figures
+    from eostool.plot import figures
 
     given = {name for name, value in options.items() if value is not None}
     if kind == "compare":

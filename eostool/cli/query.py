@@ -19,7 +19,7 @@ from eostool.cli.options import (
     precision_option,
 )
 from eostool.errors import OutputExistsError
-from eostool.formats.registry import atomic_path
+from eostool.files import atomic_path
 from eostool.query import RENDERERS, QueryResult, check_domain, evaluate_points, parse_values, read_points_csv
 
 

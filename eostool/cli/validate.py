@@ -10,9 +10,9 @@ import click
 
 from eostool import materials
 from eostool.cli.options import data_dir_option, force_option, is_quiet, material_option, output_option
-from eostool.datadir import find_table
 from eostool.errors import EosToolError
-from eostool.formats.registry import atomic_path
+from eostool.fetch.datadir import find_table
+from eostool.files import atomic_path
 from eostool.validate import (
     CHECKS,
     DEFAULT_THRESHOLDS,

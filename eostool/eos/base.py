@@ -12,11 +12,10 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from eostool.errors import InputError, UnsupportedError
-
-FloatArray = NDArray[np.float64]
+from eostool.model import FloatArray
 
 
 class Flag(enum.IntFlag):

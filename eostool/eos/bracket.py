@@ -27,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from eostool.errors import InputError
+from eostool.model import FloatArray
 
-FloatArray = NDArray[np.floating[Any]]
 IntArray = NDArray[np.intp]
 
 #: The precisions the table look-ups offer: float64, or float32 as SWIFT computes.

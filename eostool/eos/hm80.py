@@ -42,7 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 from eostool.eos.base import EoS, Flag, FloatArray, as_float_arrays, vectorised
 from eostool.eos.bracket import exp, log, precision_dtype
 from eostool.errors import FormatError, MaterialError
-from eostool.tables import HM80Table
+from eostool.model import HM80Table
 
 #: SWIFT's compile-time adiabatic index ``hydro_gamma`` in its default configuration.
 HYDRO_GAMMA = 5.0 / 3.0

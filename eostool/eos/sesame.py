@@ -75,7 +75,7 @@ from eostool.eos.bracket import (
     weight,
 )
 from eostool.errors import FormatError
-from eostool.tables import SesameTable
+from eostool.model import SesameTable
 
 IntArray = NDArray[np.intp]
 ComplexArray = NDArray[np.complexfloating[Any, Any]]

@@ -9,9 +9,9 @@ grids; derivatives are second-order central differences inside and one-sided at 
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-FloatArray = NDArray[np.float64]
+from eostool.model import FloatArray
 
 
 def grid_derivatives(rho: ArrayLike, T: ArrayLike, f: ArrayLike) -> tuple[FloatArray, FloatArray]:

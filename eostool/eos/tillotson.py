@@ -19,13 +19,14 @@ does. The result matches SWIFT's float32 table bit for bit.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field, fields
+from dataclasses import fields
 from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from eostool.eos.base import EoS, Flag, FloatArray, as_float_arrays, vectorised
+from eostool.eos.base import EoS, Flag, as_float_arrays, vectorised
+from eostool.model import FloatArray, TillotsonParams
 
 __all__ = [
     "PARAMS",
@@ -50,36 +51,6 @@ _COLD_NODE_MAX = 1.0e5
 _U_COLD_START = 1e-9  # J/kg, the value each node's integration starts from
 _BLOCK = 1 << 15  # points per block in the hot path: keeps temporaries in cache
 _MAX_BISECTIONS = 200
-
-
-@dataclass(frozen=True)
-class TillotsonParams:
-    """Tillotson parameters in SI units, as SWIFT's ``struct Til_params``.
-
-    rho_0 (kg/m^3); a, b, alpha, beta, eta_min, eta_zero dimensionless; A, B, P_min (Pa);
-    u_0, u_iv, u_cv (J/kg); C_V (J/K/kg); rho_cold_min/max: the cold-curve look-up range;
-    rho_min/max: the bracket of the rho(P, T) bisection (kg/m^3). ``name`` is a label only.
-    """
-
-    rho_0: float
-    a: float
-    b: float
-    A: float
-    B: float
-    u_0: float
-    u_iv: float
-    u_cv: float
-    alpha: float
-    beta: float
-    eta_min: float
-    eta_zero: float
-    P_min: float
-    C_V: float
-    rho_cold_min: float = 100.0
-    rho_cold_max: float = 1.0e5
-    rho_min: float = 1.0
-    rho_max: float = 1.0e5
-    name: str = field(default="", compare=False)
 
 
 #: SWIFT's built-in materials (eos_tillotson.h, without MATERIAL_STRENGTH), by registry name.

@@ -2,7 +2,6 @@
 
 from eostool.formats.registry import (
     FormatSpec,
-    atomic_path,
     detect,
     formats,
     get,
@@ -10,4 +9,4 @@ from eostool.formats.registry import (
     write_table,
 )
 
-__all__ = ["FormatSpec", "atomic_path", "detect", "formats", "get", "read_table", "write_table"]
+__all__ = ["FormatSpec", "detect", "formats", "get", "read_table", "write_table"]

@@ -28,8 +28,9 @@ import numpy as np
 
 from eostool import materials
 from eostool.errors import FormatError, MaterialError
-from eostool.formats.registry import GZIP_MAGIC, FormatSpec, read_bytes
-from eostool.tables import HM80Table, SesameTable
+from eostool.files import GZIP_MAGIC, read_bytes
+from eostool.formats.registry import FormatSpec
+from eostool.model import HM80Table, SesameTable
 
 SIGNATURE = b"\x89HDF\r\n\x1a\n"
 LAYOUT_VERSION = 1

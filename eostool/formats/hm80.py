@@ -23,8 +23,9 @@ import numpy as np
 
 from eostool import materials
 from eostool.errors import FormatError
-from eostool.formats.registry import FormatSpec, read_bytes
-from eostool.tables import HM80Table
+from eostool.files import read_bytes
+from eostool.formats.registry import FormatSpec
+from eostool.model import HM80Table
 
 NUM_HEADER_LINES = 11
 #: Longest header line (characters, without the line end) that SWIFT's 100-byte fgets reads whole.

@@ -19,7 +19,7 @@ Table 201 holds mean Z, mean A, normal density (g/cm^3), solid bulk modulus (GPa
 coefficient; table 301 holds ``NR, NT, R(NR), T(NT), P(NR*NT), E(NR*NT)[, A(NR*NT)]`` with density
 varying fastest, in g/cm^3, K, GPa, MJ/kg and MJ/kg. Every other table is kept as its raw words, so
 that a LANL -> LANL write carries it through unchanged. No physics here: unit conversion and derived
-quantities live in :mod:`eostool.lanl_convert`.
+quantities live in :mod:`eostool.convert.lanl`.
 """
 
 from __future__ import annotations
@@ -32,12 +32,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from eostool.errors import FormatError, MaterialError, UnsupportedError
-from eostool.formats.registry import FormatSpec, read_bytes
+from eostool.files import read_bytes
+from eostool.formats.registry import FormatSpec
+from eostool.model import FloatArray
 
-FloatArray = NDArray[np.float64]
 LOG = logging.getLogger("eostool")
 
 WORDS_PER_LINE = 5
@@ -203,9 +203,9 @@ class LanlFile:
         return [t for t in self.material(material_id).table_ids if t not in (201, 301)]
 
     def to_sesame_table(self, material_id: int | str | None = None, **options: Any) -> Any:
-        """The material as a SWIFT-style :class:`~eostool.tables.SesameTable` in SI units, with c
-        and s derived where the source lacks them; see :func:`eostool.lanl_convert.to_sesame_table`."""
-        from eostool.lanl_convert import to_sesame_table  # physics lives outside the formats
+        """The material as a SWIFT-style :class:`~eostool.model.SesameTable` in SI units, with c
+        and s derived where the source lacks them; see :func:`eostool.convert.lanl.to_sesame_table`."""
+        from eostool.convert.lanl import to_sesame_table  # physics lives outside the formats
 
         return to_sesame_table(self, material_id, **options)
 
@@ -568,7 +568,7 @@ def write(
     ``material_id``) to ``path`` in LANL SESAME ASCII layout. ``word_width`` (15 or 22) overrides
     the width each record was read with."""
     if not isinstance(lanl_file, LanlFile):
-        from eostool.lanl_convert import from_sesame_table  # physics lives outside the formats
+        from eostool.convert.lanl import from_sesame_table  # physics lives outside the formats
 
         lanl_file = from_sesame_table(lanl_file, material_id)
     elif material_id is not None:

@@ -8,39 +8,24 @@ is consulted only when no content test matches.
 
 from __future__ import annotations
 
-import contextlib
 import gzip
 import importlib
-import io
-import os
-import tempfile
-import zlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
-from eostool.errors import FormatError, OutputExistsError
+from eostool.errors import FormatError
+from eostool.files import atomic_path, read_head
 
 KNOWN_FORMATS = ("swift", "hm80", "hdf5", "lanl", "stewart")
-HEAD_BYTES = 4096
-GZIP_MAGIC = b"\x1f\x8b"
-
-
-def _read_umask() -> int:
-    umask = os.umask(0)  # the only way to read it; done once, at import
-    os.umask(umask)
-    return umask
-
-
-_UMASK = _read_umask()
 
 
 @dataclass(frozen=True)
 class FormatSpec:
     """A file format: how to recognise, read and write it.
 
-    ``read(path, **options)`` returns a table object (see :mod:`eostool.tables`, or the format's own
+    ``read(path, **options)`` returns a table object (see :mod:`eostool.model`, or the format's own
     type); ``write(table, path, **options)`` writes one to ``path`` (the registry handles temporary
     names and ``force``). Either may be None when the format is read-only or write-only.
     """
@@ -68,24 +53,6 @@ def get(name: str) -> FormatSpec:
         msg = f"unknown format {name!r}; known formats: {', '.join(KNOWN_FORMATS)}"
         raise FormatError(msg)
     return _load(name)
-
-
-def read_head(path: str | Path, size: int = HEAD_BYTES) -> bytes:
-    """The first ``size`` bytes of a file's content, decompressed when the file is gzip."""
-    path = Path(path)
-    try:
-        with path.open("rb") as raw:
-            head = raw.read(size)
-            if head[:2] != GZIP_MAGIC:
-                return head
-        with gzip.open(path, "rb") as unzipped:
-            return unzipped.read(size)
-    except OSError as err:
-        msg = f"cannot read file: {err.strerror or err}"
-        raise FormatError(msg, path) from err
-    except (EOFError, zlib.error) as err:
-        msg = f"not a valid gzip file ({err or 'truncated'})"
-        raise FormatError(msg, path) from err
 
 
 def detect(path: str | Path) -> FormatSpec:
@@ -169,56 +136,3 @@ def write_table(table: Any, path: str | Path, format: str, *, force: bool = Fals
         if compress:  # text formats: write plain, then gzip in place of it
             tmp.write_bytes(gzip.compress(tmp.read_bytes(), compresslevel=6, mtime=0))
     return Path(path)
-
-
-@contextlib.contextmanager
-def atomic_path(path: str | Path, *, force: bool = False) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success rename it into place, on failure delete it.
-
-    Raises :class:`OutputExistsError` up front when ``path`` exists and ``force`` is false.
-    """
-    path = Path(path)
-    if path.exists() and not force:
-        msg = f"{path} exists; use --force to overwrite it"
-        raise OutputExistsError(msg)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    tmp = Path(tmp_name)
-    try:
-        try:  # mkstemp makes the file owner-only; outputs get the ordinary mode the umask allows
-            os.fchmod(fd, 0o666 & ~_UMASK)
-        finally:
-            os.close(fd)
-        yield tmp
-        if path.exists() and not force:
-            msg = f"{path} appeared while writing; use --force to overwrite it"
-            raise OutputExistsError(msg)
-        os.replace(tmp, path)
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-
-
-def open_text(path: str | Path) -> IO[str]:
-    """Open a text table for reading, transparently gunzipping a gzip file (by content, not name)."""
-    path = Path(path)
-    head = read_head(path, 2)
-    if head[:2] == GZIP_MAGIC:
-        return io.TextIOWrapper(gzip.open(path, "rb"), encoding="latin-1")
-    return path.open("r", encoding="latin-1")
-
-
-def read_bytes(path: str | Path) -> bytes:
-    """The whole content of a file, gunzipped when it is gzip; errors name the file."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-        if data[:2] == GZIP_MAGIC:
-            data = gzip.decompress(data)
-    except OSError as err:
-        msg = f"cannot read file: {err.strerror or err}"
-        raise FormatError(msg, path) from err
-    except (EOFError, gzip.BadGzipFile, zlib.error) as err:
-        msg = f"not a valid gzip file ({err})"
-        raise FormatError(msg, path) from err
-    return data

@@ -25,6 +25,7 @@ import re
 from pathlib import Path
 
 from eostool.errors import FormatError
+from eostool.files import read_bytes
 from eostool.formats.lanl import (
     FloatArray,
     LanlFile,
@@ -34,7 +35,7 @@ from eostool.formats.lanl import (
     read_fixed_words,
     split_lines,
 )
-from eostool.formats.registry import FormatSpec, read_bytes
+from eostool.formats.registry import FormatSpec
 
 WORD_WIDTH = 16
 EXT_NAME = "NEW-SESAME-EXT.TXT"

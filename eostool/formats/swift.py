@@ -40,8 +40,9 @@ from numpy.typing import NDArray
 
 from eostool import materials
 from eostool.errors import FormatError
-from eostool.formats.registry import GZIP_MAGIC, FormatSpec
-from eostool.tables import SesameTable
+from eostool.files import GZIP_MAGIC
+from eostool.formats.registry import FormatSpec
+from eostool.model import SesameTable
 
 NUM_HEADER_LINES = 12
 _PAD = 32  # bytes readable past the data, so that the decoder may load whole words near the end

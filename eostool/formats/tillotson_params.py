@@ -19,9 +19,9 @@ import math
 import re
 from pathlib import Path
 
-from eostool.eos.tillotson import TillotsonParams
 from eostool.errors import EosToolError, FormatError
-from eostool.formats.registry import atomic_path, read_bytes
+from eostool.files import atomic_path, read_bytes
+from eostool.model import TillotsonParams
 
 HEADER_LINES = 5
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
 from eostool.validate.findings import HM80, SESAME, Finding
 
 #: How many findings of one kind are listed one by one before a single summary finding.

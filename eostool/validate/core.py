@@ -15,7 +15,7 @@ from eostool import materials
 from eostool.errors import EosToolError, FormatError
 from eostool.formats.registry import table_files_in
 from eostool.materials import MaterialInfo
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
 from eostool.validate import structure
 from eostool.validate.findings import (
     CHECKS,
@@ -32,7 +32,7 @@ from eostool.validate.values import VALUE_CHECKS, Context
 
 log = logging.getLogger("eostool")
 #: The loggers whose records a conversion done for validation may write (see _quiet_conversion).
-_CONVERTER_LOGGERS = ("eostool", "eostool.lanl_convert")
+_CONVERTER_LOGGERS = ("eostool", "eostool.convert.lanl")
 TABLE_CHECKS: dict[str, Callable[[Context], list[Finding]]] = {**VALUE_CHECKS, **PHYSICS_CHECKS}
 _KIND_OF = {materials.SESAME: SESAME, materials.HM80: HM80}
 _KIND_TEXT = {SESAME: "SESAME-style", HM80: "HM80"}

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from eostool.errors import EosToolError
-from eostool.tables import HM80Table
+from eostool.model import HM80Table
 
 #: The SWIFT release whose loaders these checks model.
 SWIFT_VERSION = "v2026.04"

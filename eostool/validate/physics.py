@@ -16,11 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import FloatArray, HM80Table, SesameTable
 from eostool.validate.findings import Finding
 from eostool.validate.values import Context
-
-FloatArray = NDArray[np.float64]
 
 
 class Skip(Exception):

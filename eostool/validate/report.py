@@ -11,7 +11,7 @@ import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable
 from eostool.validate.findings import CHECKS, FORMAT_NAMES, SWIFT_VERSION, FileReport, Finding
 
 FORMATS = ("text", "json", "junit", "github")

@@ -13,11 +13,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from eostool.tables import HM80Table, SesameTable
+from eostool.model import FloatArray, HM80Table, SesameTable
 from eostool.validate.body import Scan
 from eostool.validate.findings import HM80, SESAME, Finding
 
-FloatArray = NDArray[np.float64]
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 FLOAT32_TINY = float(np.finfo(np.float32).tiny)
 UNITS = {"rho": "kg/m^3", "T": "K", "u": "J/kg", "P": "Pa", "c": "m/s", "s": "J/K/kg"}

@@ -1,11 +1,11 @@
 """Get the tables SWIFT uses: a manifest of the published files, verified download, local import.
 
-The manifest (:mod:`eostool.manifest`) lists every table SWIFT's download script knows, with its
+The manifest (:mod:`eostool.fetch.manifest`) lists every table SWIFT's download script knows, with its
 published size and SHA-256 hash and any known variants (real tables distributed under the same name,
 e.g. by WoMa).
 
 Every file is written to a temporary name in the data directory (``.<file>.<random>.part``, made by
-:func:`eostool.formats.registry.atomic_path`, which deletes it in a ``finally``), checked for size
+:func:`eostool.files.atomic_path`, which deletes it in a ``finally``), checked for size
 and hash, read by eostool's reader (structure and ``version_date``), and only then renamed into
 place: a failed, interrupted (Ctrl-C, or SIGTERM with the command line's handler) or corrupt transfer
 leaves nothing behind and never touches a good file already there. A run killed outright (SIGKILL)
@@ -37,9 +37,9 @@ from urllib.parse import quote, urlsplit
 from urllib.request import url2pathname
 
 from eostool import materials
-from eostool.datadir import data_dir, find_file
 from eostool.errors import EosToolError, FetchError
-from eostool.manifest import (
+from eostool.fetch.datadir import data_dir, find_file
+from eostool.fetch.manifest import (
     MISSING,
     MODIFIED,
     VARIANT,
@@ -400,7 +400,7 @@ def fetch_iter(
 ) -> Iterator[FetchResult]:
     """Fetch the named tables (material names, IDs or file names; all when None) into the data dir.
 
-    ``directory`` is the data directory (default :func:`eostool.datadir.data_dir`). The source is
+    ``directory`` is the data directory (default :func:`eostool.fetch.datadir.data_dir`). The source is
     ``from_path`` (a directory, zip or wheel searched for the file names), else ``mirror`` (an
     http(s) or file:// base URL), else ``$EOSTOOL_MIRROR``, else the manifest's URL. A table already
     there and verified (or a known variant) is kept unless ``force``; one that differs is replaced
@@ -424,7 +424,7 @@ def fetch_iter(
 def stale_parts(entry: ManifestEntry, directory: str | Path | None = None) -> list[Path]:
     """The temporary files (``.<file>.<random>.part``) of ``entry``'s table in the data directory.
 
-    Fetching makes them through :func:`eostool.formats.registry.atomic_path` and deletes them
+    Fetching makes them through :func:`eostool.files.atomic_path` and deletes them
     when it ends, even on an error or interruption, so any found before a fetch starts were left by
     a run that was killed outright (SIGKILL, a crash, a power cut).
     """
@@ -478,7 +478,7 @@ def _fetch_one(
             f"{target} exists but is not the published file (nor a known variant); use --force to replace it"
         )
         return FetchResult(entry, target, FAILED, state, where, msg)
-    from eostool.formats.registry import atomic_path
+    from eostool.files import atomic_path
 
     # The temporary file is made and deleted by atomic_path, whose ``finally`` also runs on
     # KeyboardInterrupt and SystemExit (the command line turns SIGTERM into one).

@@ -43,7 +43,7 @@ from eostool.formats.lanl import (
     encode_grid_table,
 )
 from eostool.formats.swift import header_with_notes
-from eostool.tables import SesameTable, today_version_date
+from eostool.model import SesameTable, today_version_date
 
 LOG = logging.getLogger("eostool")
 

@@ -3,7 +3,7 @@
 Every function returns a :class:`matplotlib.figure.Figure` (no pyplot, no global state, headless) and
 takes its inputs as EoS objects (``eostool.material(...)``), tables (``SesameTable``, ``HM80Table``),
 file paths or material names; :func:`save_figure` writes one to PNG, SVG or PDF. What is drawn is
-computed in :mod:`eostool.plot_data`; this is the only module of eostool that imports matplotlib.
+computed in :mod:`eostool.plot.data`; this is the only module of eostool that imports matplotlib.
 Units are SI: rho in kg/m^3, T in K, u in J/kg, P in Pa, c in m/s, s in J/K/kg.
 
 >>> from eostool import plot
@@ -25,9 +25,10 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import SymmetricalLogLocator
 
-from eostool import plot_data as data
-from eostool.formats.registry import atomic_path
-from eostool.plot_data import (
+from eostool.files import atomic_path
+from eostool.model import SesameTable
+from eostool.plot import data
+from eostool.plot.data import (
     DEFAULT_RESOLUTION,
     PLANES,
     RHO_T,
@@ -43,7 +44,6 @@ from eostool.plot_data import (
     curves,
     resolve,
 )
-from eostool.tables import SesameTable
 
 __all__ = [
     "FIGURE_TYPES",
@@ -110,7 +110,7 @@ def _new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
 
 
 def log_norm(positive: FloatArray) -> tuple[LogNorm, str]:
-    """The log colour scale of positive values (see :func:`eostool.plot_data.colour_range`), and
+    """The log colour scale of positive values (see :func:`eostool.plot.data.colour_range`), and
     which ends the colour bar extends past."""
     lo, hi, extend = data.colour_range(positive)
     return LogNorm(lo, hi), extend
@@ -363,7 +363,7 @@ def isotherms_figure(
     resolution: int = 200,
 ) -> Figure:
     """``var`` (default P) against rho at chosen T (tables) or u (any material); see
-    :func:`eostool.plot_data.curves`. Table nodes are marked; colour rises with T or u. The value
+    :func:`eostool.plot.data.curves`. Table nodes are marked; colour rises with T or u. The value
     axis is logarithmic, or symmetric-logarithmic when a curve reaches zero or below.
     Lines have gids ``curve:0:T=<value>`` (or ``u=``)."""
     src = resolve(source)
@@ -412,7 +412,7 @@ def compare_figure(
 
     Overlay draws both sets of curves on one axes at the same T or u, the first (A) solid, the second
     (B) dashed. Difference maps (B - A) / |A| of ``var`` on a common grid (see
-    :func:`eostool.plot_data.common_grid`): red where B is larger, blue where smaller, white equal.
+    :func:`eostool.plot.data.common_grid`): red where B is larger, blue where smaller, white equal.
     """
     a, b = resolve(first), resolve(second)
     if mode == "overlay":
@@ -608,7 +608,7 @@ def coverage_figure(
     title: str | None = None,
 ) -> Figure:
     """Where the grid nodes of one or more tables lie, in the (rho, T) and (rho, u) planes
-    (see :func:`eostool.plot_data.coverage_points`). Point sets have gids ``nodes:<k>:<plane>``."""
+    (see :func:`eostool.plot.data.coverage_points`). Point sets have gids ``nodes:<k>:<plane>``."""
     if not sources:
         raise PlotError("coverage needs at least one table")
     resolved = [resolve(s) for s in sources]

@@ -14,7 +14,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from eostool import materials
 from eostool.eos.base import EoS
@@ -22,10 +22,9 @@ from eostool.eos.ideal_gas import IdealGas
 from eostool.errors import EosToolError, UnsupportedError
 from eostool.formats import hm80 as hm80_format
 from eostool.formats.swift import header_with_notes
-from eostool.tables import HM80Table, SesameTable, today_version_date
+from eostool.model import FloatArray, HM80Table, SesameTable, today_version_date
 
-FloatArray = NDArray[np.float64]
-log = logging.getLogger("eostool.tabulate")
+log = logging.getLogger("eostool.convert.tabulate")
 
 SPACINGS = ("log", "lin")
 #: SWIFT demands this version_date in an HM80 file (it checks it for HM80_HHe, HM80_ice, HM80_rock).

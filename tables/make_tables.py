@@ -1,6 +1,6 @@
 """The small tables eostool ships in ``tables/``, all made by eostool itself: ``make tables``.
 
-``python -m eostool.bundled`` regenerates them (Tillotson materials tabulated on (rho, T) grids as SWIFT
+``python tables/make_tables.py`` regenerates them (Tillotson materials tabulated on (rho, T) grids as SWIFT
 custom tables, an HM80-style resampling of one, their HDF5 versions, and ``tables/README.md``);
 ``--check`` regenerates them in a temporary directory and compares byte for byte with what is there.
 Everything is deterministic: fixed grids and a fixed version_date, no timestamps.
@@ -17,16 +17,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from eostool.api import material as load_material
-from eostool.convert import ConvertOptions, read_source, tabulate_material, write_converted
-from eostool.formats.registry import atomic_path
-from eostool.tabulate import parse_grid
+from eostool.convert.core import ConvertOptions, read_source, tabulate_material, write_converted
+from eostool.convert.tabulate import parse_grid
+from eostool.files import atomic_path
 
 REPO = Path(__file__).resolve().parent.parent
 TABLES = REPO / "tables"
 #: SWIFT does not check a custom table's version_date; a fixed one keeps the files reproducible.
 VERSION_DATE = 20250101
-#: Files in tables/ that others own (the fetch manifest); --check leaves them alone.
-NOT_GENERATED = ("manifest.json",)
+#: Files in tables/ that are not generated (the fetch manifest, the scripts); --check leaves them alone.
+NOT_GENERATED = ("manifest.json", "make_tables.py", "demo.py", "__pycache__")
 
 #: (rho grid kg/m^3, T grid K) per Tillotson material: 0.1 to 4 times the reference density.
 TILLOTSON_GRIDS = {
@@ -135,7 +135,7 @@ def readme(entries: list[Bundled]) -> str:
         "# tables/: small tables eostool generates",
         "",
         "Every file here except `manifest.json` is made by eostool itself and regenerated, byte for "
-        "byte, by `make tables` (`python -m eostool.bundled`); `python -m eostool.bundled --check` "
+        "byte, by `make tables` (`python tables/make_tables.py`); `python tables/make_tables.py --check` "
         "verifies that they are up to date. They are small enough to ship and feed `make demo` and "
         "the plot gallery. Units are SI (kg/m^3, K, J/kg, Pa, m/s, J/K/kg); the version_date of each "
         f"table is fixed at {VERSION_DATE} so that the files are reproducible (SWIFT does not check it "
@@ -180,7 +180,7 @@ def check(tables_dir: str | Path = TABLES) -> list[str]:
     names = {p.name for p in generated} | set(NOT_GENERATED)
     if tables_dir.is_dir():
         problems += [
-            f"{p} is not made by eostool.bundled (remove it, or add it to eostool/bundled.py)"
+            f"{p} is not made by tables/make_tables.py (remove it, or add it to tables/make_tables.py)"
             for p in sorted(tables_dir.iterdir())
             if p.is_file() and p.name not in names
         ]
@@ -188,8 +188,8 @@ def check(tables_dir: str | Path = TABLES) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m eostool.bundled [--check] [--out DIR]``."""
-    parser = argparse.ArgumentParser(prog="python -m eostool.bundled", description=__doc__.split("\n")[0])
+    """``python tables/make_tables.py [--check] [--out DIR]``."""
+    parser = argparse.ArgumentParser(prog="python tables/make_tables.py", description=__doc__.split("\n")[0])
     parser.add_argument(
         "--check", action="store_true", help="regenerate in a temporary directory and compare with DIR"
     )
@@ -200,11 +200,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.check:
         problems = check(args.out)
         for problem in problems:
-            print(f"eostool.bundled: {problem}", file=sys.stderr)
+            print(f"make_tables: {problem}", file=sys.stderr)
         if problems:
-            print("eostool.bundled: run `make tables` to regenerate", file=sys.stderr)
+            print("make_tables: run `make tables` to regenerate", file=sys.stderr)
             return 1
-        print(f"eostool.bundled: {args.out} is up to date", file=sys.stderr)
+        print(f"make_tables: {args.out} is up to date", file=sys.stderr)
         return 0
     for path in generate(args.out):
         print(path)

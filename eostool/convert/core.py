@@ -28,11 +28,11 @@ from pathlib import Path
 from typing import Any
 
 from eostool import materials
+from eostool.convert.tabulate import resample_to_hm80, tabulate_hm80, tabulate_rho_T, uniform_log_grid
 from eostool.eos.base import EoS
 from eostool.errors import EosToolError, OutputExistsError, UnsupportedError
 from eostool.formats.registry import detect, read_table, table_files_in, write_table
-from eostool.tables import HM80Table, SesameTable
-from eostool.tabulate import resample_to_hm80, tabulate_hm80, tabulate_rho_T, uniform_log_grid
+from eostool.model import HM80Table, SesameTable
 
 log = logging.getLogger("eostool.convert")
 
@@ -240,7 +240,7 @@ def coerce(obj: Any, to: str, options: ConvertOptions) -> tuple[Any, str, list[s
         if to == "hm80":
             return _resample(obj, options), "hm80", notes
         if to == "lanl":
-            from eostool.lanl_convert import from_sesame_table
+            from eostool.convert.lanl import from_sesame_table
 
             material_id = default_lanl_material_id(obj, options.material_id)
             return from_sesame_table(obj, material_id), "lanl", notes

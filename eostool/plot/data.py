@@ -18,12 +18,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from eostool import api, materials
 from eostool.api import DEFAULT_PRECISION
-from eostool.datadir import find_table
 from eostool.eos.base import EoS
 from eostool.errors import EosToolError, MaterialError, TableNotFoundError, UnsupportedError
-from eostool.tables import HM80Table, SesameTable
+from eostool.fetch.datadir import find_table
+from eostool.model import FloatArray, HM80Table, SesameTable
 
-FloatArray = NDArray[np.float64]
 Range = tuple[float, float] | None
 Window = tuple[float, float, float, float]  # rho_min, rho_max, y_min, y_max
 

@@ -1,4 +1,5 @@
-"""In-memory table types: the data that the format readers produce and the evaluation core reads.
+"""Plain data shared by the layers: the table types that the format readers produce and the evaluation
+core reads, the Tillotson parameters, and the array alias.
 
 These are plain containers: no file I/O and no physics. Units are SI throughout, as in SWIFT's files.
 """
@@ -101,3 +102,33 @@ class HM80Table:
             f"HM80Table(material={self.material!r}, num_rho={self.num_rho}, "
             f"num_u={self.num_u}, version_date={self.version_date})"
         )
+
+
+@dataclass(frozen=True)
+class TillotsonParams:
+    """Tillotson parameters in SI units, as SWIFT's ``struct Til_params``.
+
+    rho_0 (kg/m^3); a, b, alpha, beta, eta_min, eta_zero dimensionless; A, B, P_min (Pa);
+    u_0, u_iv, u_cv (J/kg); C_V (J/K/kg); rho_cold_min/max: the cold-curve look-up range;
+    rho_min/max: the bracket of the rho(P, T) bisection (kg/m^3). ``name`` is a label only.
+    """
+
+    rho_0: float
+    a: float
+    b: float
+    A: float
+    B: float
+    u_0: float
+    u_iv: float
+    u_cv: float
+    alpha: float
+    beta: float
+    eta_min: float
+    eta_zero: float
+    P_min: float
+    C_V: float
+    rho_cold_min: float = 100.0
+    rho_cold_max: float = 1.0e5
+    rho_min: float = 1.0
+    rho_max: float = 1.0e5
+    name: str = field(default="", compare=False)

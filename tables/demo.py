@@ -8,12 +8,9 @@ Outputs go to ``out/demo/``.
 from __future__ import annotations
 
 import shlex
+import subprocess
 import sys
 from pathlib import Path
-
-from click.testing import CliRunner
-
-from eostool.cli.main import cli
 
 REPO = Path(__file__).resolve().parent.parent
 TABLES = REPO / "tables"
@@ -53,13 +50,15 @@ def _steps() -> list[str]:
 def main() -> int:
     """Run each demo step, print its command and output, and return 1 if any step failed."""
     OUT.mkdir(parents=True, exist_ok=True)
-    runner = CliRunner()
     failed = []
     for step in _steps():
         print(f"$ eostool {step}", flush=True)
-        result = runner.invoke(cli, shlex.split(step), catch_exceptions=False)
-        print(result.output, end="" if result.output.endswith("\n") or not result.output else "\n")
-        if result.exit_code != 0 and not step.startswith("validate"):
+        command = [sys.executable, "-m", "eostool", *shlex.split(step)]
+        result = subprocess.run(
+            command, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+        )
+        print(result.stdout, end="" if result.stdout.endswith("\n") or not result.stdout else "\n")
+        if result.returncode != 0 and not step.startswith("validate"):
             failed.append(step)
         print(flush=True)
     for original in sorted(TABLES.glob("*_custom*.txt"))[:1]:

@@ -1,0 +1,1 @@
+"""Fetching tables: the manifest of known files, download and import sources, the data directory."""

@@ -1,0 +1,91 @@
+"""Bytes in and files out: reading (gzip by content, not name) and atomic outputs.
+
+Every output eostool writes goes through :func:`atomic_path`: a temporary name beside the target,
+renamed into place on success and removed on failure, so that no partial file is ever left.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gzip
+import os
+import tempfile
+import zlib
+from collections.abc import Iterator
+from pathlib import Path
+
+from eostool.errors import FormatError, OutputExistsError
+
+HEAD_BYTES = 4096
+GZIP_MAGIC = b"\x1f\x8b"
+
+
+def _read_umask() -> int:
+    umask = os.umask(0)  # the only way to read it; done once, at import
+    os.umask(umask)
+    return umask
+
+
+_UMASK = _read_umask()
+
+
+def read_head(path: str | Path, size: int = HEAD_BYTES) -> bytes:
+    """The first ``size`` bytes of a file's content, decompressed when the file is gzip."""
+    path = Path(path)
+    try:
+        with path.open("rb") as raw:
+            head = raw.read(size)
+            if head[:2] != GZIP_MAGIC:
+                return head
+        with gzip.open(path, "rb") as unzipped:
+            return unzipped.read(size)
+    except OSError as err:
+        msg = f"cannot read file: {err.strerror or err}"
+        raise FormatError(msg, path) from err
+    except (EOFError, zlib.error) as err:
+        msg = f"not a valid gzip file ({err or 'truncated'})"
+        raise FormatError(msg, path) from err
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path, *, force: bool = False) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success rename it into place, on failure delete it.
+
+    Raises :class:`OutputExistsError` up front when ``path`` exists and ``force`` is false.
+    """
+    path = Path(path)
+    if path.exists() and not force:
+        msg = f"{path} exists; use --force to overwrite it"
+        raise OutputExistsError(msg)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    tmp = Path(tmp_name)
+    try:
+        try:  # mkstemp makes the file owner-only; outputs get the ordinary mode the umask allows
+            os.fchmod(fd, 0o666 & ~_UMASK)
+        finally:
+            os.close(fd)
+        yield tmp
+        if path.exists() and not force:
+            msg = f"{path} appeared while writing; use --force to overwrite it"
+            raise OutputExistsError(msg)
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The whole content of a file, gunzipped when it is gzip; errors name the file."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+        if data[:2] == GZIP_MAGIC:
+            data = gzip.decompress(data)
+    except OSError as err:
+        msg = f"cannot read file: {err.strerror or err}"
+        raise FormatError(msg, path) from err
+    except (EOFError, gzip.BadGzipFile, zlib.error) as err:
+        msg = f"not a valid gzip file ({err})"
+        raise FormatError(msg, path) from err
+    return data

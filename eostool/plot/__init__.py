@@ -1,0 +1,1 @@
+"""Figures of EoS tables (matplotlib is imported only here) and the data they draw."""
