@@ -55,3 +55,8 @@ class FetchError(EosToolError):
 
 class OutputExistsError(EosToolError):
     """An output file already exists and ``force`` was not given."""
+
+
+class OutputError(EosToolError):
+    """An output that cannot be written: not a regular file, an input of the same run, a full disk,
+    or a file another process created meanwhile. The message names the user's path."""

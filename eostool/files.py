@@ -1,23 +1,39 @@
-"""Bytes in and files out: reading (gzip by content, not name) and atomic outputs.
+"""Bytes in and files out: reading (gzip by content, not name), size limits, and atomic outputs.
 
 Every output eostool writes goes through :func:`atomic_path`: a temporary name beside the target,
-renamed into place on success and removed on failure, so that no partial file is ever left.
+renamed into place on success and removed on failure, so that no partial file is ever left. An
+existing target that is not a regular file (a device, a FIFO, a symlink) is never replaced, nor is
+an input of the same command.
+
+Inputs are read only from regular files (``/dev/zero`` or a FIFO would never end). Decompressed
+content is capped at :func:`max_bytes` (``$EOSTOOL_MAX_BYTES``, default 2 GiB), and a reader compares
+the counts a header claims with the bytes there are (:func:`check_claimed_size`) before it
+allocates anything.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import gzip
 import os
+import stat
 import tempfile
 import zlib
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import IO
 
-from eostool.errors import FormatError, OutputExistsError
+from eostool.errors import FormatError, OutputError, OutputExistsError
 
 HEAD_BYTES = 4096
 GZIP_MAGIC = b"\x1f\x8b"
+
+#: The environment variable that caps decompressed (and downloaded-and-decoded) content, in bytes.
+ENV_MAX_BYTES = "EOSTOOL_MAX_BYTES"
+DEFAULT_MAX_BYTES = 2 << 30
+
+_CHUNK = 1 << 20
 
 
 def _read_umask() -> int:
@@ -29,9 +45,111 @@ def _read_umask() -> int:
 _UMASK = _read_umask()
 
 
+# --------------------------------------------------------------------------------------------------
+# Limits
+
+
+def max_bytes() -> int:
+    """The most bytes eostool inflates one file to: ``$EOSTOOL_MAX_BYTES`` (a number of bytes, a
+    suffix k/M/G allowed), else 2 GiB. Bad values fall back to the default."""
+    text = os.environ.get(ENV_MAX_BYTES, "").strip()
+    if not text:
+        return DEFAULT_MAX_BYTES
+    scale = {"k": 1 << 10, "m": 1 << 20, "g": 1 << 30}.get(text[-1].lower(), 1)
+    try:
+        value = float(text[:-1] if scale > 1 else text) * scale
+    except ValueError:
+        return DEFAULT_MAX_BYTES
+    return int(value) if value == value and 0 < value < 1 << 62 else DEFAULT_MAX_BYTES
+
+
+def limit_message(limit: int) -> str:
+    """The end of every 'too large' message: what the limit is and how to raise it."""
+    return f"more than {_human(limit)} (the limit; raise it with {ENV_MAX_BYTES}=BYTES)"
+
+
+def _human(size: float) -> str:
+    for unit, scale in (("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
+        if size >= scale:
+            return f"{size / scale:.3g} {unit}"
+    return f"{int(size)} bytes"
+
+
+def check_claimed_size(
+    path: str | Path,
+    n_values: int,
+    min_bytes_per_value: int,
+    available: int | None = None,
+    line: int | None = None,
+) -> None:
+    """Refuse a header whose counts need more bytes than the file has, before anything is allocated.
+
+    ``n_values`` numbers of at least ``min_bytes_per_value`` bytes each (a digit and a separator make
+    2 for text) must fit in ``available`` bytes (default: the file's size on disk). Raises
+    :class:`FormatError` naming the file (and ``line``, where the counts are).
+    """
+    if available is None:
+        try:
+            available = os.stat(path).st_size
+        except OSError:
+            return  # the reader reports an unreadable file itself
+    needed = n_values * min_bytes_per_value
+    if n_values < 0 or needed > available:
+        msg = (
+            f"the header claims {n_values} values (at least {_human(needed)}), "
+            f"but the file has only {_human(available)}"
+        )
+        raise FormatError(msg, path, line)
+
+
+def require_regular_file(path: str | Path) -> None:
+    """Refuse an input that is not a regular file (a device, a FIFO, a socket): reading one could
+    never end. A missing file is left to the reader, which says so."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return
+    if not stat.S_ISREG(mode):
+        what = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a device, FIFO or socket)"
+        msg = f"is {what}; eostool reads tables only from regular files"
+        raise FormatError(msg, path)
+
+
+def read_limited(stream: IO[bytes], path: str | Path, limit: int | None = None) -> bytes:
+    """Everything ``stream`` gives, refusing more than ``limit`` bytes (default :func:`max_bytes`)."""
+    limit = max_bytes() if limit is None else limit
+    parts: list[bytes] = []
+    total = 0
+    while chunk := stream.read(min(_CHUNK, limit + 1 - total) or 1):
+        total += len(chunk)
+        if total > limit:
+            msg = f"decompresses to {limit_message(limit)}"
+            raise FormatError(msg, path)
+        parts.append(chunk)
+    return b"".join(parts)
+
+
+def gunzip(data: bytes | memoryview, path: str | Path, limit: int | None = None) -> bytes:
+    """The decompressed content of gzip bytes, streamed and capped at ``limit`` (see
+    :func:`max_bytes`); errors name the file."""
+    import io
+
+    try:
+        with gzip.GzipFile(fileobj=io.BytesIO(data)) as unzipped:
+            return read_limited(unzipped, path, limit)
+    except (OSError, EOFError, zlib.error) as err:  # BadGzipFile is an OSError
+        msg = f"not a valid gzip file ({err or 'truncated'})"
+        raise FormatError(msg, path) from err
+
+
+# --------------------------------------------------------------------------------------------------
+# Reading
+
+
 def read_head(path: str | Path, size: int = HEAD_BYTES) -> bytes:
     """The first ``size`` bytes of a file's content, decompressed when the file is gzip."""
     path = Path(path)
+    require_regular_file(path)
     try:
         with path.open("rb") as raw:
             head = raw.read(size)
@@ -47,45 +165,128 @@ def read_head(path: str | Path, size: int = HEAD_BYTES) -> bytes:
         raise FormatError(msg, path) from err
 
 
-@contextlib.contextmanager
-def atomic_path(path: str | Path, *, force: bool = False) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success rename it into place, on failure delete it.
-
-    Raises :class:`OutputExistsError` up front when ``path`` exists and ``force`` is false.
-    """
+def read_bytes(path: str | Path, limit: int | None = None) -> bytes:
+    """The whole content of a regular file, gunzipped (streamed, capped at ``limit``, default
+    :func:`max_bytes`) when it is gzip; errors name the file."""
     path = Path(path)
-    if path.exists() and not force:
+    require_regular_file(path)
+    limit = max_bytes() if limit is None else limit
+    try:
+        with path.open("rb") as raw:
+            data = read_limited(raw, path, limit)
+    except OSError as err:
+        msg = f"cannot read file: {err.strerror or err}"
+        raise FormatError(msg, path) from err
+    if data[:2] == GZIP_MAGIC:
+        data = gunzip(data, path, limit)
+    return data
+
+
+# --------------------------------------------------------------------------------------------------
+# Writing
+
+
+def _refuse_unsafe_target(path: Path, force: bool, inputs: Iterable[str | Path]) -> None:
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    except OSError as err:
+        msg = f"cannot write {path}: {err.strerror or err}"
+        raise OutputError(msg) from err
+    if stat.S_ISLNK(mode):
+        msg = f"{path} is a symbolic link; eostool does not write through links (remove it, or name its target)"
+        raise OutputError(msg)
+    if not stat.S_ISREG(mode):
+        kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a device, FIFO or socket)"
+        msg = f"{path} is {kind}; eostool writes only regular files"
+        raise OutputError(msg)
+    for source in inputs:
+        with contextlib.suppress(OSError):
+            if os.path.samefile(path, source):
+                msg = f"{path} is an input of this command; write the output elsewhere"
+                raise OutputError(msg)
+    if not force:
         msg = f"{path} exists; use --force to overwrite it"
         raise OutputExistsError(msg)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+
+
+def _make_parent(path: Path) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except FileExistsError as err:
+        blocker = Path(err.filename) if err.filename else path.parent
+        msg = f"cannot write {path}: {blocker} is not a directory"
+        raise OutputError(msg) from err
+    except OSError as err:
+        msg = f"cannot write {path}: cannot make {path.parent}: {err.strerror or err}"
+        raise OutputError(msg) from err
+
+
+#: Errors of writing that say nothing about which file: they are reported as the user's path.
+_WRITE_ERRNOS = {errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EROFS, errno.EIO}
+
+
+@contextlib.contextmanager
+def atomic_path(
+    path: str | Path, *, force: bool = False, inputs: Iterable[str | Path] = ()
+) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success move it into place, on failure delete it.
+
+    Raised up front: :class:`OutputExistsError` when ``path`` exists and ``force`` is false;
+    :class:`OutputError` when ``path`` is not a regular file (device, FIFO, symlink, directory) or is
+    one of ``inputs`` (compared with :func:`os.path.samefile`), even with ``force``. Without ``force``
+    the file is linked into place, so one that another process created meanwhile is never replaced:
+    that lost race is an :class:`OutputError`. Errors name ``path``, never the temporary file.
+    """
+    path = Path(path)
+    inputs = list(inputs)
+    _refuse_unsafe_target(path, force, inputs)
+    _make_parent(path)
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    except OSError as err:
+        msg = f"cannot write {path}: {err.strerror or err}"
+        raise OutputError(msg) from err
     tmp = Path(tmp_name)
     try:
         try:  # mkstemp makes the file owner-only; outputs get the ordinary mode the umask allows
             os.fchmod(fd, 0o666 & ~_UMASK)
         finally:
             os.close(fd)
-        yield tmp
-        if path.exists() and not force:
-            msg = f"{path} appeared while writing; use --force to overwrite it"
-            raise OutputExistsError(msg)
-        os.replace(tmp, path)
+        try:
+            yield tmp
+        except OSError as err:
+            if err.errno in _WRITE_ERRNOS or err.filename in (str(tmp), tmp):
+                msg = f"cannot write {path}: {err.strerror or err}"
+                raise OutputError(msg) from err
+            raise
+        _move_into_place(tmp, path, force, inputs)
     finally:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
 
 
-def read_bytes(path: str | Path) -> bytes:
-    """The whole content of a file, gunzipped when it is gzip; errors name the file."""
-    path = Path(path)
+def _move_into_place(tmp: Path, path: Path, force: bool, inputs: list[str | Path]) -> None:
     try:
-        data = path.read_bytes()
-        if data[:2] == GZIP_MAGIC:
-            data = gzip.decompress(data)
+        if force:
+            _refuse_unsafe_target(path, True, inputs)  # checked again: it may have changed meanwhile
+            os.replace(tmp, path)
+        else:
+            os.link(tmp, path)  # fails if the name exists: never replaces what another run wrote
+    except FileExistsError as err:
+        msg = f"{path} appeared while writing (another run?); not replaced, use --force to overwrite it"
+        raise OutputError(msg) from err
     except OSError as err:
-        msg = f"cannot read file: {err.strerror or err}"
-        raise FormatError(msg, path) from err
-    except (EOFError, gzip.BadGzipFile, zlib.error) as err:
-        msg = f"not a valid gzip file ({err})"
-        raise FormatError(msg, path) from err
-    return data
+        if err.errno in (errno.EPERM, errno.EMLINK, errno.ENOTSUP, errno.EXDEV):
+            _replace_if_absent(tmp, path)  # a file system without hard links
+            return
+        msg = f"cannot write {path}: {err.strerror or err}"
+        raise OutputError(msg) from err
+
+
+def _replace_if_absent(tmp: Path, path: Path) -> None:
+    if os.path.lexists(path):
+        msg = f"{path} appeared while writing (another run?); not replaced, use --force to overwrite it"
+        raise OutputError(msg)
+    os.replace(tmp, path)

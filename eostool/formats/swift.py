@@ -28,11 +28,9 @@ always equal ``float(token)``. Line numbers are worked out only when there is an
 
 from __future__ import annotations
 
-import gzip
 import os
 import re
 import warnings
-import zlib
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +38,7 @@ from numpy.typing import NDArray
 
 from eostool import materials
 from eostool.errors import FormatError
-from eostool.files import GZIP_MAGIC
+from eostool.files import GZIP_MAGIC, check_claimed_size, gunzip, require_regular_file
 from eostool.formats.registry import FormatSpec
 from eostool.model import SesameTable
 
@@ -125,6 +123,7 @@ def read(path: str | Path, *, allow_trailing: bool = False) -> SesameTable:
     header, body_start = _split_header(buf, size, path)
     version_date, num_rho, num_T, numbers_start = _read_counts(buf, body_start, size, path)
     count = num_rho + num_T + 4 * num_rho * num_T
+    check_claimed_size(path, count, 2, available=size - numbers_start, line=_line_of(buf, body_start) + 1)
     values, trailing = parse_numbers(
         buf, numbers_start, size, count, path, layout=(num_rho, num_T), allow_trailing=allow_trailing
     )
@@ -151,6 +150,7 @@ def read(path: str | Path, *, allow_trailing: bool = False) -> SesameTable:
 
 def _load_padded(path: Path) -> tuple[bytearray, int]:
     """The file's content (gunzipped when gzip) in a buffer with ``_PAD`` spare bytes at the end."""
+    require_regular_file(path)
     try:
         with path.open("rb") as handle:
             size = os.fstat(handle.fileno()).st_size
@@ -160,11 +160,7 @@ def _load_padded(path: Path) -> tuple[bytearray, int]:
         msg = f"cannot read file: {err.strerror or err}"
         raise FormatError(msg, path) from err
     if buf[:2] == GZIP_MAGIC:
-        try:
-            data = gzip.decompress(memoryview(buf)[:size])
-        except (OSError, EOFError, zlib.error) as err:  # BadGzipFile is an OSError
-            msg = f"not a valid gzip file ({err})"
-            raise FormatError(msg, path) from err
+        data = gunzip(memoryview(buf)[:size], path)  # streamed, capped at files.max_bytes()
         size = len(data)
         buf = bytearray(size + _PAD)
         buf[:size] = data
