@@ -27,6 +27,7 @@ from fetch_helpers import (
 from eostool import materials
 from eostool.errors import FetchError, MaterialError
 from eostool.fetch import download as fetching
+from eostool.fetch.sources import HttpSource
 from eostool.formats.registry import read_table
 
 REPO = Path(__file__).resolve().parent.parent
@@ -565,39 +566,28 @@ def test_file_digest_hashes_the_unzipped_content(tmp_path):
 # Interruptions, leftovers of killed runs, and messages that name the table, not its temporary file
 
 
-class _InterruptedDownloader:
-    """Stands in for pooch's HTTPDownloader: writes half the file, then is interrupted."""
+def _interrupted_download(exc: BaseException, data: bytes):
+    """Stands in for the HTTP source's retrieve: writes half the file, then is interrupted."""
 
-    def __init__(self, exc: BaseException, data: bytes):
-        self.exc = exc
-        self.data = data
+    def retrieve(self, entry, out, progress):
+        out.write_bytes(data[: len(data) // 2])
+        raise exc
 
-    def __call__(self, **kwargs):
-        def download(url, output_file, pooch):
-            with open(output_file, "wb") as out:
-                out.write(self.data[: len(self.data) // 2])
-            raise self.exc
-
-        return download
+    return retrieve
 
 
 @pytest.mark.parametrize("exc", [KeyboardInterrupt(), SystemExit(143)], ids=["ctrl-c", "sigterm"])
 def test_an_interruption_mid_file_leaves_no_partial_file(manifest, dest, monkeypatch, exc):
-    import pooch
-
-    fake = _InterruptedDownloader(exc, TABLES["HM80_ice.txt"])
-    monkeypatch.setattr(pooch, "HTTPDownloader", fake)
+    monkeypatch.setattr(HttpSource, "retrieve", _interrupted_download(exc, TABLES["HM80_ice.txt"]))
     with pytest.raises(type(exc)):
         fetching.fetch(["HM80_ice"], directory=dest, manifest=manifest, **FAST)
     assert listing(dest) == []
 
 
 def test_an_interrupted_forced_fetch_keeps_the_good_file(server, manifest, dest, monkeypatch):
-    import pooch
-
     fetching.fetch(["HM80_ice"], directory=dest, manifest=manifest, **FAST)
-    fake = _InterruptedDownloader(SystemExit(143), corrupted(TABLES["HM80_ice.txt"]))
-    monkeypatch.setattr(pooch, "HTTPDownloader", fake)
+    fake = _interrupted_download(SystemExit(143), corrupted(TABLES["HM80_ice.txt"]))
+    monkeypatch.setattr(HttpSource, "retrieve", fake)
     with pytest.raises(SystemExit):
         fetching.fetch(["HM80_ice"], directory=dest, manifest=manifest, force=True, **FAST)
     assert listing(dest) == ["HM80_ice.txt"]

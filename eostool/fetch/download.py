@@ -11,33 +11,31 @@ place: a failed, interrupted (Ctrl-C, or SIGTERM with the command line's handler
 leaves nothing behind and never touches a good file already there. A run killed outright (SIGKILL)
 can leave its temporary file; the next fetch of that table into the directory removes it.
 
-Downloads use pooch's ``HTTPDownloader`` (requests streaming and a tqdm progress bar). Pooch's own
-``retrieve`` is not used: it retries permanent failures (404) and hash mismatches alike with fixed
-waits of 1 s, 2 s, ..., renames a file once its hash matches (before eostool has parsed it) and
-knows no ``file://`` URLs; retries, temporary names and validation are therefore done here.
+The sources (:mod:`eostool.fetch.sources`) stream with requests and write at most the manifest size
+(on the wire and after decoding, and for zip and gzip members), within a whole-download deadline,
+following redirects only within the mirror's host. A fetch holds an exclusive ``fcntl`` lock on its
+temporary file for as long as it writes it, so that another fetch into the same directory removes
+only temporary files nobody holds (left by a killed run), never a live one.
 """
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import gzip
 import hashlib
 import logging
 import os
 import re
-import sys
 import time
-import zipfile
 import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any, Protocol
-from urllib.parse import quote, urlsplit
-from urllib.request import url2pathname
+from typing import IO, Any
 
 from eostool import materials
-from eostool.errors import EosToolError, FetchError
+from eostool.errors import EosToolError, FetchError, OutputError
 from eostool.fetch.datadir import data_dir, find_file
 from eostool.fetch.manifest import (
     MISSING,
@@ -49,6 +47,9 @@ from eostool.fetch.manifest import (
     default_manifest_path,
     load_manifest,
 )
+from eostool.fetch.sources import FETCHED, IMPORTED, Source, TransferError, make_source, redact
+
+UNREADABLE = "unreadable"
 
 __all__ = [
     "FAILED",
@@ -62,6 +63,7 @@ __all__ = [
     "FetchResult",
     "Manifest",
     "ManifestEntry",
+    "UNREADABLE",
     "TableStatus",
     "default_manifest_path",
     "fetch",
@@ -79,14 +81,11 @@ logger = logging.getLogger("eostool")
 
 ENV_MIRROR = "EOSTOOL_MIRROR"
 
-#: What fetching did with a table.
-FETCHED = "fetched"
-IMPORTED = "imported"
+#: What fetching did with a table (FETCHED and IMPORTED come from the sources).
 PRESENT = "present"
 FAILED = "failed"
 
 _NETWORK_HINT = "try another server with --mirror URL, or a local copy with --from PATH"
-_CHUNK = 1 << 16
 
 
 # --------------------------------------------------------------------------------------------------
@@ -101,6 +100,7 @@ class TableStatus:
     path: Path
     state: str
     size: int | None = None
+    message: str = ""
 
 
 def file_digest(path: str | Path, *, gunzip: bool = True) -> tuple[int, str]:
@@ -137,227 +137,28 @@ def table_status(entry: ManifestEntry, directory: str | Path | None = None) -> T
     return TableStatus(entry, path, entry.state_of(size, sha256), size)
 
 
+def _status_or_unreadable(entry: ManifestEntry, directory: str | Path | None) -> TableStatus:
+    """As :func:`table_status`, but a file that cannot be read (a truncated ``.gz``) is UNREADABLE."""
+    try:
+        return table_status(entry, directory)
+    except (FetchError, OSError) as err:
+        path = locate(entry, directory) or data_dir(directory) / entry.file
+        reason = str(err) if isinstance(err, FetchError) else f"{path}: {err.strerror or err}"
+        return TableStatus(entry, path, UNREADABLE, None, reason)
+
+
 def list_tables(
     names: Iterable[str | int] | None = None,
     *,
     directory: str | Path | None = None,
     manifest: Manifest | str | Path | None = None,
 ) -> list[TableStatus]:
-    """The state of each named table (all of the manifest's when ``names`` is None), by hashing."""
+    """The state of each named table (all of the manifest's when ``names`` is None), by hashing.
+
+    A file that cannot be read is UNREADABLE (with the reason in ``message``); the others go on."""
     found = load_manifest(manifest)
     entries = found.entries if names is None else tuple(found.select(names))
-    return [table_status(entry, directory) for entry in entries]
-
-
-# --------------------------------------------------------------------------------------------------
-# Sources: the network, a file:// mirror, a local directory or archive
-
-
-class _TransferError(Exception):
-    """A failed transfer; ``transient`` ones are worth retrying."""
-
-    def __init__(self, message: str, transient: bool):
-        super().__init__(message)
-        self.transient = transient
-
-
-class _Source(Protocol):
-    action: str
-
-    def describe(self, entry: ManifestEntry) -> str: ...
-
-    def retrieve(self, entry: ManifestEntry, out: Path, progress: bool) -> None: ...
-
-
-class _HttpSource:
-    """A base URL served over http(s), downloaded with pooch's HTTPDownloader."""
-
-    action = FETCHED
-
-    def __init__(self, base_url: str, timeout: float):
-        self.base_url = base_url if base_url.endswith("/") else base_url + "/"
-        self.timeout = timeout
-
-    def describe(self, entry: ManifestEntry) -> str:
-        return self.base_url + quote(entry.file)
-
-    def retrieve(self, entry: ManifestEntry, out: Path, progress: bool) -> None:
-        import pooch
-        import requests
-
-        url = self.describe(entry)
-        bar = _progress_bar(entry) if progress else False
-        downloader = pooch.HTTPDownloader(progressbar=bar, chunk_size=_CHUNK, timeout=self.timeout)
-        try:
-            downloader(url, str(out), None)
-        except requests.RequestException as err:
-            raise _classify(err, url) from err
-        finally:
-            if bar:
-                bar.close()
-
-
-def _classify(err: Exception, url: str) -> _TransferError:
-    """Tell transient network failures (timeouts, 5xx, dropped connections) from permanent ones."""
-    import requests
-    import urllib3.exceptions
-
-    host = urlsplit(url).netloc
-    if isinstance(err, requests.HTTPError) and err.response is not None:
-        status = err.response.status_code
-        transient = status >= 500 or status in (408, 425, 429)
-        return _TransferError(f"HTTP {status} {err.response.reason} from {url}", transient)
-    if isinstance(err, requests.Timeout):
-        return _TransferError(f"timed out talking to {host}", True)
-    causes = list(_causes(err))
-    if any(isinstance(c, urllib3.exceptions.NameResolutionError) for c in causes):
-        return _TransferError(f"cannot resolve the host name {host}", False)
-    if any(isinstance(c, urllib3.exceptions.NewConnectionError) for c in causes):
-        return _TransferError(f"cannot connect to {host} (refused or no route)", False)
-    if isinstance(err, requests.ConnectionError | requests.exceptions.ChunkedEncodingError):
-        return _TransferError(f"connection to {host} dropped ({_innermost(causes)})", True)
-    return _TransferError(f"{type(err).__name__} for {url}: {err}", False)
-
-
-def _causes(err: BaseException) -> Iterator[BaseException]:
-    seen: set[int] = set()
-    todo: list[BaseException] = [err]
-    while todo:
-        current = todo.pop()
-        if id(current) in seen:
-            continue
-        seen.add(id(current))
-        yield current
-        linked = [current.__cause__, current.__context__, getattr(current, "reason", None)]
-        linked += list(current.args)
-        todo += [x for x in linked if isinstance(x, BaseException)]
-
-
-def _innermost(causes: list[BaseException]) -> str:
-    last = causes[-1] if causes else None
-    return type(last).__name__ if last is not None else "unknown reason"
-
-
-def _progress_bar(entry: ManifestEntry) -> Any:
-    from tqdm import tqdm
-
-    return tqdm(
-        total=entry.size,
-        desc=entry.file,
-        unit="B",
-        unit_scale=True,
-        leave=False,
-        file=sys.stderr,
-        dynamic_ncols=True,
-    )
-
-
-class _LocalSource:
-    """Files found by name in a directory tree, a zip archive (a wheel too), or one given table file."""
-
-    def __init__(self, root: Path, *, recursive: bool, action: str):
-        self.root = root
-        self.action = action
-        self.is_zip = root.is_file() and zipfile.is_zipfile(root)
-        self._index: dict[str, list[str]] = {}
-        if self.is_zip:
-            try:
-                with zipfile.ZipFile(root) as archive:
-                    names = [i.filename for i in archive.infolist() if not i.is_dir()]
-            except (OSError, zipfile.BadZipFile) as err:
-                msg = f"{root} is not a readable zip archive ({err})"
-                raise FetchError(msg) from err
-        elif root.is_file():
-            names = [root.name]
-        elif recursive:
-            names = [str(p.relative_to(root)) for p in root.rglob("*") if p.is_file()]
-        else:
-            names = [p.name for p in root.iterdir() if p.is_file()]
-        for name in names:
-            self._index.setdefault(Path(name).name.lower(), []).append(name)
-
-    def _candidate(self, entry: ManifestEntry) -> str | None:
-        key = entry.file.lower()
-        found = self._index.get(key, []) + self._index.get(key + ".gz", [])
-        # The shallowest copy wins, plain before gzip (a wheel's woma/data/ before any test copy).
-        found.sort(key=lambda n: (len(Path(n).parts), n.lower().endswith(".gz"), n))
-        return found[0] if found else None
-
-    def describe(self, entry: ManifestEntry) -> str:
-        member = self._candidate(entry)
-        return str(self.root) if member is None else self._where(member)
-
-    def _where(self, member: str) -> str:
-        if self.is_zip:
-            return f"{self.root}:{member}"
-        return str(self.root if self.root.is_file() else self.root / member)
-
-    def retrieve(self, entry: ManifestEntry, out: Path, progress: bool) -> None:
-        """Copy the entry's file (gunzipped) to ``out``. Errors reading the source are
-        _TransferErrors naming it; errors writing ``out`` are left as OSErrors for the caller."""
-        member = self._candidate(entry)
-        if member is None:
-            msg = f"no {entry.file} (or {entry.file}.gz) in {self.root}"
-            raise _TransferError(msg, False)
-        with contextlib.ExitStack() as stack:
-            try:
-                if self.is_zip:
-                    archive = stack.enter_context(zipfile.ZipFile(self.root))
-                    src: IO[bytes] = stack.enter_context(archive.open(member))
-                else:
-                    path = self.root if self.root.is_file() else self.root / member
-                    src = stack.enter_context(path.open("rb"))
-                if member.lower().endswith(".gz"):
-                    src = stack.enter_context(gzip.GzipFile(fileobj=src))
-            except _READ_ERRORS as err:
-                raise self._read_error(member, err) from err
-            dst = stack.enter_context(out.open("wb"))
-            while True:
-                try:
-                    chunk = src.read(1 << 20)
-                except _READ_ERRORS as err:
-                    raise self._read_error(member, err) from err
-                if not chunk:
-                    break
-                dst.write(chunk)
-
-    def _read_error(self, member: str, err: BaseException) -> _TransferError:
-        reason = getattr(err, "strerror", None) or str(err) or type(err).__name__
-        return _TransferError(f"cannot read {self._where(member)}: {reason}", False)
-
-
-#: What reading a local source can raise: a truncated gzip file raises EOFError or zlib.error, a zip
-#: member zipfile.BadZipFile, an encrypted one RuntimeError, an unknown compression NotImplementedError.
-_READ_ERRORS = (OSError, EOFError, zlib.error, zipfile.BadZipFile, RuntimeError, NotImplementedError)
-
-
-def _make_source(
-    mirror: str | None, from_path: str | Path | None, manifest: Manifest, timeout: float
-) -> _Source:
-    if mirror is not None and from_path is not None:
-        raise FetchError("give either a mirror or --from PATH, not both")
-    if from_path is not None:
-        root = Path(from_path).expanduser()
-        if not root.exists():
-            msg = f"--from {root}: no such file or directory"
-            raise FetchError(msg)
-        if root.is_file() and not zipfile.is_zipfile(root) and manifest.entry(root.name) is None:
-            # a single table file is fine (its name says which); anything else would fail every table
-            msg = f"{root} is not a zip archive (or wheel), nor a directory"
-            raise FetchError(msg)
-        return _LocalSource(root, recursive=True, action=IMPORTED)
-    base = mirror or os.environ.get(ENV_MIRROR) or manifest.url_base
-    scheme = urlsplit(base).scheme.lower()
-    if scheme in ("http", "https"):
-        return _HttpSource(base, timeout)
-    if scheme == "file":
-        root = Path(url2pathname(urlsplit(base).path))
-        if not root.is_dir():
-            msg = f"mirror {base}: {root} is not a directory"
-            raise FetchError(msg)
-        return _LocalSource(root, recursive=False, action=FETCHED)
-    msg = f"mirror {base!r}: expected an http://, https:// or file:// URL"
-    raise FetchError(msg)
+    return [_status_or_unreadable(entry, directory) for entry in entries]
 
 
 # --------------------------------------------------------------------------------------------------
@@ -397,6 +198,7 @@ def fetch_iter(
     retries: int = 3,
     backoff: float = 1.0,
     timeout: float = 30.0,
+    deadline: float | None = None,
 ) -> Iterator[FetchResult]:
     """Fetch the named tables (material names, IDs or file names; all when None) into the data dir.
 
@@ -405,14 +207,17 @@ def fetch_iter(
     http(s) or file:// base URL), else ``$EOSTOOL_MIRROR``, else the manifest's URL. A table already
     there and verified (or a known variant) is kept unless ``force``; one that differs is replaced
     only with ``force``. Transient network failures are retried ``retries`` times, waiting
-    ``backoff`` s, then twice that, and so on; ``timeout`` (s) bounds each network wait. A failure
-    is reported in its result and the other tables go on. Yields one result per table.
+    ``backoff`` s, then twice that, and so on; ``timeout`` (s) bounds each network wait and
+    ``deadline`` (s; default ``timeout`` + size / 20 kB/s) each whole download. A failure is
+    reported in its result and the other tables go on. Yields one result per table.
 
     Temporary files that a killed run left in the directory for these tables are removed first.
     """
     found = load_manifest(manifest)
     entries = list(found.entries) if names is None else found.select(names)
-    source = _make_source(mirror, from_path, found, timeout)
+    if from_path is None and mirror is None:
+        mirror = os.environ.get(ENV_MIRROR) or None
+    source = make_source(mirror, from_path, found, timeout, deadline)
     target_dir = data_dir(directory)
     remove_stale_parts(entries, target_dir)
     for entry in entries:
@@ -424,16 +229,39 @@ def fetch_iter(
 def stale_parts(entry: ManifestEntry, directory: str | Path | None = None) -> list[Path]:
     """The temporary files (``.<file>.<random>.part``) of ``entry``'s table in the data directory.
 
-    Fetching makes them through :func:`eostool.files.atomic_path` and deletes them
-    when it ends, even on an error or interruption, so any found before a fetch starts were left by
-    a run that was killed outright (SIGKILL, a crash, a power cut).
+    Fetching makes them through :func:`eostool.files.atomic_path`, holds an exclusive lock on them
+    while it writes and deletes them when it ends, even on an error or interruption. Those listed
+    here are nobody's (not locked): left by a run killed outright (SIGKILL, a crash, a power cut).
     """
     base = data_dir(directory)
     pattern = re.compile(rf"\.{re.escape(entry.file)}\.[^.]+\.part")
     try:
-        return sorted(p for p in base.iterdir() if pattern.fullmatch(p.name) and p.is_file())
+        found = sorted(p for p in base.iterdir() if pattern.fullmatch(p.name) and p.is_file())
     except OSError:  # no directory yet (or an unreadable one, which the fetch itself reports)
         return []
+    return [p for p in found if not _held(p)]
+
+
+def _held(path: Path) -> bool:
+    """Whether a live fetch owns ``path`` (holds its lock; it takes it right after making the file)."""
+    try:
+        with path.open("rb") as handle:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return True
+            fcntl.flock(handle, fcntl.LOCK_UN)
+    except OSError:
+        return True  # gone, or not ours to read: leave it
+    return False
+
+
+@contextlib.contextmanager
+def _locked(path: Path) -> Iterator[None]:
+    """Hold an exclusive lock on ``path`` (a temporary file this process writes) until the end."""
+    with path.open("rb") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
 
 
 def remove_stale_parts(entries: Iterable[ManifestEntry], directory: str | Path | None = None) -> list[Path]:
@@ -455,7 +283,7 @@ def remove_stale_parts(entries: Iterable[ManifestEntry], directory: str | Path |
 def _fetch_one(
     entry: ManifestEntry,
     target_dir: Path,
-    source: _Source,
+    source: Source,
     *,
     force: bool,
     progress: bool,
@@ -484,14 +312,19 @@ def _fetch_one(
     # KeyboardInterrupt and SystemExit (the command line turns SIGTERM into one).
     tmp: Path | None = None
     try:
-        with atomic_path(target, force=force) as tmp:
+        with atomic_path(target, force=force) as tmp, _locked(tmp):
             _transfer(source, entry, tmp, progress, retries, backoff)
             state = _check_content(entry, tmp, where)
             _check_structure(entry, tmp, where)
             tmp.chmod(0o644)  # mkstemp made it private; tables are meant to be shared and read
-    except _TransferError as err:
+    except TransferError as err:
         hint = _NETWORK_HINT if source.action == FETCHED else "check the --from source"
         msg = f"{entry.file}: {err}; {hint}"
+    except OutputError as err:
+        lost = _state_after(entry, target_dir)
+        if lost in (VERIFIED, VARIANT):  # another fetch of the same table finished first
+            return FetchResult(entry, target, PRESENT, lost, str(target))
+        msg = str(err)
     except EosToolError as err:
         msg = str(err)
     except OSError as err:
@@ -512,18 +345,18 @@ def _state_after(entry: ManifestEntry, target_dir: Path) -> str:
 
 
 def _transfer(
-    source: _Source, entry: ManifestEntry, tmp: Path, progress: bool, retries: int, backoff: float
+    source: Source, entry: ManifestEntry, tmp: Path, progress: bool, retries: int, backoff: float
 ) -> None:
     for attempt in range(retries + 1):
         try:
             source.retrieve(entry, tmp, progress)
             return
-        except _TransferError as err:
+        except TransferError as err:
             if not err.transient:
                 raise
             if attempt == retries:
                 msg = f"{err} (gave up after {attempt + 1} attempts)"
-                raise _TransferError(msg, True) from err
+                raise TransferError(msg, True) from err
             wait = backoff * 2**attempt
             logger.warning(
                 "%s: %s; retrying in %.3g s (attempt %d of %d)",

@@ -146,7 +146,7 @@ def manifest_from_dict(data: dict[str, Any], source: str = "<manifest>") -> Mani
 
 
 def _entry_from_dict(item: dict[str, Any], source: str) -> ManifestEntry:
-    file = str(item["file"])
+    file = _plain_file_name(item["file"], source)
     if "materials" in item:
         infos = []
         for named in item["materials"]:
@@ -170,6 +170,22 @@ def _entry_from_dict(item: dict[str, Any], source: str) -> ManifestEntry:
         Variant(int(v["size"]), _hex64(v["sha256"]), str(v.get("note", ""))) for v in item.get("variants", ())
     )
     return ManifestEntry(file, int(item["size"]), _hex64(item["sha256"]), found, fmt, variants)
+
+
+def _plain_file_name(value: Any, source: str) -> str:
+    """A manifest's file name must be a plain base name: fetching writes it inside the data directory."""
+    file = str(value)
+    plain = (
+        file not in ("", ".", "..")
+        and not file.startswith(".")
+        and not any(sep in file for sep in ("/", "\\", "\0"))
+        and all(ch.isprintable() for ch in file)
+        and file == file.strip()
+    )
+    if not plain:
+        msg = f"{source}: file name {file!r} is not a plain file name (no directories, no leading dot)"
+        raise FetchError(msg)
+    return file
 
 
 def _hex64(text: Any) -> str:
