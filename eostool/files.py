@@ -195,7 +195,9 @@ def _refuse_unsafe_target(path: Path, force: bool, inputs: Iterable[str | Path])
         msg = f"cannot write {path}: {err.strerror or err}"
         raise OutputError(msg) from err
     if stat.S_ISLNK(mode):
-        msg = f"{path} is a symbolic link; eostool does not write through links (remove it, or name its target)"
+        msg = (
+            f"{path} is a symbolic link; eostool does not write through links (remove it, or name its target)"
+        )
         raise OutputError(msg)
     if not stat.S_ISREG(mode):
         kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a device, FIFO or socket)"

@@ -204,18 +204,46 @@ def test_data_dir_comes_from_the_environment(server, manifest_file, tmp_path):
 
 
 @pytest.mark.parametrize(
-    "args",
+    ("args", "message"),
     [
-        [],
-        ["HM80_ice", "--all"],
-        ["--list", "--verify"],
-        ["--swift-params"],
-        ["HM80_ice", "--mirror", "http://127.0.0.1/", "--from", "."],
+        ([], "name the tables to fetch"),
+        (["HM80_ice", "--all"], "give NAMEs or --all, not both"),
+        (["--list", "--verify"], "--list and --verify cannot be combined"),
+        (["--swift-params"], "--swift-params needs material NAMEs"),
+        (
+            ["HM80_ice", "--mirror", "http://127.0.0.1/", "--from", "."],
+            "--mirror and --from cannot be combined",
+        ),
+        (["HM80_ice", "--timeout", "nan"], "'nan' is not a finite number"),
+        (["HM80_ice", "--timeout", "inf"], "'inf' is not a finite number"),
+        (["HM80_ice", "--timeout", "0"], "'0' is not > 0"),
+        (["HM80_ice", "--backoff", "inf"], "'inf' is not a finite number"),
+        (["HM80_ice", "--deadline", "-1"], "'-1' is not > 0"),
+        (["HM80_ice", "--mirror", "http://[::1"], "is not a valid URL"),
+        (["HM80_ice", "--mirror", "http://127.0.0.1:99999999/"], "is not a valid URL"),
+        (["HM80_ice", "--mirror", "ftp://example.org/"], "expected an http://, https:// or file:// URL"),
     ],
-    ids=["nothing", "names-and-all", "two-modes", "params-without-names", "mirror-and-from"],
+    ids=[
+        "nothing",
+        "names-and-all",
+        "two-modes",
+        "params-without-names",
+        "mirror-and-from",
+        "timeout-nan",
+        "timeout-inf",
+        "timeout-zero",
+        "backoff-inf",
+        "deadline-negative",
+        "mirror-bad-ipv6",
+        "mirror-bad-port",
+        "mirror-ftp",
+    ],
 )
-def test_misuse_exits_2(args):
-    assert run(*args).exit_code == 2
+def test_misuse_exits_2_and_says_why(args, message):
+    result = run(*args)
+    assert result.exit_code == 2
+    assert message in result.stderr
+    assert "Traceback" not in result.stderr
 
 
 def test_an_unknown_material_is_a_one_line_error():

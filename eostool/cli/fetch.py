@@ -3,16 +3,25 @@
 from __future__ import annotations
 
 import json
-import logging
 import sys
 from pathlib import Path
+from typing import Any
 
 import click
 
-from eostool.cli.options import is_quiet
+from eostool.cli.main import configure_logging
+from eostool.cli.options import FiniteFloat, MirrorURL, is_quiet
 from eostool.errors import FetchError
 from eostool.fetch import download as fetching
-from eostool.fetch.datadir import ENV_DATA_DIR, data_dir
+from eostool.fetch.datadir import ENV_DATA_DIR
+from eostool.fetch.run import FETCH, LIST, PARAMS, VERIFY, FetchOutcome, FetchRequest, run
+
+
+def _quiet(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    """``fetch -q`` is the group's ``-q``: only errors, through the logging cli.main configures."""
+    if value:
+        ctx.find_root().ensure_object(dict)["quiet"] = True
+        configure_logging(-1)
 
 
 @click.command("fetch")
@@ -33,6 +42,7 @@ from eostool.fetch.datadir import ENV_DATA_DIR, data_dir
 @click.option(
     "--mirror",
     metavar="URL",
+    type=MirrorURL(),
     default=None,
     help="Download from this base URL (http://, https:// or file://) instead of SWIFT's web storage "
     "(default: $EOSTOOL_MIRROR, else the manifest's URL).",
@@ -87,49 +97,44 @@ from eostool.fetch.datadir import ENV_DATA_DIR, data_dir
 )
 @click.option(
     "--backoff",
-    type=click.FloatRange(min=0),
+    type=FiniteFloat(0.0),
     default=1.0,
     show_default=True,
     help="Seconds before the first retry; doubled for each further one.",
 )
 @click.option(
     "--timeout",
-    type=click.FloatRange(min=0, min_open=True),
+    type=FiniteFloat(0.0, open_min=True),
     default=30.0,
     show_default=True,
     help="Seconds to wait for the server before giving up on it.",
 )
 @click.option(
-    "-q", "--quiet", is_flag=True, help="Only errors: no progress bars, no summary (as `eostool -q fetch`)."
+    "--deadline",
+    type=FiniteFloat(0.0, open_min=True),
+    default=None,
+    help="Seconds a whole download may take (default: the timeout plus 1 s per 20 kB of the table).",
+)
+@click.option(
+    "-q",
+    "--quiet",
+    is_flag=True,
+    callback=_quiet,
+    expose_value=False,
+    help="Only errors: no progress bars, no summary (as `eostool -q fetch`).",
 )
 @click.pass_context
-def fetch(
-    ctx: click.Context,
-    names: tuple[str, ...],
-    all_tables: bool,
-    directory: Path | None,
-    mirror: str | None,
-    from_path: Path | None,
-    force: bool,
-    list_mode: bool,
-    verify_mode: bool,
-    params_mode: bool,
-    output_format: str,
-    manifest: Path | None,
-    retries: int,
-    backoff: float,
-    timeout: float,
-    quiet: bool,
-) -> None:
+def fetch(ctx: click.Context, **options: Any) -> None:
     """Download SWIFT's EoS tables, prove they are the published files, and put them where every
     eostool command (and your SWIFT parameter file) finds them.
 
     NAME is a material name (ANEOS_iron), a SWIFT material ID (401) or a table file name
     (ANEOS_iron_S20.txt). Each file is downloaded to a temporary name, checked for size and
     SHA-256 against the manifest, read as a table, and only then renamed into place: a failed
-    download leaves nothing behind and never touches a good file. A table already there and
-    verified is not fetched again (--force fetches it anew). Known variants (the CMS19 and CD21
-    tables WoMa ships) are accepted and reported as such. Exit status 1 when any table failed.
+    download leaves nothing behind and never touches a good file. A download stops at the
+    published size and at its deadline; redirects to other hosts are not followed. A table already
+    there and verified is not fetched again (--force fetches it anew). Known variants (the CMS19
+    and CD21 tables WoMa ships) are accepted and reported as such. Exit status 1 when any table failed.
 
     \b
     $ eostool fetch ANEOS_iron HM80_ice
@@ -140,79 +145,65 @@ def fetch(
     $ eostool fetch --verify
     $ eostool fetch --swift-params ANEOS_iron Til_granite
     """
-    if quiet:  # as the group's -q: warnings (retries, missing tables) are silenced too
-        logger = logging.getLogger("eostool")
-        logger.setLevel(max(logger.getEffectiveLevel(), logging.ERROR))
-    quiet = quiet or is_quiet(ctx)
-    modes = [
-        flag
-        for flag, on in (("--list", list_mode), ("--verify", verify_mode), ("--swift-params", params_mode))
-        if on
-    ]
+    quiet = is_quiet(ctx)
+    request = _request(options, progress=not quiet and sys.stderr.isatty())
+    outcome = run(request, on_result=lambda result: _report(result, quiet))
+    if request.mode in (LIST, VERIFY):
+        _show_statuses(outcome.statuses, options["output_format"], outcome.data_dir)
+    elif request.mode == PARAMS:
+        click.echo("\n".join(["EoS:", *(f"    {line}" for line in outcome.params_lines)]))
+    elif not quiet:
+        _summary(outcome)
+    if outcome.error:
+        raise FetchError(outcome.error)
+
+
+def _request(options: dict[str, Any], progress: bool) -> FetchRequest:
+    """The library request of the parsed options; misuse (incompatible options) is a UsageError."""
+    modes = [flag for flag, key in _MODE_FLAGS if options[key]]
     if len(modes) > 1:
         msg = f"{' and '.join(modes)} cannot be combined"
         raise click.UsageError(msg)
+    names, all_tables = options["names"], options["all_tables"]
+    mode = {"--list": LIST, "--verify": VERIFY, "--swift-params": PARAMS}.get(
+        modes[0] if modes else "", FETCH
+    )
     if names and all_tables:
         raise click.UsageError("give NAMEs or --all, not both")
-    if mirror is not None and from_path is not None:
+    if options["mirror"] is not None and options["from_path"] is not None:
         raise click.UsageError("--mirror and --from cannot be combined")
-    selected = list(names) if names else None
-    if list_mode or verify_mode:
-        statuses = fetching.list_tables(selected, directory=directory, manifest=manifest)
-        if verify_mode and selected is None:
-            statuses = [s for s in statuses if s.state != fetching.MISSING]
-            if not statuses:
-                msg = "no tables in the data directory to verify; run `eostool fetch --all`"
-                raise FetchError(msg)
-        _show_statuses(statuses, output_format, data_dir(directory))
-        if verify_mode:
-            _verify_outcome(statuses)
-        return
-    if params_mode:
-        if selected is None and not all_tables:
-            raise click.UsageError("--swift-params needs material NAMEs (or --all)")
-        if selected is None:
-            loaded = fetching.load_manifest(manifest)
-            selected = [e.name for e in loaded.entries]
-        lines = fetching.swift_params_lines(selected, directory)  # every name resolves, or nothing is printed
-        click.echo("\n".join(["EoS:", *(f"    {line}" for line in lines)]))
-        return
-    if selected is None and not all_tables:
+    if mode == PARAMS and not names and not all_tables:
+        raise click.UsageError("--swift-params needs material NAMEs (or --all)")
+    if mode == FETCH and not names and not all_tables:
         raise click.UsageError("name the tables to fetch (material, ID or file name) or use --all")
-    progress = not quiet and sys.stderr.isatty()
-    results = []
-    for result in fetching.fetch_iter(
-        selected,
-        directory=directory,
-        manifest=manifest,
-        mirror=mirror,
-        from_path=from_path,
-        force=force,
+    keys = ("directory", "manifest", "mirror", "from_path", "force", "retries", "backoff", "timeout")
+    return FetchRequest(
+        mode,
+        tuple(names),
+        all_tables,
         progress=progress,
-        retries=retries,
-        backoff=backoff,
-        timeout=timeout,
-    ):
-        results.append(result)
-        _report(result, quiet)
-    failed = [r for r in results if not r.ok]
-    if not quiet:
-        labels = {
-            fetching.FETCHED: "fetched",
-            fetching.IMPORTED: "imported",
-            fetching.PRESENT: "already present",
-            fetching.FAILED: "failed",
-        }
-        parts = [
-            f"{n} {label}"
-            for action, label in labels.items()
-            if (n := sum(r.action == action for r in results))
-        ]
-        where = data_dir(directory)
-        click.echo(f"eostool fetch: {', '.join(parts) or 'nothing to do'}; tables in {where}", err=True)
-    if failed:
-        msg = f"{len(failed)} of {len(results)} tables failed: " + ", ".join(r.entry.file for r in failed)
-        raise FetchError(msg)
+        deadline=options["deadline"],
+        **{k: options[k] for k in keys},
+    )
+
+
+_MODE_FLAGS = (("--list", "list_mode"), ("--verify", "verify_mode"), ("--swift-params", "params_mode"))
+
+
+def _summary(outcome: FetchOutcome) -> None:
+    labels = {
+        fetching.FETCHED: "fetched",
+        fetching.IMPORTED: "imported",
+        fetching.PRESENT: "already present",
+        fetching.FAILED: "failed",
+    }
+    results = outcome.results
+    parts = [
+        f"{n} {label}" for action, label in labels.items() if (n := sum(r.action == action for r in results))
+    ]
+    click.echo(
+        f"eostool fetch: {', '.join(parts) or 'nothing to do'}; tables in {outcome.data_dir}", err=True
+    )
 
 
 def _report(result: fetching.FetchResult, quiet: bool) -> None:
@@ -237,6 +228,7 @@ def _show_statuses(statuses: list[fetching.TableStatus], output_format: str, whe
                 "size": s.entry.size,
                 "state": s.state,
                 "path": str(s.path),
+                **({"message": s.message} if s.message else {}),
             }
             for s in statuses
         ]
@@ -260,6 +252,8 @@ def _show_statuses(statuses: list[fetching.TableStatus], output_format: str, whe
 
 
 def _state_text(status: fetching.TableStatus) -> str:
+    if status.state == fetching.UNREADABLE:
+        return f"unreadable: {status.message}"
     if status.path.name.endswith(".gz") and status.state != fetching.MISSING:
         return f"{status.state} (gzip)"
     return status.state
@@ -270,14 +264,3 @@ def _human_size(size: int) -> str:
         if size >= scale:
             return f"{size / scale:.1f} {unit}"
     return f"{size} B"
-
-
-def _verify_outcome(statuses: list[fetching.TableStatus]) -> None:
-    bad = [s for s in statuses if s.state == fetching.MODIFIED]
-    missing = [s for s in statuses if s.state == fetching.MISSING]
-    if bad:
-        msg = "modified (not the published file): " + ", ".join(s.entry.file for s in bad)
-        raise FetchError(msg + "; fetch them anew with --force")
-    if missing:
-        msg = "missing: " + ", ".join(s.entry.file for s in missing)
-        raise FetchError(msg + "; run `eostool fetch` for them")

@@ -84,3 +84,40 @@ precision_option = click.option(
     help="Tables: float32 computes as SWIFT does (the default, its numbers to the last digit); "
     "float64 runs the same algorithm in double precision.",
 )
+
+
+class FiniteFloat(click.ParamType):
+    """A finite float (no nan, no inf) of at least ``minimum`` (``open`` excludes it)."""
+
+    name = "float"
+
+    def __init__(self, minimum: float = 0.0, *, open_min: bool = False):
+        self.minimum = minimum
+        self.open_min = open_min
+
+    def convert(self, value: object, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        try:
+            number = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if number != number or number in (float("inf"), float("-inf")):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        if number < self.minimum or (self.open_min and number == self.minimum):
+            bound = ">" if self.open_min else ">="
+            self.fail(f"{value!r} is not {bound} {self.minimum:g}", param, ctx)
+        return number
+
+
+class MirrorURL(click.ParamType):
+    """An http://, https:// or file:// base URL, checked for form (host, port) when parsed."""
+
+    name = "url"
+
+    def convert(self, value: object, param: click.Parameter | None, ctx: click.Context | None) -> str:
+        from eostool.errors import FetchError
+        from eostool.fetch.sources import check_url
+
+        try:
+            return check_url(str(value))
+        except FetchError as err:
+            self.fail(str(err).removeprefix("mirror "), param, ctx)

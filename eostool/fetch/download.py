@@ -47,7 +47,7 @@ from eostool.fetch.manifest import (
     default_manifest_path,
     load_manifest,
 )
-from eostool.fetch.sources import FETCHED, IMPORTED, Source, TransferError, make_source, redact
+from eostool.fetch.sources import FETCHED, IMPORTED, Source, TransferError, make_source
 
 UNREADABLE = "unreadable"
 
@@ -58,12 +58,12 @@ __all__ = [
     "MISSING",
     "MODIFIED",
     "PRESENT",
+    "UNREADABLE",
     "VARIANT",
     "VERIFIED",
     "FetchResult",
     "Manifest",
     "ManifestEntry",
-    "UNREADABLE",
     "TableStatus",
     "default_manifest_path",
     "fetch",

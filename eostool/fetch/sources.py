@@ -193,7 +193,11 @@ def classify(err: Exception, url: str) -> TransferError:
         return TransferError(f"cannot resolve the host name {host}", False)
     if any(isinstance(c, urllib3.exceptions.NewConnectionError) for c in causes):
         return TransferError(f"cannot connect to {host} (refused or no route)", False)
-    dropped = (requests.ConnectionError, requests.exceptions.ChunkedEncodingError, urllib3.exceptions.ProtocolError)
+    dropped = (
+        requests.ConnectionError,
+        requests.exceptions.ChunkedEncodingError,
+        urllib3.exceptions.ProtocolError,
+    )
     if isinstance(err, dropped):
         return TransferError(f"connection to {host} dropped ({_innermost(causes)})", True)
     if isinstance(err, requests.exceptions.ContentDecodingError):
