@@ -150,13 +150,16 @@ def read_points_csv(
     Returns the two numeric columns, every other column as text, and the header's column order.
     Errors name the file and line.
     """
+    from eostool.files import read_bytes
+
     path = Path(path)
+    data = read_bytes(path)  # regular files only, capped; errors name the file
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as err:
-        msg = f"cannot read points file: {err.strerror or err}"
-        raise FormatError(msg, path) from err
-    rows = list(csv.reader(io.StringIO(text)))
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        msg = f"not UTF-8 text (byte 0x{data[err.start]:02x}); save the points file as UTF-8"
+        raise FormatError(msg, path, data.count(b"\n", 0, err.start) + 1) from None
+    rows, starts = _csv_records(text, path)
     while rows and not any(cell.strip() for cell in rows[-1]):
         rows.pop()
     if not rows:
@@ -172,17 +175,34 @@ def read_points_csv(
         raise FormatError(msg, path, 1)
     if len(rows) == 1:
         raise FormatError("no points after the header row", path, 2)
-    for line_no, row in enumerate(rows[1:], start=2):
+    for line_no, row in zip(starts[1:], rows[1:], strict=False):
         if len(row) != len(header):
             msg = f"expected {len(header)} columns as in the header, found {len(row)}"
             raise FormatError(msg, path, line_no)
     columns = dict(zip(header, (list(c) for c in zip(*rows[1:], strict=True)), strict=True))
     second = "u" if "u" in header else "T"
-    numeric = {name: _numeric_column(name, columns.pop(name), path) for name in ("rho", second)}
+    numeric = {name: _numeric_column(name, columns.pop(name), path, starts[1:]) for name in ("rho", second)}
     return numeric, columns, header
 
 
-def _numeric_column(name: str, cells: list[str], path: Path) -> NDArray[np.float64]:
+def _csv_records(text: str, path: Path) -> tuple[list[list[str]], list[int]]:
+    """The CSV records of ``text`` and the line each starts on (a quoted field may span lines)."""
+    reader = csv.reader(io.StringIO(text))
+    rows: list[list[str]] = []
+    starts: list[int] = []
+    end = 0  # the line the previous record ended on
+    try:
+        for row in reader:
+            rows.append(row)
+            starts.append(end + 1)
+            end = reader.line_num
+    except csv.Error as err:
+        msg = f"not valid CSV ({err})"
+        raise FormatError(msg, path, reader.line_num) from None
+    return rows, starts
+
+
+def _numeric_column(name: str, cells: list[str], path: Path, lines: list[int]) -> NDArray[np.float64]:
     """A column of a points file as floats; the first bad cell is an error naming its line."""
     try:
         values = np.asarray(cells, dtype=np.float64)
@@ -192,13 +212,13 @@ def _numeric_column(name: str, cells: list[str], path: Path) -> NDArray[np.float
                 float(cell)
             except ValueError:
                 msg = f"column {name}: {cell.strip()!r} is not a number"
-                raise FormatError(msg, path, i + 2) from None
+                raise FormatError(msg, path, lines[i]) from None
         raise
     try:
         check_domain(name, values, where=f"column {name}")
     except ValueError as err:
         bad = ~np.isfinite(values) | (values < 0) | ((values <= 0) if name == "rho" else False)
-        raise FormatError(str(err), path, int(np.flatnonzero(bad)[0]) + 2) from None
+        raise FormatError(str(err), path, lines[int(np.flatnonzero(bad)[0])]) from None
     return values
 
 

@@ -303,7 +303,8 @@ def plot(
                 for name in group
             ]
             fig = _draw(figures, kind, sources, title, options)
-        figures.save_figure(fig, path, dpi=dpi, force=force)
+        used = [p for p in [*group, table] if p is not None]
+        figures.save_figure(fig, path, dpi=dpi, force=force, inputs=used)
         if not is_quiet(ctx):
             click.echo(f"wrote {path}", err=True)
 

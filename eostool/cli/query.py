@@ -169,7 +169,8 @@ def query(
     if output is None:
         click.echo(text, nl=False)
         return
-    with atomic_path(output, force=force) as tmp:
+    used = [p for p in (table, input_path, Path(material)) if p is not None]
+    with atomic_path(output, force=force, inputs=used) as tmp:
         tmp.write_text(text, encoding="utf-8")
     points = "point" if len(result) == 1 else "points"
     click.echo(f"wrote {len(result)} {points} to {output}", err=True)

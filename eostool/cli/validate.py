@@ -245,7 +245,7 @@ def validate(
         click.echo(text, nl=False, color=bool(color))
     else:
         try:
-            with atomic_path(output, force=force) as tmp:
+            with atomic_path(output, force=force, inputs=files) as tmp:
                 tmp.write_text(text, encoding="utf-8")
         except (EosToolError, OSError) as err:  # e.g. it appeared meanwhile: could not run, not "errors"
             click.echo(f"eostool: error: cannot write the report: {err}", err=True)

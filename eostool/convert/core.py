@@ -301,7 +301,7 @@ def convert_file(source: str | Path, output: str | Path, options: ConvertOptions
         raise OutputExistsError(msg)
     obj, source_format = read_source(source)
     table, fmt, notes = coerce(obj, options.to, options)
-    write_table(table, output, fmt, force=options.force)
+    write_table(table, output, fmt, force=options.force, inputs=[source])
     for note in notes:
         log.warning("%s", note)
     return Outcome(source, output, CONVERTED, source_format=source_format, target_format=fmt)

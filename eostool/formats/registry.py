@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import gzip
 import importlib
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -117,10 +117,19 @@ def read_table(path: str | Path, format: str | None = None, **options: Any) -> A
     return spec.read(path, **options)
 
 
-def write_table(table: Any, path: str | Path, format: str, *, force: bool = False, **options: Any) -> Path:
+def write_table(
+    table: Any,
+    path: str | Path,
+    format: str,
+    *,
+    force: bool = False,
+    inputs: Iterable[str | Path] = (),
+    **options: Any,
+) -> Path:
     """Write ``table`` to ``path`` in ``format`` via a temporary name renamed into place.
 
-    An existing file is replaced only with ``force``; a failed write leaves nothing behind. A name
+    An existing file is replaced only with ``force``, never when it is one of ``inputs`` (see
+    :func:`eostool.files.atomic_path`); a failed write leaves nothing behind. A name
     ending in ``.gz`` is written gzip-compressed (the text formats; eostool reads them back as they are).
     """
     spec = get(format)
@@ -131,7 +140,7 @@ def write_table(table: Any, path: str | Path, format: str, *, force: bool = Fals
     if compress and spec.name == "hdf5":
         msg = "HDF5 files are compressed inside; name the output .h5, not .gz"
         raise FormatError(msg, path)
-    with atomic_path(path, force=force) as tmp:
+    with atomic_path(path, force=force, inputs=inputs) as tmp:
         spec.write(table, tmp, **options)
         if compress:  # text formats: write plain, then gzip in place of it
             tmp.write_bytes(gzip.compress(tmp.read_bytes(), compresslevel=6, mtime=0))

@@ -656,12 +656,19 @@ def figure_type(path: str | Path) -> str:
     return suffix
 
 
-def save_figure(fig: Figure, path: str | Path, *, dpi: int = DEFAULT_DPI, force: bool = False) -> Path:
+def save_figure(
+    fig: Figure,
+    path: str | Path,
+    *,
+    dpi: int = DEFAULT_DPI,
+    force: bool = False,
+    inputs: Sequence[str | Path] = (),
+) -> Path:
     """Write ``fig`` to ``path`` (type from the suffix) via a temporary name renamed into place;
     an existing file is replaced only with ``force``. SVG and PDF carry no date, so that drawing the
     same figure again gives the same file."""
     kind = figure_type(path)
     metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(kind)
-    with atomic_path(path, force=force) as tmp:
+    with atomic_path(path, force=force, inputs=inputs) as tmp:  # never over an input
         fig.savefig(tmp, format=kind, dpi=dpi, metadata=metadata)
     return Path(path)

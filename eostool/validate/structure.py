@@ -12,12 +12,11 @@ where.
 from __future__ import annotations
 
 import datetime
-import gzip
 import re
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from eostool.errors import FormatError
 from eostool.validate.body import (
     MAX_LISTED,
     Scan,
@@ -51,8 +50,14 @@ class RawFile:
 
 def read_raw(path: Path) -> RawFile:
     """The bytes of ``path``; unreadable, empty or corrupt-gzip files become ``format`` findings."""
+    from eostool.files import gunzip, read_limited, require_regular_file
+
     try:
-        data = path.read_bytes()
+        require_regular_file(path)
+        with path.open("rb") as handle:
+            data = read_limited(handle, path)
+    except FormatError as err:  # not a regular file, or larger than the cap
+        return RawFile(None, [_fatal(f"cannot read the file: {err.reason}")], readable=False)
     except OSError as err:
         reason = "is a directory" if path.is_dir() else (err.strerror or str(err))
         return RawFile(None, [_fatal(f"cannot read the file: {reason}")], readable=False)
@@ -60,9 +65,9 @@ def read_raw(path: Path) -> RawFile:
     gzipped = data[:2] == GZIP_MAGIC
     if gzipped:
         try:
-            data = gzip.decompress(data)
-        except (OSError, EOFError, zlib.error) as err:
-            msg = f"the file starts like gzip but does not decompress ({err}); is it truncated?"
+            data = gunzip(data, path)
+        except FormatError as err:
+            msg = f"the file starts like gzip but does not decompress: {err.reason}"
             return RawFile(None, [_fatal(msg)], gzipped=True)
         findings.append(
             Finding(
