@@ -24,7 +24,7 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO
 
-from eostool.errors import FormatError, OutputError, OutputExistsError
+from eostool.errors import FormatError, InputError, OutputError, OutputExistsError
 
 HEAD_BYTES = 4096
 GZIP_MAGIC = b"\x1f\x8b"
@@ -100,6 +100,15 @@ def check_claimed_size(
             f"but the file has only {_human(available)}"
         )
         raise FormatError(msg, path, line)
+
+
+def check_allocation(count: int, bytes_per_item: int, what: str) -> None:
+    """Refuse to allocate ``count`` items of ``bytes_per_item`` bytes when that exceeds
+    :func:`max_bytes`; raises :class:`InputError` saying ``what`` and how to raise the limit."""
+    limit = max_bytes()
+    if count * bytes_per_item > limit:
+        msg = f"{what}: {count} points need about {_human(count * bytes_per_item)}, {limit_message(limit)}"
+        raise InputError(msg)
 
 
 def require_regular_file(path: str | Path) -> None:

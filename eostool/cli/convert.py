@@ -83,7 +83,7 @@ def _spec(text: str | None, spacing: str, hint: str) -> conv.GridSpec | None:
 @click.option("--dry-run", is_flag=True, help="List what would be converted, skipped or fail; write nothing.")
 @click.option(
     "--material-id",
-    type=int,
+    type=click.IntRange(1, 99999),  # the 6-column field of a LANL header card (a blank, 5 digits)
     default=None,
     help="LANL material ID: which material of a multi-material LANL file to convert, or the "
     "ID to give a LANL output.",

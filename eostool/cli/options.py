@@ -121,3 +121,13 @@ class MirrorURL(click.ParamType):
             return check_url(str(value))
         except FetchError as err:
             self.fail(str(err).removeprefix("mirror "), param, ctx)
+
+
+# --gamma, checked by click: a finite number > 1, as the ideal gas needs (misuse, exit 2). It replaces
+# the plain float option above; kept here, at the end, to stay clear of other edits to this file.
+gamma_option = click.option(
+    "--gamma",
+    type=FiniteFloat(1.0, open_min=True),
+    default=None,
+    help="Adiabatic index of the ideal gas, > 1 (default 5/3).",
+)

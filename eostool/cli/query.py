@@ -19,7 +19,7 @@ from eostool.cli.options import (
     precision_option,
 )
 from eostool.errors import OutputExistsError
-from eostool.files import atomic_path
+from eostool.files import atomic_path, check_allocation
 from eostool.query import RENDERERS, QueryResult, check_domain, evaluate_points, parse_values, read_points_csv
 
 
@@ -123,6 +123,7 @@ def query(
         extra, order = {}, None
         second, values = ("u", u) if u is not None else ("T", T)
         if grid:
+            check_allocation(rho.size * values.size, 256, f"the grid of rho and {second}")
             rho, values = (a.ravel() for a in np.meshgrid(rho, values, indexing="ij"))
         elif rho.size != values.size and 1 not in (rho.size, values.size):
             msg = (

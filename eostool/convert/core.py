@@ -288,6 +288,10 @@ def _resample(table: SesameTable, options: ConvertOptions) -> HM80Table:
         raise UnsupportedError(hm80_material_needed("resampling a SESAME-style table onto an HM80 grid"))
     log_rho = uniform_log_grid(*options.rho_grid) if options.rho_grid else None
     log_u = uniform_log_grid(*options.u_grid) if options.u_grid else None
+    from eostool.files import check_allocation
+
+    nodes = (len(log_rho) if log_rho is not None else 1) * (len(log_u) if log_u is not None else 1)
+    check_allocation(nodes, 8 * 16, "the HM80 grid to resample onto")
     return resample_to_hm80(
         table, log_rho, log_u, material=options.hm80_material, version_date=options.version_date
     )
@@ -344,6 +348,10 @@ def tabulate_material(
         if chosen is None:
             raise UnsupportedError(hm80_material_needed(f"tabulating {material or eos.name} on an HM80 grid"))
         options = replace(options, hm80_material=chosen)
+    from eostool.files import check_allocation
+
+    grid_nodes = len(rho_T[0]) * len(rho_T[1]) if rho_T is not None else hm80_grid[0][2] * hm80_grid[1][2]  # type: ignore[index]
+    check_allocation(int(grid_nodes), 8 * 16, "the grid to tabulate")  # 4 quantities and their work arrays
     if rho_T is not None:
         table = tabulate_rho_T(
             eos, round_grid(rho_T[0]), round_grid(rho_T[1]), material, version_date=version_date
