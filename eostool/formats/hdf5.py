@@ -27,8 +27,8 @@ import h5py
 import numpy as np
 
 from eostool import materials
-from eostool.errors import FormatError, MaterialError
-from eostool.files import GZIP_MAGIC, read_bytes
+from eostool.errors import FormatError, InputError, MaterialError
+from eostool.files import GZIP_MAGIC, check_allocation, read_bytes
 from eostool.formats.registry import FormatSpec
 from eostool.model import HM80Table, SesameTable
 
@@ -82,10 +82,16 @@ def _write_common(f: h5py.File, layout: str, table: SesameTable | HM80Table) -> 
     f.attrs["material"] = table.material or ""
     f.attrs["material_id"] = np.int64(_material_id(table.material))
     f.attrs["version_date"] = np.int64(table.version_date)
-    f.attrs.create("header", np.array(list(table.header), dtype=object), dtype=h5py.string_dtype())
+    header = np.array([_utf8(line) for line in table.header], dtype=object)
+    f.attrs.create("header", header, dtype=h5py.string_dtype())
     provenance = f.create_group("provenance")
     for key, value in table.meta.items():
-        provenance.attrs[str(key)] = str(value)
+        provenance.attrs[_utf8(key)] = _utf8(value)
+
+
+def _utf8(value: Any) -> str:
+    """A string HDF5 can store as UTF-8: undecodable bytes of a file name (surrogates) become \\xNN."""
+    return str(value).encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
 
 
 def _dataset(f: h5py.File, name: str, values: Any, units: str, description: str) -> h5py.Dataset:
@@ -187,6 +193,10 @@ def _array(f: h5py.File, name: str, path: Path, ndim: int) -> np.ndarray:
     if item.ndim != ndim:
         msg = f"dataset {name!r} has {item.ndim} dimensions, expected {ndim}"
         raise FormatError(msg, path)
+    if item.dtype.kind not in "fiu":
+        msg = f"dataset {name!r} holds {item.dtype} data, expected numbers"
+        raise FormatError(msg, path)
+    check_allocation(int(item.size), 8, f"{path}: dataset {name!r}")
     return np.asarray(item[()], dtype=np.float64)
 
 
@@ -239,8 +249,20 @@ def _read_hm80(f: h5py.File, path: Path) -> HM80Table:
 
 
 def read(path: str | Path) -> SesameTable | HM80Table:
-    """Read an eostool HDF5 table (plain or gzip); any other HDF5 file is a FormatError."""
+    """Read an eostool HDF5 table (plain or gzip); any other HDF5 file is a FormatError, as is one
+    whose datasets or attributes are not what the layout says (strings, compounds, link loops)."""
     path = Path(path)
+    try:
+        return _read(path)
+    except InputError as err:  # a dataset too large to load
+        raise FormatError(str(err).removeprefix(f"{path}: "), path) from err
+    except (KeyError, ValueError, TypeError, RuntimeError, OSError, UnicodeDecodeError) as err:
+        reason = " ".join(str(err).split()) or type(err).__name__
+        msg = f"malformed eostool HDF5 file ({type(err).__name__}: {reason})"
+        raise FormatError(msg, path) from err
+
+
+def _read(path: Path) -> SesameTable | HM80Table:
     with _open(path) as f:
         layout = f.attrs.get("eostool_layout")
         if isinstance(layout, bytes):
