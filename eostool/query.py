@@ -289,3 +289,24 @@ def render_table(result: QueryResult) -> str:
 
 
 RENDERERS = {"table": render_table, "csv": render_csv, "json": render_json}
+
+
+def table_non_finite(eos: object) -> str | None:
+    """Where the table behind ``eos`` holds inf or NaN (as validate reports it), or None: e.g.
+    ``P[1, 0] is nan (3 non-finite values in u, P)``. Analytic materials have no table: None."""
+    table = getattr(eos, "table", None)
+    if table is None:
+        return None
+    names = [n for n in ("rho", "T", "u", "P", "c", "s") if isinstance(getattr(table, n, None), np.ndarray)]
+    first, count, where = None, 0, []
+    for name in names:
+        values = getattr(table, name)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            index = tuple(int(i) for i in np.argwhere(bad)[0])
+            first = first or f"{name}[{', '.join(map(str, index))}] is {values[index]}"
+            count += int(bad.sum())
+            where.append(name)
+    if first is None:
+        return None
+    return f"{first} ({count} non-finite value{'s' if count != 1 else ''} in {', '.join(where)})"

@@ -20,7 +20,15 @@ from eostool.cli.options import (
 )
 from eostool.errors import OutputExistsError
 from eostool.files import atomic_path, check_allocation
-from eostool.query import RENDERERS, QueryResult, check_domain, evaluate_points, parse_values, read_points_csv
+from eostool.query import (
+    RENDERERS,
+    QueryResult,
+    check_domain,
+    evaluate_points,
+    parse_values,
+    read_points_csv,
+    table_non_finite,
+)
 
 
 def _values(ctx: click.Context, param: click.Parameter, text: str | None) -> np.ndarray | None:
@@ -163,6 +171,9 @@ def query(
     )
     result.extra, result.order = extra, order
     _warn_about_non_finite(result, eos)
+    if (where := table_non_finite(eos)) is not None:
+        source = getattr(eos.table, "meta", {}).get("source", eos.name)  # type: ignore[attr-defined]
+        logging.getLogger("eostool").warning("%s: the table has non-finite values: %s", source, where)
     if fmt is None:
         suffix = output.suffix.lower() if output is not None else ""
         fmt = {".csv": "csv", ".json": "json"}.get(suffix, "table")
