@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -241,6 +242,7 @@ def validate(
         strict=strict,
         quiet=is_quiet(ctx),
     )
+    text = _valid_text(text, output_format)
     if output is None:
         click.echo(text, nl=False, color=bool(color))
     else:
@@ -256,3 +258,15 @@ def validate(
             err=True,
         )
     ctx.exit(exit_status(reports, strict))
+
+
+_XML_FORBIDDEN = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f]")
+
+
+def _valid_text(text: str, output_format: str) -> str:
+    """The report as valid UTF-8: bytes of file names that are not UTF-8 (surrogates) become
+    ``\\xNN``, and in JUnit XML so do the control characters XML 1.0 cannot hold at all."""
+    text = text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+    if output_format == "junit":
+        text = _XML_FORBIDDEN.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+    return text

@@ -421,6 +421,14 @@ def swift_params_lines(names: Iterable[str | int], directory: str | Path | None 
     looked up before anything is said, so an unknown one raises :class:`MaterialError` alone.
     """
     base = data_dir(directory)
+    text = str(Path(os.path.abspath(base)))
+    if any(not ch.isprintable() for ch in text) or "#" in text:
+        # a line break would inject parameter lines; SWIFT's parser reads '#' as a comment
+        msg = (
+            f"the data directory {text!r} has a line break, control character or '#', which a "
+            "SWIFT parameter file cannot hold; use another --dir"
+        )
+        raise FetchError(msg)
     chosen = list({info.id: info for info in map(materials.lookup, names)}.values())
     lines: list[str] = []
     for info in chosen:
