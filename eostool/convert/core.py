@@ -21,6 +21,7 @@ import glob
 import itertools
 import logging
 import re
+import signal
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field, replace
@@ -573,8 +574,9 @@ def run_batch(
             if on_result is not None:
                 on_result(results[i])
     else:
-        with ProcessPoolExecutor(max_workers=min(jobs, len(todo))) as pool:
-            futures = {pool.submit(run_one, plan[i], options): i for i in todo}
+        pool = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), initializer=_worker_signals)
+        try:
+            futures = {pool.submit(_run_in_worker, plan[i], options): i for i in todo}
             for future in as_completed(futures):
                 i = futures[future]
                 try:
@@ -583,7 +585,45 @@ def run_batch(
                     results[i] = replace(plan[i], status=FAILED, reason=_reason(err, plan[i].source))
                 if on_result is not None:
                     on_result(results[i])
+        except BaseException:  # Ctrl-C or SIGTERM: schedule nothing more, and end the workers
+            _stop_workers(pool)
+            raise
+        pool.shutdown(wait=True)
     return [r for r in results if r is not None]
+
+
+_STOPPING = False
+
+
+def _worker_signals() -> None:
+    """In a batch worker: Ctrl-C is the parent's to handle; SIGTERM (sent by the parent when it
+    stops) ends the current file through its ``finally`` blocks and skips the queued ones."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def stop(signum: int, frame: Any) -> None:
+        global _STOPPING
+        _STOPPING = True
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, stop)
+
+
+def _run_in_worker(item: Outcome, options: ConvertOptions) -> Outcome:
+    if _STOPPING:
+        return replace(item, status=FAILED, reason="interrupted")
+    return run_one(item, options)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and SIGTERM the workers, then wait for them to end."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # shutdown forgets them
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            process.terminate()
+    for process in processes:
+        with contextlib.suppress(OSError, ValueError, AttributeError, AssertionError):
+            process.join(timeout=10)
 
 
 def summarise(outcomes: Sequence[Outcome], *, dry_run: bool = False) -> tuple[str, list[str]]:
