@@ -200,6 +200,9 @@ def _refuse_unsafe_target(path: Path, force: bool, inputs: Iterable[str | Path])
         mode = os.lstat(path).st_mode
     except FileNotFoundError:
         return
+    except NotADirectoryError as err:
+        msg = f"cannot write {path}: {_file_in_the_way(path)} is not a directory"
+        raise OutputError(msg) from err
     except OSError as err:
         msg = f"cannot write {path}: {err.strerror or err}"
         raise OutputError(msg) from err
@@ -222,12 +225,19 @@ def _refuse_unsafe_target(path: Path, force: bool, inputs: Iterable[str | Path])
         raise OutputExistsError(msg)
 
 
+def _file_in_the_way(path: Path) -> Path:
+    """The nearest ancestor of ``path`` that exists but is not a directory (or its parent)."""
+    for parent in reversed(path.parents):
+        if parent.exists() and not parent.is_dir():
+            return parent
+    return path.parent
+
+
 def _make_parent(path: Path) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-    except FileExistsError as err:
-        blocker = Path(err.filename) if err.filename else path.parent
-        msg = f"cannot write {path}: {blocker} is not a directory"
+    except (FileExistsError, NotADirectoryError) as err:
+        msg = f"cannot write {path}: {_file_in_the_way(path)} is not a directory"
         raise OutputError(msg) from err
     except OSError as err:
         msg = f"cannot write {path}: cannot make {path.parent}: {err.strerror or err}"
@@ -256,6 +266,9 @@ def atomic_path(
     _make_parent(path)
     try:
         fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    except NotADirectoryError as err:
+        msg = f"cannot write {path}: {_file_in_the_way(path)} is not a directory"
+        raise OutputError(msg) from err
     except OSError as err:
         msg = f"cannot write {path}: {err.strerror or err}"
         raise OutputError(msg) from err

@@ -93,7 +93,7 @@ def test_a_404_exits_1_with_a_hint_and_fetches_the_rest(server, manifest_file, d
     assert result.exit_code == 1
     assert "eostool: error: HM80_ice.txt: HTTP 404" in result.stderr
     assert "--mirror URL" in result.stderr
-    assert "1 of 2 tables failed: HM80_ice.txt" in result.stderr
+    assert "1 failed (HM80_ice.txt)" in result.stderr
     assert listing(dest) == ["SESAME_iron_2140.txt"]
 
 

@@ -154,6 +154,8 @@ def fetch(ctx: click.Context, **options: Any) -> None:
         click.echo("\n".join(["EoS:", *(f"    {line}" for line in outcome.params_lines)]))
     elif not quiet:
         _summary(outcome)
+    if outcome.error and request.mode == FETCH:
+        ctx.exit(1)  # each failed table has had its error line, and the summary names them
     if outcome.error:
         raise FetchError(outcome.error)
 
@@ -201,6 +203,9 @@ def _summary(outcome: FetchOutcome) -> None:
     parts = [
         f"{n} {label}" for action, label in labels.items() if (n := sum(r.action == action for r in results))
     ]
+    failed = [r.entry.file for r in results if not r.ok]
+    if failed:
+        parts[-1] += f" ({', '.join(failed)})"
     click.echo(
         f"eostool fetch: {', '.join(parts) or 'nothing to do'}; tables in {outcome.data_dir}", err=True
     )

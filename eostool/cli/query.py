@@ -140,11 +140,12 @@ def query(
             )
             raise click.UsageError(msg)
         rho, values = np.broadcast_arrays(rho, values)
+    output = None if output is not None and str(output) == "-" else output  # -o - is stdout
     if output is not None and output.exists() and not force:
         msg_0 = f"{output} exists; use --force to overwrite it"
         raise OutputExistsError(msg_0)  # before any work is done
     if table is not None and not table.is_file():
-        msg_0 = f"{table}: no such file"
+        msg_0 = f"{table}: {'not a regular file' if table.exists() else 'no such file'}"
         raise click.BadParameter(msg_0, param_hint="--table")
     if table is not None and material_name is not None:
         raise click.UsageError("--material names the material of MATERIAL's file; use one of them")

@@ -243,6 +243,7 @@ def validate(
         quiet=is_quiet(ctx),
     )
     text = _valid_text(text, output_format)
+    output = None if output is not None and str(output) == "-" else output  # -o - is stdout
     if output is None:
         click.echo(text, nl=False, color=bool(color))
     else:

@@ -152,12 +152,17 @@ def write(table: SesameTable | HM80Table, path: str | Path) -> None:
     else:
         msg = f"the HDF5 format holds SESAME-style and HM80 tables, not {type(table).__name__}"
         raise FormatError(msg, path)
+    # Built in memory, then written with Python's I/O: a full disk (or a file size limit) is then an
+    # OSError naming the file, where HDF5's own writes print tracebacks and may crash the process.
+    buffer = io.BytesIO()
     try:
-        with h5py.File(path, "w") as f:
+        with h5py.File(buffer, "w") as f:
             writer(f, table, path)  # type: ignore[arg-type]
     except OSError as err:
         msg = f"cannot write HDF5 file: {err}"
         raise FormatError(msg, path) from err
+    with path.open("wb") as out:
+        out.write(buffer.getbuffer())
 
 
 # --- reading ------------------------------------------------------------------------------------
