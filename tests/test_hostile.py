@@ -37,6 +37,7 @@ SERVED = {"HM80_ice.txt": HM80, "SESAME_iron_2140.txt": TABLE}
 TIMEOUT = 40  # s, for one subprocess: far more than any case needs, so a hang fails instead of stalling
 QUICK = ["--retries", "0", "--timeout", "2"]
 QUERY_T = ["--rho", "1500", "--T", "500"]
+PLOT13 = "plot's own checks of its options and of tables it cannot draw are issue 13's (another branch)"
 GRID_10K = ",".join(["1000"] * 10_000)
 
 
@@ -56,6 +57,8 @@ class Case:
     env: dict[str, str] = field(default_factory=dict)
     fsize: int | None = None
     stdout: bool = False  # the message is on stdout (a validate report), not stderr
+    absent: tuple[str, ...] = ("Warning:", "warnings.warn")  # never on stderr (raw Python warnings)
+    xfail: str | None = None  # why the case is known to fail still (another issue's work)
 
 
 def _manifest(**overrides: Any) -> bytes:
@@ -92,6 +95,15 @@ def _directory(path: Path) -> None:
 
 def _hdf5(kind: str):
     return lambda path: hostile_hdf5(path, kind)
+
+
+def _all_nan_table() -> bytes:
+    text = sesame_text("SESAME_iron")
+    lines = text.splitlines()
+    start = len(lines) - 6  # the six u P c s rows
+    for i in range(start, len(lines)):
+        lines[i] = "nan nan nan nan "
+    return ("\n".join(lines) + "\n").encode()
 
 
 def _bad_utf8_name(d: Path) -> str:
@@ -335,9 +347,10 @@ CASES = [
         "fetch-list-truncated-gz",
         ["fetch", "--list", "--dir", "{d}/data", "--manifest", "{d}/manifest.json"],
         0,
-        "",
-        None,
+        "unreadable: ",
+        "HM80_ice.txt.gz",
         {**MANIFEST, "data/HM80_ice.txt.gz": gzip.compress(HM80)[:-12], "data/SESAME_iron_2140.txt": TABLE},
+        stdout=True,
     ),
     Case(
         "fetch-verify-truncated-gz",
@@ -375,6 +388,30 @@ CASES = [
         2,
         "does not exist",
         "none.json",
+    ),
+    Case(
+        "fetch-redirect-same-host",
+        [*FETCH, "HM80_ice", "--mirror", "{url}samehost/"],
+        0,
+        "HM80_ice.txt: fetched from",
+        None,
+        MANIFEST,
+    ),
+    Case(
+        "fetch-password-accepted-not-printed",
+        [*FETCH, "HM80_ice", "--mirror", "{userurl}auth/"],
+        0,
+        "HM80_ice.txt: fetched from http://127.0.0.1:",
+        None,
+        MANIFEST,
+    ),
+    Case(
+        "fetch-password-refused-not-printed",
+        [*FETCH, "HM80_ice", "--mirror", "{url}auth/"],
+        1,
+        "HTTP 401",
+        "HM80_ice.txt",
+        MANIFEST,
     ),
     # --- outputs ---------------------------------------------------------------------------------
     Case(
@@ -814,6 +851,63 @@ CASES = [
             ("validate", ["validate", f"{{d}}/{kind}.h5"]),
         )
     ],
+    # --- warnings and plots ------------------------------------------------------------------------
+    Case(
+        "plot-findings-small-table", ["plot", "findings", "{d}/t.txt", "-o", "{d}/f.png"], 0, "wrote", None, T
+    ),
+    Case(
+        "query-overflow-no-raw-warning",
+        ["query", "Til_iron", "--rho", "1e300,1e-300", "--u", "1e6,1e300"],
+        0,
+        "points give inf or nan",
+        None,
+    ),
+    Case(
+        "plot-isotherms-nan-temperature",
+        ["plot", "isotherms", "Til_iron", "--T", "nan", "-o", "{d}/i.png"],
+        2,
+        "--T",
+        "--T",
+        xfail=PLOT13,
+        absent=("unexpected", "Warning:"),
+    ),
+    Case(
+        "plot-map-equal-levels",
+        ["plot", "map", "Til_iron", "--levels", "1,1,1", "-o", "{d}/m.png"],
+        2,
+        "--levels",
+        "--levels",
+        xfail=PLOT13,
+        absent=("unexpected", "Warning:"),
+    ),
+    Case(
+        "plot-map-bad-mathtext",
+        ["plot", "map", "Til_iron", "--title", "$x^$", "-o", "{d}/m.png"],
+        2,
+        "--title",
+        "--title",
+        xfail=PLOT13,
+        absent=("unexpected", "Warning:"),
+    ),
+    Case(
+        "plot-map-extreme-range",
+        ["plot", "map", "Til_iron", "--rho-range", "1e-300:1e300", "-o", "{d}/m.png"],
+        2,
+        "--rho-range",
+        "--rho-range",
+        xfail=PLOT13,
+        absent=("unexpected", "Warning:"),
+    ),
+    Case(
+        "plot-isotherms-all-nan-table",
+        ["plot", "isotherms", "{d}/n.txt", "--material", "SESAME_iron", "-o", "{d}/i.png"],
+        1,
+        "n.txt",
+        "n.txt",
+        {"n.txt": _all_nan_table()},
+        xfail=PLOT13,
+        absent=("unexpected", "Warning:"),
+    ),
     # --- query --input -----------------------------------------------------------------------------
     Case(
         "csv-latin-1",
@@ -1223,7 +1317,12 @@ def test_the_corpus_has_at_least_100_cases():
     assert len({c.id for c in CASES}) == len(CASES)
 
 
-@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def _param(case: Case) -> Any:
+    marks = [pytest.mark.xfail(reason=case.xfail, strict=False)] if case.xfail else []
+    return pytest.param(case, id=case.id, marks=marks)
+
+
+@pytest.mark.parametrize("case", [_param(c) for c in CASES])
 def test_hostile_case(case, outcomes):
     _check(case, outcomes[case.id])
 
@@ -1244,6 +1343,7 @@ def _check(case: Case, result: dict[str, Any]) -> None:
         named = errors[0] if errors and not case.stdout else said
         assert case.names in named, said
     assert "secret" not in stderr + result["stdout"]
+    assert not [text for text in case.absent if text in stderr], stderr
     assert result["parts"] == []
     assert result["changed"] == []
 
