@@ -68,3 +68,61 @@ def test_broken_pipe_is_quiet():
     _, err = proc.communicate(timeout=30)
     assert b"Traceback" not in err
     assert b"Broken pipe" not in err
+
+
+def _broken_material(*args, **kwargs):
+    raise ZeroDivisionError("a bug")
+
+
+def test_an_unexpected_exception_is_one_line_naming_the_file(monkeypatch, tmp_path):
+    import eostool.cli.query
+
+    table = tmp_path / "t.txt"
+    table.write_text("anything")
+    monkeypatch.setattr(eostool.cli.query, "load_material", _broken_material)
+    monkeypatch.delenv("EOSTOOL_DEBUG", raising=False)
+    result = CliRunner().invoke(cli, ["query", str(table), "--rho", "1", "--u", "1"])
+    assert result.exit_code == 1
+    (line,) = result.stderr.splitlines()
+    assert line == (
+        f"eostool: error: {table}: unexpected ZeroDivisionError: a bug "
+        "(please report this; --debug shows the traceback)"
+    )
+
+
+def test_debug_and_eostool_debug_let_the_traceback_through(monkeypatch):
+    import eostool.cli.query
+
+    monkeypatch.setattr(eostool.cli.query, "load_material", _broken_material)
+    result = CliRunner().invoke(cli, ["--debug", "query", "Til_iron", "--rho", "1", "--u", "1"])
+    assert isinstance(result.exception, ZeroDivisionError)
+    monkeypatch.setenv("EOSTOOL_DEBUG", "1")
+    result = CliRunner().invoke(cli, ["query", "Til_iron", "--rho", "1", "--u", "1"])
+    assert isinstance(result.exception, ZeroDivisionError)
+
+
+def test_messages_never_show_temporary_names_or_passwords():
+    from eostool.cli.main import error_line
+
+    err = OSError(28, "No space left on device", "/data/.x.h5.ab12cd_9.part")
+    assert error_line(err) == "/data/x.h5: No space left on device"
+    assert error_line(ValueError("GET http://me:pw@host/x failed")).startswith(
+        "unexpected ValueError: GET http://***@host/x failed"
+    )
+
+
+def test_python_warnings_become_one_eostool_line(monkeypatch):
+    import warnings
+
+    import eostool.cli.query
+
+    def warn_then_fail(*args, **kwargs):
+        warnings.warn("something odd\nover two lines", UserWarning, stacklevel=1)
+        raise ZeroDivisionError("stop")
+
+    monkeypatch.setattr(eostool.cli.query, "load_material", warn_then_fail)
+    monkeypatch.delenv("EOSTOOL_DEBUG", raising=False)
+    result = CliRunner().invoke(cli, ["query", "Til_iron", "--rho", "1", "--u", "1"])
+    lines = result.stderr.splitlines()
+    assert lines[0] == "eostool: warning: something odd over two lines"
+    assert "UserWarning" not in result.stderr

@@ -1,0 +1,157 @@
+"""eostool.files: atomic outputs that refuse non-regular targets and inputs, and bounded reading."""
+
+from __future__ import annotations
+
+import gzip
+import os
+
+import pytest
+
+from eostool.errors import FormatError, InputError, OutputError, OutputExistsError
+from eostool.files import (
+    DEFAULT_MAX_BYTES,
+    atomic_path,
+    check_allocation,
+    check_claimed_size,
+    max_bytes,
+    read_bytes,
+    read_head,
+)
+
+
+def _leftovers(directory):
+    return sorted(p.name for p in directory.iterdir() if p.name.endswith(".part"))
+
+
+def test_atomic_path_writes_and_leaves_no_temporary_file(tmp_path):
+    target = tmp_path / "out.txt"
+    with atomic_path(target) as tmp:
+        tmp.write_text("table")
+    assert target.read_text() == "table"
+    assert _leftovers(tmp_path) == []
+
+
+def test_a_file_that_appears_while_writing_is_kept_and_the_run_fails(tmp_path):
+    target = tmp_path / "out.txt"
+
+    def lose_the_race() -> None:
+        with atomic_path(target) as tmp:
+            tmp.write_text("mine")
+            target.write_text("the other run's")  # the other run wins the race
+
+    with pytest.raises(OutputError, match="appeared while writing"):
+        lose_the_race()
+    assert target.read_text() == "the other run's"
+    assert _leftovers(tmp_path) == []
+
+
+def test_an_existing_output_needs_force(tmp_path):
+    target = tmp_path / "out.txt"
+    target.write_text("old")
+    with pytest.raises(OutputExistsError, match="use --force"), atomic_path(target):
+        pass
+    with atomic_path(target, force=True) as tmp:
+        tmp.write_text("new")
+    assert target.read_text() == "new"
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "directory"])
+def test_a_target_that_is_not_a_regular_file_is_refused_even_with_force(tmp_path, kind):
+    target = tmp_path / "out.txt"
+    kept = tmp_path / "kept.txt"
+    kept.write_text("keep me")
+    {
+        "symlink": lambda: target.symlink_to(kept),
+        "fifo": lambda: os.mkfifo(target),
+        "directory": target.mkdir,
+    }[kind]()
+    with pytest.raises(OutputError, match=r"symbolic link|not a regular file|is a directory"):  # noqa: SIM117
+        with atomic_path(target, force=True):
+            pass
+    assert kept.read_text() == "keep me"
+    assert os.path.lexists(target)
+    assert _leftovers(tmp_path) == []
+
+
+def test_a_device_is_never_replaced(tmp_path):
+    with (
+        pytest.raises(OutputError, match="/dev/null is not a regular file"),
+        atomic_path("/dev/null", force=True),
+    ):
+        pass
+
+
+def test_an_input_is_never_overwritten_even_through_a_hard_link(tmp_path):
+    source = tmp_path / "in.txt"
+    source.write_text("input")
+    alias = tmp_path / "alias.txt"
+    os.link(source, alias)
+    for target in (source, alias):
+        with pytest.raises(OutputError, match="is an input of this command"):  # noqa: SIM117
+            with atomic_path(target, force=True, inputs=[source]):
+                pass
+    assert source.read_text() == "input"
+
+
+def test_a_parent_that_is_a_file_is_named(tmp_path):
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(OutputError, match=r"afile/x\.h5: .*afile is not a directory"):  # noqa: SIM117
+        with atomic_path(tmp_path / "afile" / "x.h5"):
+            pass
+
+
+def test_a_full_disk_names_the_users_path_not_the_temporary_one(tmp_path):
+    import errno
+
+    target = tmp_path / "x.txt"
+    with pytest.raises(OutputError) as caught, atomic_path(target) as tmp:
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp))
+    assert str(caught.value) == f"cannot write {target}: No space left on device"
+    assert _leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [("", DEFAULT_MAX_BYTES), ("1000", 1000), ("4k", 4096), ("2M", 2 << 20), ("1.5G", 3 << 29), ("x", None)],
+)
+def test_max_bytes_reads_the_environment(monkeypatch, text, expected):
+    monkeypatch.setenv("EOSTOOL_MAX_BYTES", text)
+    assert max_bytes() == (DEFAULT_MAX_BYTES if expected is None else expected)
+
+
+def test_inflation_stops_at_the_cap_and_says_how_to_raise_it(tmp_path, monkeypatch):
+    monkeypatch.setenv("EOSTOOL_MAX_BYTES", "64k")
+    bomb = tmp_path / "t.txt.gz"
+    bomb.write_bytes(gzip.compress(b" " * (1 << 20)))
+    with pytest.raises(FormatError, match=r"more than 64 KiB .*EOSTOOL_MAX_BYTES=BYTES") as caught:
+        read_bytes(bomb)
+    assert caught.value.path == bomb
+    small = tmp_path / "s.txt.gz"
+    small.write_bytes(gzip.compress(b"x" * 1000))
+    assert read_bytes(small) == b"x" * 1000
+
+
+@pytest.mark.parametrize("path", ["/dev/zero", "fifo"])
+def test_only_regular_files_are_read(tmp_path, path):
+    if path == "fifo":
+        path = tmp_path / "f"
+        os.mkfifo(path)
+    for read in (read_bytes, read_head):
+        with pytest.raises(FormatError, match="not a regular file"):
+            read(path)
+
+
+def test_claimed_counts_are_compared_with_the_bytes_there_are(tmp_path):
+    table = tmp_path / "t.txt"
+    table.write_bytes(b"1 " * 50)
+    check_claimed_size(table, 50, 2)  # 50 numbers of two bytes fit in 100 bytes
+    with pytest.raises(FormatError, match=r"claims 51 values .* only 100 bytes") as caught:
+        check_claimed_size(table, 51, 2, line=14)
+    assert caught.value.line == 14
+
+
+def test_an_allocation_above_the_cap_is_refused(monkeypatch):
+    monkeypatch.setenv("EOSTOOL_MAX_BYTES", "1M")
+    check_allocation(1000, 8, "the grid")
+    with pytest.raises(InputError, match=r"the grid: 1000000 points need about 7\.63 MiB"):
+        check_allocation(1_000_000, 8, "the grid")
