@@ -40,7 +40,7 @@ def read_head(path: str | Path, size: int = HEAD_BYTES) -> bytes:
         with gzip.open(path, "rb") as unzipped:
             return unzipped.read(size)
     except OSError as err:
-        msg = f"cannot read file: {err.strerror or err}"
+        msg = f"cannot read the file: {err.strerror or err}"
         raise FormatError(msg, path) from err
     except (EOFError, zlib.error) as err:
         msg = f"not a valid gzip file ({err or 'truncated'})"
@@ -77,15 +77,38 @@ def atomic_path(path: str | Path, *, force: bool = False) -> Iterator[Path]:
 
 def read_bytes(path: str | Path) -> bytes:
     """The whole content of a file, gunzipped when it is gzip; errors name the file."""
+    buf, size, _ = read_buffer(path)
+    return bytes(buf) if len(buf) == size else bytes(buf[:size])
+
+
+def read_buffer(path: str | Path, pad: int = 0) -> tuple[bytearray, int, bool]:
+    """A file's content (gunzipped when it is gzip, by content) in a buffer with ``pad`` spare bytes
+    (spaces) after it, its size in bytes, and whether the file was gzip.
+
+    An unreadable file or a corrupt gzip stream is a :class:`FormatError` naming the file (its
+    ``__cause__`` is the OSError, or the gzip error).
+    """
     path = Path(path)
     try:
-        data = path.read_bytes()
-        if data[:2] == GZIP_MAGIC:
-            data = gzip.decompress(data)
+        with path.open("rb") as handle:
+            size = os.fstat(handle.fileno()).st_size
+            buf = bytearray(size + pad)
+            size = handle.readinto(memoryview(buf)[:size])
     except OSError as err:
-        msg = f"cannot read file: {err.strerror or err}"
+        msg = f"cannot read the file: {err.strerror or err}"
         raise FormatError(msg, path) from err
-    except (EOFError, gzip.BadGzipFile, zlib.error) as err:
-        msg = f"not a valid gzip file ({err})"
-        raise FormatError(msg, path) from err
-    return data
+    gzipped = buf[:2] == GZIP_MAGIC
+    if gzipped:
+        try:
+            data = gzip.decompress(memoryview(buf)[:size])
+        except (OSError, EOFError, zlib.error) as err:  # BadGzipFile is an OSError
+            msg = (
+                f"not a valid gzip file: it starts like gzip but does not decompress ({err}); "
+                "is it truncated?"
+            )
+            raise FormatError(msg, path) from err
+        size = len(data)
+        buf = bytearray(size + pad)
+        buf[:size] = data
+    buf[size:] = b" " * (len(buf) - size)
+    return buf, size, gzipped

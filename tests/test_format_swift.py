@@ -13,7 +13,7 @@ import pytest
 
 from eostool.errors import FormatError
 from eostool.files import read_head
-from eostool.formats import registry, swift
+from eostool.formats import registry, swift, swift_grammar, swift_numbers
 from eostool.model import SesameTable
 
 REAL = [
@@ -269,7 +269,7 @@ def test_fast_decoder_is_exact_over_the_exponent_range():
     tokens = [f"{v:.8e}" for v in values]
     separators = rng.choice([" ", "  ", " \n", "\t", " \r\n", "\n"], len(tokens))
     text = " " * 16 + "".join(t + s for t, s in zip(tokens, separators, strict=True))
-    got = swift._decode_fixed(padded(text), 0, len(text), len(tokens))
+    got = swift_numbers.decode_fixed(padded(text), 0, len(text), len(tokens))
     assert got is not None  # every token has the fixed form
     expected = np.array([float(t) for t in tokens])
     np.testing.assert_array_equal(got, expected)
@@ -296,7 +296,7 @@ def test_fast_decoder_is_exact_over_the_exponent_range():
 def test_fast_decoder_leaves_other_tokens_to_the_general_path(token):
     def decode(middle):
         text = f"{' ' * 16}2.50000000e+00 {middle} -3.50000000e+00 \n"
-        return swift._decode_fixed(padded(text), 0, len(text), 3)
+        return swift_numbers.decode_fixed(padded(text), 0, len(text), 3)
 
     np.testing.assert_array_equal(decode("-1.00000000e+00"), [2.5, -1.0, -3.5])
     assert decode(token) is None
@@ -304,17 +304,17 @@ def test_fast_decoder_leaves_other_tokens_to_the_general_path(token):
 
 def test_real_tables_take_the_fast_path(real_table):
     path = real_table("swift/CD21_HHe.txt")  # holds a three-digit exponent
-    buf, size = swift._load_padded(path)
-    _, start = swift._split_header(buf, size, path)
-    _, num_rho, num_T, numbers = swift._read_counts(buf, start, size, path)
-    count = num_rho + num_T + 4 * num_rho * num_T
-    assert swift._decode_fixed(buf, numbers, size, count) is not None
+    buf, size = swift_grammar.load(path)
+    scan = swift_grammar.scan_text(buf, size, swift_grammar.SESAME_KIND)
+    numbers = scan.pending[1]  # where the numbers after num_rho num_T start
+    count = scan.table.num_rho + scan.table.num_T + 4 * scan.table.num_rho * scan.table.num_T
+    assert swift_numbers.decode_fixed(buf, numbers, size, count) is not None
 
 
 @pytest.mark.parametrize(("middle", "accepted"), [("   \n  ", True), ("  x  ", False), (" x", False)])
 def test_fast_decoder_checks_the_bytes_between_tokens(middle, accepted):
     text = f"{' ' * 16}2.50000000e+00{middle}-3.50000000e+00 \n"
-    decoded = swift._decode_fixed(padded(text), 0, len(text), 2)
+    decoded = swift_numbers.decode_fixed(padded(text), 0, len(text), 2)
     assert (decoded is not None) == accepted
 
 

@@ -11,26 +11,28 @@ Layout (SWIFT's ``load_table_HM80`` in ``src/equation_of_state/planetary/hm80.h`
 
 Every number is written ``%.6e`` followed by one space, each line ending in ``" \\n"``, which is how
 SWIFT's files are written, so that ``write(read(f))`` reproduces them byte for byte. Like SWIFT's
-fscanf, the reader takes the numbers after the header as one whitespace-separated stream.
+fscanf, the reader takes the numbers after the header as one whitespace-separated stream. Reading
+goes through the one grammar of SWIFT text, :mod:`eostool.formats.swift_grammar` (validation uses it
+too); a malformed file raises on its first error, with its line.
 """
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
 from eostool import materials
 from eostool.errors import FormatError
-from eostool.files import read_bytes
+from eostool.formats import swift_grammar
 from eostool.formats.registry import FormatSpec
+from eostool.formats.swift_numbers import padded
 from eostool.model import HM80Table
 
-NUM_HEADER_LINES = 11
-#: Longest header line (characters, without the line end) that SWIFT's 100-byte fgets reads whole.
-MAX_HEADER_CHARS = 98
-_INT = re.compile(r"[+-]?\d+")
+#: Header lines SWIFT reads, and the longest one its fgets reads whole (the grammar's constants).
+NUM_HEADER_LINES = swift_grammar.HM80_HEADER_LINES
+MAX_HEADER_CHARS = swift_grammar.MAX_HEADER_CHARS
 
 
 def default_header(material: str | None) -> tuple[str, ...]:
@@ -50,152 +52,33 @@ def default_header(material: str | None) -> tuple[str, ...]:
     )
 
 
-def _is_number(token: str) -> bool:
-    try:
-        float(token)
-    except ValueError:
-        return False
-    return True
-
-
 def identify(path: Path, head: bytes) -> bool:
     """Whether ``head`` starts like an HM80 table: 11 '#' lines ('# Material' first), an integer
     version_date line, then a line of 6 numbers (SESAME-style text has 12 header lines instead)."""
-    lines = head.decode("latin-1").split("\n")
-    if len(lines) < NUM_HEADER_LINES + 2:
-        return False
-    header = lines[:NUM_HEADER_LINES]
-    if not header[0].lstrip().startswith("# Material"):
-        return False
-    if not all(line.startswith("#") for line in header):
-        return False
-    version = lines[NUM_HEADER_LINES].split()
-    grid = lines[NUM_HEADER_LINES + 1].split()
-    return (
-        len(version) == 1
-        and bool(_INT.fullmatch(version[0]))
-        and len(grid) == 6
-        and all(_is_number(token) for token in grid)
-    )
+    return swift_grammar.identify(path, head, swift_grammar.HM80_KIND)
 
 
-class _Body:
-    """The lines after the header, with the means to say which line a token came from."""
-
-    def __init__(self, text: str, first_line: int):
-        self.text = text
-        self.first_line = first_line
-        self.tokens = text.split()
-
-    def line_of(self, index: int) -> int:
-        """The 1-based file line holding token ``index`` (the last line with a token when past
-        the end)."""
-        count = 0
-        last = self.first_line
-        for line_no, line in enumerate(self.text.split("\n"), start=self.first_line):
-            found = len(line.split())
-            if found:
-                last = line_no
-            count += found
-            if count > index:
-                return line_no
-        return last
-
-
-def _split_header(text: str, path: Path) -> tuple[tuple[str, ...], str]:
-    lines = text.split("\n", NUM_HEADER_LINES)
-    if len(lines) <= NUM_HEADER_LINES:
-        msg = (
-            f"expected {NUM_HEADER_LINES} header lines, then version_date and the grid line; "
-            f"the file has only {text.count(chr(10)) + 1} lines"
-        )
-        raise FormatError(msg, path, len(lines))
-    header = tuple(line.removesuffix("\r") for line in lines[:NUM_HEADER_LINES])
-    return header, lines[NUM_HEADER_LINES]
-
-
-def _int_token(body: _Body, index: int, what: str, path: Path) -> int:
-    token = body.tokens[index]
-    if not _INT.fullmatch(token):
-        msg = f"expected {what} (an integer), found {token!r}"
-        raise FormatError(msg, path, body.line_of(index))
-    return int(token)
-
-
-def _float_token(body: _Body, index: int, what: str, path: Path) -> float:
-    token = body.tokens[index]
-    try:
-        return float(token)
-    except ValueError:
-        msg = f"expected {what} (a number), found {token!r}"
-        raise FormatError(msg, path, body.line_of(index)) from None
+def _table(scan: swift_grammar.TextScan, path: Path) -> HM80Table:
+    table = cast(HM80Table, scan.table)  # the HM80 scan builds one, or raises
+    info = materials.by_material_line(table.header[0]) or materials.by_table_file(path)
+    table.material = info.name if info is not None else None
+    table.meta = {"source": str(path), "source_format": "hm80"}
+    return table
 
 
 def parse(text: str, path: str | Path = "<text>") -> HM80Table:
     """Parse the text of an HM80 table file (see the module docstring); errors name file and line."""
     path = Path(path)
-    header, rest = _split_header(text, path)
-    body = _Body(rest, NUM_HEADER_LINES + 1)
-    tokens = body.tokens
-    if len(tokens) < 7:
-        msg = (
-            "expected version_date, then 'log_rho_min log_rho_max num_rho log_u_min log_u_max "
-            f"num_u', found {len(tokens)} numbers after the header"
-        )
-        raise FormatError(msg, path, body.line_of(len(tokens)))
-    version_date = _int_token(body, 0, "version_date", path)
-    log_rho_min = _float_token(body, 1, "log_rho_min", path)
-    log_rho_max = _float_token(body, 2, "log_rho_max", path)
-    num_rho = _int_token(body, 3, "num_rho", path)
-    log_u_min = _float_token(body, 4, "log_u_min", path)
-    log_u_max = _float_token(body, 5, "log_u_max", path)
-    num_u = _int_token(body, 6, "num_u", path)
-    if num_rho < 2 or num_u < 2:
-        msg = f"num_rho and num_u must be at least 2, found {num_rho} and {num_u}"
-        raise FormatError(msg, path, body.line_of(6))
-    if not (log_rho_max > log_rho_min and log_u_max > log_u_min):
-        msg = (
-            f"the grid needs log_rho_max > log_rho_min and log_u_max > log_u_min, found "
-            f"{log_rho_min}..{log_rho_max} and {log_u_min}..{log_u_max}"
-        )
-        raise FormatError(msg, path, body.line_of(6))
-    size = num_rho * num_u
-    data_tokens = tokens[7:]
-    if len(data_tokens) != 2 * size:
-        found = len(data_tokens)
-        msg = (
-            f"expected 2 x {num_rho} x {num_u} = {2 * size} numbers (the P block, then the T "
-            f"block), found {found}"
-        )
-        where = body.line_of(7 + min(found, 2 * size))
-        raise FormatError(msg, path, where)
-    try:
-        values = np.array(data_tokens, dtype=np.float64)
-    except ValueError:
-        bad = next(i for i, token in enumerate(data_tokens) if not _is_number(token))
-        msg = f"expected a number, found {data_tokens[bad]!r}"
-        raise FormatError(msg, path, body.line_of(7 + bad)) from None
-    P = values[:size].reshape(num_rho, num_u)
-    T = values[size:].reshape(num_rho, num_u)
-    info = materials.by_material_line(header[0]) or materials.by_table_file(path)
-    return HM80Table(
-        log_rho_min=log_rho_min,
-        log_rho_max=log_rho_max,
-        log_u_min=log_u_min,
-        log_u_max=log_u_max,
-        P=P,
-        T=T,
-        version_date=version_date,
-        header=header,
-        material=info.name if info is not None else None,
-        meta={"source": str(path), "source_format": "hm80"},
-    )
+    data = text.encode("latin-1")
+    scan = swift_grammar.scan_text(padded(data), len(data), swift_grammar.HM80_KIND)
+    swift_grammar.raise_first_error(scan, path)
+    return _table(scan, path)
 
 
 def read(path: str | Path) -> HM80Table:
     """Read an HM80 text table (plain or gzip); P in Pa, T in K, grid ends as natural logs of SI."""
     path = Path(path)
-    return parse(read_bytes(path).decode("latin-1"), path)
+    return _table(swift_grammar.read_text(path, swift_grammar.HM80_KIND), path)
 
 
 def _check_header(header: tuple[str, ...], path: Path) -> None:
@@ -212,7 +95,7 @@ def _check_header(header: tuple[str, ...], path: Path) -> None:
         if len(line) > MAX_HEADER_CHARS:
             msg = (
                 f"header line {number} has {len(line)} characters; SWIFT reads header lines "
-                f"with a 100-byte buffer, so at most {MAX_HEADER_CHARS} fit"
+                f"with a {swift_grammar.SWIFT_LINE_BUFFER}-byte buffer, so at most {MAX_HEADER_CHARS} fit"
             )
             raise FormatError(msg, path)
 

@@ -329,7 +329,7 @@ class _Validation:
         kind, definite = structure.choose_kind(data, _KIND_OF.get(hint.kind) if hint else None)
         scan = structure.scan_text(data, kind)
         self.report.format = kind
-        self.findings.extend(scan.findings)
+        self.findings.extend(structure.findings(scan))
         info = self._material(scan.header[0] if scan.header else "")
         self._set_material(info, kind, definite)
         self._check_date(scan.version_date, scan.version_line, info, kind)

@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from eostool.formats.swift_grammar import TextScan
 from eostool.model import FloatArray, HM80Table, SesameTable
-from eostool.validate.body import Scan
 from eostool.validate.findings import HM80, SESAME, Finding
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -28,7 +28,7 @@ class Context:
 
     table: SesameTable | HM80Table
     limits: dict[str, float]
-    scan: Scan | None = None
+    scan: TextScan | None = None
     cache: dict[str, Any] = field(default_factory=dict)
 
     @property
