@@ -396,18 +396,28 @@ def _report_grid_lines(locator: Locator, sizes: list[int], scan: TextScan) -> No
             return
 
 
-def _fit(values: NDArray[np.float64], expected: int) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """``values`` cut or NaN-padded to ``expected``, and the mask of entries that are missing."""
+def _fit(
+    values: NDArray[np.float64], expected: int, bad: list[tuple[int, int, int, bytes]]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_] | None]:
+    """``values`` cut or NaN-padded to ``expected``, and the mask of entries that are missing or
+    not numbers (None when there are none: the usual case, which allocates nothing)."""
+    if values.size >= expected and not bad:
+        return values[:expected], None
+    missing = np.zeros(expected, dtype=bool)
+    missing[values.size :] = True
+    for index, *_ in bad:
+        if index < expected:
+            missing[index] = True
     if values.size >= expected:
-        return values[:expected], np.zeros(expected, dtype=bool)
+        return values[:expected], missing
     padded = np.full(expected, np.nan)
     padded[: values.size] = values
-    missing = np.ones(expected, dtype=bool)
-    missing[: values.size] = False
     return padded, missing
 
 
-def _numbers(buf: bytearray, start: int, end: int, expected: int, first_line: int, scan: TextScan):
+def _numbers(
+    buf: bytearray, start: int, end: int, expected: int, first_line: int
+) -> tuple[NDArray[np.float64], Locator | None, list[tuple[int, int, int, bytes]]]:
     """The numbers of ``buf[start:end]``: the fast parse when it gives ``expected`` of them,
     else the walk, with its Locator and bad tokens."""
     values = parse_numbers(buf, start, end, expected)
@@ -432,7 +442,7 @@ def scan_sesame_body(buf: bytearray, size: int, head: list[Token], scan: TextSca
     expected = num_rho + num_T + 4 * num_rows
     if _too_big(expected, size - start, counts_line, scan):
         return
-    values, locator, bad = _numbers(buf, start, size, expected, counts_line, scan)
+    values, locator, bad = _numbers(buf, start, size, expected, counts_line)
     formula = (
         f"{expected} numbers after the grid sizes (num_rho + num_T + 4 x num_rho x num_T = "
         f"{num_rho} + {num_T} + 4 x {num_rows})"
@@ -449,15 +459,12 @@ def scan_sesame_body(buf: bytearray, size: int, head: list[Token], scan: TextSca
     if values.size < num_rho + num_T:
         scan.skipped = "the file ends inside the grids"
         return
-    values, missing = _fit(values, expected)
-    for index, *_ in bad:
-        if index < expected:
-            missing[index] = True
+    values, missing = _fit(values, expected, bad)
     base = num_rho + num_T
     rows = values[base:].reshape(num_T, num_rho, 4)
     columns = {q: np.ascontiguousarray(rows[:, :, k].T) for k, q in enumerate(SESAME_COLUMNS)}
-    rows_missing = missing[base:].reshape(num_T, num_rho, 4)
-    if rows_missing.any():
+    rows_missing = None if missing is None else missing[base:].reshape(num_T, num_rho, 4)
+    if rows_missing is not None and rows_missing.any():
         scan.unparsed = {
             q: np.ascontiguousarray(rows_missing[:, :, k].T) for k, q in enumerate(SESAME_COLUMNS)
         }
@@ -537,7 +544,7 @@ def scan_hm80_body(buf: bytearray, size: int, head: list[Token], scan: TextScan)
     line, start = head[1][1], head[6][3]
     if _too_big(expected, size - start, line, scan):
         return
-    values, locator, bad = _numbers(buf, start, size, expected, line, scan)
+    values, locator, bad = _numbers(buf, start, size, expected, line)
     _report_bad_tokens(bad, HM80_KIND, sizes, scan)
     formula = (
         f"2 x {num_rho} x {num_u} = {expected} numbers after the grid line (a P block and a T block "
@@ -549,11 +556,8 @@ def scan_hm80_body(buf: bytearray, size: int, head: list[Token], scan: TextScan)
     scan.locator = locator
     if locator is None:
         scan.pending = (buf, start, size, line, [(0, num_u)], 2 * num_rho)
-    values, missing = _fit(values, expected)
-    for index, *_ in bad:
-        if index < expected:
-            missing[index] = True
-    if missing.any():
+    values, missing = _fit(values, expected, bad)
+    if missing is not None and missing.any():
         scan.unparsed = {
             "P": missing[:block].reshape(num_rho, num_u),
             "T": missing[block:].reshape(num_rho, num_u),
