@@ -31,6 +31,7 @@ from eostool import materials
 from eostool.convert.tabulate import resample_to_hm80, tabulate_hm80, tabulate_rho_T, uniform_log_grid
 from eostool.eos.base import EoS
 from eostool.errors import EosToolError, OutputExistsError, UnsupportedError
+from eostool.files import GZIP_MAGIC
 from eostool.formats.registry import detect, read_table, table_files_in, write_table
 from eostool.model import HM80Table, SesameTable
 
@@ -42,7 +43,6 @@ WRITABLE_FORMATS = ("swift", "hm80", "hdf5", "lanl")
 SUFFIX_FORMATS = {".h5": "hdf5", ".hdf5": "hdf5", ".ses": "lanl", ".txt": TEXT}
 #: The SWIFT HM80 materials: an HM80 output stands in for one of them (it fixes the sound-speed rule).
 HM80_MATERIALS = ("HM80_HHe", "HM80_ice", "HM80_rock")
-_GZIP_MAGIC = b"\x1f\x8b"
 OUTPUT_SUFFIXES = {"swift": ".txt", "hm80": ".txt", TEXT: ".txt", "hdf5": ".h5", "lanl": ".ses"}
 _INPUT_SUFFIXES = (".txt", ".h5", ".hdf5", ".ses", ".dat")
 
@@ -467,7 +467,7 @@ def already_in_format(source: str | Path, source_format: str, options: ConvertOp
         return False
     try:
         with Path(source).open("rb") as stream:
-            return stream.read(2) != _GZIP_MAGIC
+            return stream.read(2) != GZIP_MAGIC
     except OSError:
         return False
 

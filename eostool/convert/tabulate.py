@@ -33,8 +33,8 @@ HM80_VERSION_DATE = materials.lookup("HM80_ice").version_date or 20230710
 ZERO_NODE_FACTOR = 1e-5
 #: Grid sizes of a resampling when none are given: those of SWIFT's own HM80 tables.
 DEFAULT_HM80_SHAPE = (100, 100)
-#: SWIFT reads header lines with fgets into 100 bytes: 98 characters and the line end fit whole.
-MAX_HEADER_LINE = 98
+#: SWIFT reads HM80 header lines with fgets into 100 bytes: 98 characters and the line end fit whole.
+MAX_HEADER_LINE = hm80_format.MAX_HEADER_CHARS
 
 
 class GridError(EosToolError, ValueError):

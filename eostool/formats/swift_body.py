@@ -133,71 +133,39 @@ Token = tuple[bytes, int, int, int]  # (token, line, column, end offset)
 def read_sizes(
     head: list[Token], positions: tuple[int, ...], names: tuple[str, str], scan: TextScan
 ) -> list[int] | None:
-    """The grid sizes at ``positions`` of ``head``, or None after a ``counts`` error."""
+    """The grid sizes at ``positions`` of ``head``, or None after a ``counts`` error (sizes of 1
+    are errors too, but the scan goes on: the table can still be built and checked)."""
     both = " ".join(names)
     if len(head) <= max(positions):
         line = head[-1][1]
+        msg = f"the file ends on line {line}, before {both}"
         scan.add(
-            "counts",
-            "error",
-            f"the file ends on line {line}, before {both}",
-            line=line,
-            expected=both,
-            found="the end of the file",
-            swift_fails=True,
+            "counts", "error", msg, line=line, expected=both, found="the end of the file", swift_fails=True
         )
         return None
-    for name, position in zip(names, positions, strict=True):
-        token, line, column, _ = head[position]
+    placed = [(name, *head[position][:3]) for name, position in zip(names, positions, strict=True)]
+    for name, token, line, column in placed:
         if not _INT.fullmatch(token):
+            found = show_token(token)
             msg = (
                 f"expected {name} to be an integer on line {line} (the grid sizes {both} are "
-                f"positive integers), found {show_token(token)}"
+                f"positive integers), found {found}"
             )
-            scan.add(
-                "counts",
-                "error",
-                msg,
-                line=line,
-                column=column,
-                expected=f"{name} (an integer)",
-                found=show_token(token),
-                swift_fails=True,
-            )
+            where = {"line": line, "column": column, "expected": f"{name} (an integer)", "found": found}
+            scan.add("counts", "error", msg, **where, swift_fails=True)
             return None
-    sizes = [int(head[p][0]) for p in positions]
-    for name, position, size in zip(names, positions, sizes, strict=True):
-        _, line, column, _ = head[position]
-        if size < 1:
-            msg = f"{name} must be positive (SWIFT needs at least 2 grid points), found {size} on line {line}"
-            scan.add(
-                "counts",
-                "error",
-                msg,
-                line=line,
-                column=column,
-                expected=f"{name} >= 2",
-                found=str(size),
-                swift_fails=True,
-            )
-            return None
-    for name, position, size in zip(names, positions, sizes, strict=True):
-        _, line, column, _ = head[position]
-        if size < 2:
-            msg = (
-                f"{name} must be at least 2 (SWIFT interpolates between grid points), "
-                f"found {size} on line {line}"
-            )
-            scan.add(
-                "counts",
-                "error",
-                msg,
-                line=line,
-                column=column,
-                expected=f"{name} >= 2",
-                found=str(size),
-                swift_fails=True,
-            )
+    sizes = [int(token) for _, token, _, _ in placed]
+    for minimum, rule in (
+        (1, "must be positive (SWIFT needs at least 2 grid points)"),
+        (2, "must be at least 2 (SWIFT interpolates between grid points)"),
+    ):
+        small = [(p, size) for p, size in zip(placed, sizes, strict=True) if size < minimum]
+        for (name, _, line, column), size in small:
+            msg = f"{name} {rule}, found {size} on line {line}"
+            where = {"line": line, "column": column, "expected": f"{name} >= 2", "found": str(size)}
+            scan.add("counts", "error", msg, **where, swift_fails=True)
+        if small:
+            return None if minimum == 1 else sizes
     return sizes
 
 

@@ -19,7 +19,7 @@ import re
 from pathlib import Path
 
 from eostool.errors import FormatError
-from eostool.files import read_buffer, read_head
+from eostool.files import HEAD_BYTES, read_buffer, read_head
 from eostool.formats.swift_body import (
     HM80_KIND,
     MAX_LISTED,
@@ -171,7 +171,7 @@ def identify(path: Path, head: bytes, kind: str) -> bool:
     ('# Material' first), an integer version_date line, then 2 integers (SESAME-style) or 6
     numbers (HM80). A head cut inside the header (a long comment line) is read further."""
     needed = HEADER_LINES[kind] + 2
-    if head.count(b"\n") < needed and len(head) >= 4096:
+    if head.count(b"\n") < needed and len(head) >= HEAD_BYTES:
         head = read_head(path, 1 << 20)
     lines = head.split(b"\n")
     if len(lines) < needed:
