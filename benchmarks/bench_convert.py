@@ -42,7 +42,7 @@ def bench_convert_aneos_parse() -> list[tuple[str, float, str]]:
 
 def bench_convert_batch_to_hdf5() -> list[tuple[str, float, str]]:
     """Wall time of converting every table in the real swift/ folder to HDF5 with 2 worker processes."""
-    from eostool.convert import core as conv
+    from eostool import convert as conv
 
     base = _real_tables()
     if base is None:

@@ -6,7 +6,7 @@ reads a table file in any supported format; :func:`write_table` writes one.
 
 __version__ = "0.1.0"
 
-from eostool.api import identify_material, load_table, material
-from eostool.formats.registry import read_table, write_table
+from eostool.api import identify_material, load_table, material, read_table
+from eostool.formats.registry import write_table
 
 __all__ = ["__version__", "identify_material", "load_table", "material", "read_table", "write_table"]

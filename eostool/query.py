@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from eostool.eos.base import EoS, Flag
-from eostool.errors import EosToolError, FormatError
+from eostool.errors import EosToolError, FormatError, InputError
 
 UNITS = {"rho": "kg/m^3", "u": "J/kg", "T": "K", "P": "Pa", "c": "m/s", "s": "J/K/kg"}
 NAMES = {
@@ -79,7 +79,7 @@ def evaluate_points(
 ) -> QueryResult:
     """Evaluate ``eos`` at the points (rho, u) or (rho, T) (1-D arrays of one length)."""
     if (u is None) == (T is None):
-        raise ValueError("give exactly one of u and T")
+        raise InputError("give exactly one of u and T")
     second, values = ("u", u) if u is not None else ("T", T)
     available = eos.quantities_rho_u if second == "u" else eos.quantities_rho_T
     if not available:

@@ -60,7 +60,7 @@ def _custom(name: str) -> Bundled:
             load_material(name),
             out_dir / filename,
             options,
-            rho_T=(parse_grid(rho_grid, name="--rho-grid"), parse_grid(T_grid, name="--T-grid")),
+            rho_T=(parse_grid(rho_grid, name="rho_grid"), parse_grid(T_grid, name="T_grid")),
             version_date=VERSION_DATE,
         )
 

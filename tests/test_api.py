@@ -48,8 +48,9 @@ def test_table_path_names_its_material(real_table):
 
 
 def test_custom_tillotson_needs_a_parameter_file():
-    with pytest.raises(TableNotFoundError, match="--table"):
+    with pytest.raises(TableNotFoundError, match="table=FILE") as caught:
         eostool.material("Til_custom_3")
+    assert caught.value.render({"table": "--table"}).endswith("give it as --table FILE")
 
 
 def test_unknown_material_is_a_clear_error():

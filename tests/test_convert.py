@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import eostool
-from eostool.convert import core as conv
+from eostool import convert as conv
 from eostool.errors import OutputExistsError, UnsupportedError
 from eostool.model import HM80Table, SesameTable
 
@@ -131,11 +131,9 @@ def test_lanl_to_swift_converts_units_as_computed_by_hand(real_table, tmp_path):
     assert table.header[0] == "# Material LANL_9999"
 
 
-def test_dropped_lanl_tables_are_reported_as_warnings(real_table, tmp_path, caplog):
+def test_dropped_lanl_tables_are_reported_as_warnings(real_table, tmp_path):
     source = real_table(LANL_SAMPLE)
-    with caplog.at_level("WARNING", logger="eostool"):
-        conv.convert_file(source, tmp_path / "he.h5", options("hdf5"))
-    messages = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    messages = conv.convert_file(source, tmp_path / "he.h5", options("hdf5")).warnings
     assert any("303, 304, 305, 306 are dropped" in m for m in messages), messages
 
 
@@ -467,14 +465,13 @@ def test_stewart_std_and_ext_convert_to_swift_in_si_units(tmp_path):
     np.testing.assert_allclose(table.c, CS * 1e-2)
 
 
-def test_stewart_to_lanl_warns_that_the_ext_arrays_are_dropped(tmp_path, caplog):
+def test_stewart_to_lanl_warns_that_the_ext_arrays_are_dropped(tmp_path):
     rho, T = np.array([1.0, 5.0, 10.0]), np.array([100.0, 1000.0])
     P = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
     _stewart(tmp_path / "NEW-SESAME-STD.TXT", rho, T, [P, P / 10, np.zeros_like(P)])
     _stewart(tmp_path / "NEW-SESAME-EXT.TXT", rho, T, [P / 1e3, P * 1e5, P, P])
-    with caplog.at_level("WARNING", logger="eostool"):
-        conv.convert_file(tmp_path / "NEW-SESAME-STD.TXT", tmp_path / "a.ses", options("lanl"))
-    messages = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    outcome = conv.convert_file(tmp_path / "NEW-SESAME-STD.TXT", tmp_path / "a.ses", options("lanl"))
+    messages = outcome.warnings
     assert any("EXT table's c_s, c_v, phase, s are dropped" in m for m in messages), messages
     table_301 = eostool.read_table(tmp_path / "a.ses").material().table_301()
     np.testing.assert_array_equal(table_301.P, P)  # 16-character words hold 9 digits, as 15 do

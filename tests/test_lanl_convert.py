@@ -200,7 +200,7 @@ def test_several_materials_need_a_choice():
         to_sesame_table(both)
     assert to_sesame_table(both, 88).meta["material_id"] == "88"
     with pytest.raises(MaterialError, match=r"no material 5 .*77, 88"):
-        both.to_sesame_table(5)
+        to_sesame_table(both, 5)
 
 
 def test_material_without_301_is_unsupported():
@@ -320,6 +320,6 @@ def test_stewart_std_and_ext_convert_end_to_end(tmp_path):
     text += f" RECORD     TYPE =  301     NWDS = {words.size:8d}\n"
     text += "\n".join("".join(f"{w:16.8E}" for w in words[p : p + 5]) for p in range(0, words.size, 5))
     (tmp_path / "NEW-SESAME-STD.TXT").write_text(text)
-    table = stewart.read(tmp_path / "NEW-SESAME-STD.TXT").to_sesame_table()
+    table = to_sesame_table(stewart.read(tmp_path / "NEW-SESAME-STD.TXT"))
     assert table.header[0] == "# Material Stewart_77"
     np.testing.assert_allclose(table.s, 0.1e6 / T[None, :] * np.ones((3, 1)), rtol=1e-7)

@@ -124,6 +124,7 @@ def test_plain_and_gzip_copies_give_the_same_report(real_table, tmp_path):
 
 
 def test_lanl_file_without_entropy_is_a_finding_not_a_log_warning(real_table, caplog):
+    from eostool.convert.lanl import to_sesame_table
     from eostool.formats import registry
 
     path = real_table("lanl/matr_009999.ses")
@@ -136,7 +137,7 @@ def test_lanl_file_without_entropy_is_a_finding_not_a_log_warning(real_table, ca
     # The silence is the validation's only: converting the file still warns.
     caplog.clear()
     with caplog.at_level(logging.WARNING, logger="eostool"):
-        registry.read_table(path).to_sesame_table()
+        to_sesame_table(registry.read_table(path))
     assert any("not a real entropy" in r.getMessage() for r in caplog.records)
 
 

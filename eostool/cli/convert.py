@@ -3,30 +3,29 @@
 from __future__ import annotations
 
 import datetime
-import logging
 import sys
 from pathlib import Path
+from typing import Any
 
 import click
 
-from eostool.api import material as load_material
+from eostool import convert as conv
+from eostool import materials
 from eostool.cli.options import (
+    OPTION_NAMES,
+    complete_material_or_file,
     cv_option,
     data_dir_option,
     force_option,
     gamma_option,
     is_quiet,
     jobs_option,
+    material_names,
     out_dir_option,
     table_option,
 )
-from eostool.convert import core as conv
 from eostool.convert.tabulate import GridError, parse_grid
-from eostool.errors import EosToolError, MaterialError, OutputExistsError, TableNotFoundError
-from eostool.fetch.datadir import find_table
-from eostool.materials import lookup
-
-log = logging.getLogger("eostool.convert")
+from eostool.errors import EosToolError, UnsupportedError
 
 
 def _version_date(ctx: click.Context, param: click.Parameter, value: str | None) -> int | None:
@@ -41,15 +40,18 @@ def _version_date(ctx: click.Context, param: click.Parameter, value: str | None)
 
 
 def _grid(text: str | None, spacing: str, hint: str) -> list[float] | None:
+    """The nodes of a ``MIN:MAX:N`` grid option (None when not given); misuse is exit 2."""
     if text is None:
         return None
     try:
         return [float(x) for x in parse_grid(text, spacing, name=hint)]
     except GridError as err:
-        raise click.BadParameter(str(err).split(": ", 1)[-1], param_hint=hint) from None
+        reason = err.render(OPTION_NAMES).split(": ", 1)[-1]
+        raise click.BadParameter(reason, param_hint=hint) from None
 
 
 def _spec(text: str | None, spacing: str, hint: str) -> conv.GridSpec | None:
+    """``(min, max, n)`` of an HM80 grid option, which is always uniform in ln."""
     if _grid(text, spacing, hint) is None:
         return None
     if spacing != "log":
@@ -58,12 +60,116 @@ def _spec(text: str | None, spacing: str, hint: str) -> conv.GridSpec | None:
     return float(lo), float(hi), int(num)
 
 
+def _check_usage(p: dict[str, Any]) -> str:
+    """Refuse option combinations that make no sense (exit 2); return the output format."""
+    if p["output"] is not None and len(p["inputs"]) > 1:
+        raise click.UsageError("-o names the output of one input; use --out-dir for several")
+    if p["output"] is not None and p["out_dir"] is not None:
+        raise click.UsageError("give -o (the output file) or --out-dir (a directory for them), not both")
+    if p["T_grid"] is not None and p["u_grid"] is not None:
+        raise click.UsageError("give --T-grid (a SWIFT (rho, T) table) or --u-grid (HM80), not both")
+    try:
+        return conv.target_format(p["to"], p["output"])
+    except EosToolError as err:
+        raise click.UsageError(err.render(OPTION_NAMES)) from None
+
+
+def _options(p: dict[str, Any], fmt: str) -> conv.ConvertOptions:
+    return conv.ConvertOptions(
+        to=fmt,
+        material_id=p["material_id"],
+        rho_grid=_spec(p["rho_grid"], p["spacing"], "--rho-grid"),
+        u_grid=_spec(p["u_grid"], p["spacing"], "--u-grid"),
+        hm80_material=p["hm80_material"],
+        version_date=p["version_date"],
+        force=p["force"],
+    )
+
+
+def _tabulation(name: str, fmt: str, p: dict[str, Any]) -> conv.Tabulation:
+    """The tabulation the grid options ask for (exit 2 when they do not make a grid)."""
+    rho, T, u, spacing = p["rho_grid"], p["T_grid"], p["u_grid"], p["spacing"]
+    if rho is None or (T is None and u is None):
+        msg = (
+            f"tabulating {name} needs --rho-grid and --T-grid (SWIFT (rho, T) table) or --u-grid (HM80 table)"
+        )
+        raise click.UsageError(msg)
+    if fmt == "hm80" and T is not None:
+        raise click.UsageError("an HM80 table is on (rho, u): give --u-grid, not --T-grid")
+    if fmt == "swift" and u is not None:
+        raise click.UsageError("a SWIFT SESAME-style table is on (rho, T): give --T-grid")
+    grids: dict[str, Any] = {}
+    if T is not None:
+        grids["rho_T"] = (_grid(rho, spacing, "--rho-grid"), _grid(T, spacing, "--T-grid"))
+    else:
+        grids["hm80_grid"] = (_spec(rho, spacing, "--rho-grid"), _spec(u, spacing, "--u-grid"))
+    extra = {key: p[key] for key in ("table", "data_dir", "gamma", "c_v", "version_date")}
+    return conv.Tabulation(name, **grids, **extra)
+
+
+def _check_file_options(p: dict[str, Any], fmt: str) -> None:
+    if p["T_grid"] is not None:
+        raise click.UsageError("--T-grid tabulates a material (give its name, not a file)")
+    if (p["rho_grid"] or p["u_grid"]) and fmt != "hm80":
+        raise click.UsageError(
+            "--rho-grid/--u-grid with input files resample onto an HM80 grid: add --to hm80"
+        )
+
+
+def _tabulate(name: str, fmt: str, p: dict[str, Any]) -> None:
+    request = _tabulation(name, fmt, p)
+    output = p["output"] or request.default_output(fmt, p["out_dir"])
+    if p["dry_run"]:
+        click.echo(f"tabulate {name} -> {output} ({fmt})")
+        return
+    done = conv.tabulate_named(request, output, _options(p, fmt))
+    _report_warnings(done)
+    click.echo(str(output))
+
+
+def _report_warnings(item: conv.Outcome) -> None:
+    for warning in item.warnings:
+        named = warning.startswith(f"{item.source}: ")
+        click.echo(f"eostool: warning: {warning if named else f'{item.source}: {warning}'}", err=True)
+
+
+def _run(
+    plan: list[conv.Outcome], options: conv.ConvertOptions, jobs: int, quiet: bool
+) -> list[conv.Outcome]:
+    """Run the plan with a progress bar on stderr when it is a terminal and -q is not given."""
+    todo = sum(1 for item in plan if item.status == conv.CONVERT)
+    if quiet or todo < 2 or not sys.stderr.isatty():
+        return conv.run_batch(plan, options, jobs=jobs)
+    with click.progressbar(length=todo, label="converting", file=sys.stderr) as bar:
+        return conv.run_batch(plan, options, jobs=jobs, on_result=lambda _: bar.update(1))
+
+
+def _render(results: list[conv.Outcome], *, dry_run: bool, quiet: bool) -> bool:
+    """Print each output path (stdout), warnings and the summary (stderr); True if any input failed."""
+    for item in results:
+        if dry_run:
+            prefix = {"convert": "convert", "skipped": "skip", "failed": "fail"}[item.status]
+            click.echo(f"{prefix} {item.describe()}")
+            continue
+        _report_warnings(item)
+        if item.status == conv.CONVERTED:
+            click.echo(str(item.output))
+    line, details = conv.summarise(results, dry_run=dry_run, option_names=OPTION_NAMES)
+    for detail in [] if dry_run else details:
+        click.echo(f"eostool: {detail}", err=True)
+    if dry_run or (not quiet and len(results) > 1):
+        click.echo(f"eostool: {line}", err=True)
+    return not dry_run and any(item.status == conv.FAILED for item in results)
+
+
 @click.command()
-@click.argument("inputs", nargs=-1, required=True, metavar="IN...|MATERIAL")
+@click.argument(
+    "inputs", nargs=-1, required=True, metavar="IN...|MATERIAL", shell_complete=complete_material_or_file
+)
 @click.option(
     "--to",
     "to",
-    type=click.Choice(("swift", "hm80", conv.TEXT, "hdf5", "lanl")),
+    type=click.Choice((*conv.WRITABLE_FORMATS, conv.TEXT)),
     default=None,
     help="Output format: swift (SWIFT SESAME-style (rho, T) text), hm80 (HM80 text), text (either, "
     "by the table's kind), hdf5, lanl (LANL SESAME ASCII). Default: from the -o suffix (.h5/.hdf5 "
@@ -117,7 +223,7 @@ def _spec(text: str | None, spacing: str, hint: str) -> conv.GridSpec | None:
 )
 @click.option(
     "--hm80-material",
-    type=click.Choice(["HM80_HHe", "HM80_ice", "HM80_rock"]),
+    type=click.Choice(material_names(materials.HM80)),
     default=None,
     help="For HM80 output: the SWIFT HM80 material the table stands in for (its # Material line, "
     "which fixes the sound-speed rule); required unless the source is one. With an HM80 input "
@@ -136,27 +242,7 @@ def _spec(text: str | None, spacing: str, hint: str) -> conv.GridSpec | None:
 @gamma_option
 @cv_option
 @click.pass_context
-def convert(
-    ctx: click.Context,
-    inputs: tuple[str, ...],
-    to: str | None,
-    output: Path | None,
-    out_dir: Path | None,
-    jobs: int,
-    force: bool,
-    dry_run: bool,
-    material_id: int | None,
-    rho_grid: str | None,
-    T_grid: str | None,
-    u_grid: str | None,
-    spacing: str,
-    hm80_material: str | None,
-    version_date: int | None,
-    table: Path | None,
-    data_dir: Path | None,
-    gamma: float | None,
-    c_v: float | None,
-) -> None:
+def convert(ctx: click.Context, **params: Any) -> None:
     """Convert EoS tables between SWIFT text, HM80 text, HDF5 and LANL SESAME, or tabulate a material.
 
     Inputs are files, globs or directories (their table files); formats are detected from content.
@@ -175,138 +261,24 @@ def convert(
     $ eostool convert SESAME_iron_2140.txt --to hm80 --u-grid 1e4:1e9:100 --hm80-material HM80_rock
     $ eostool convert Til_iron --to swift --rho-grid 780:31200:40 --T-grid 100:1e5:32 -o iron.txt
     """
-    quiet = is_quiet(ctx)
-    if output is not None and len(inputs) > 1:
-        raise click.UsageError("-o names the output of one input; use --out-dir for several")
-    if output is not None and out_dir is not None:
-        raise click.UsageError("give -o (the output file) or --out-dir (a directory for them), not both")
-    if T_grid is not None and u_grid is not None:
-        raise click.UsageError("give --T-grid (a SWIFT (rho, T) table) or --u-grid (HM80), not both")
+    fmt = _check_usage(params)
+    tabulating = any(params[g] for g in ("rho_grid", "T_grid", "u_grid"))
     try:
-        fmt = conv.target_format(to, output)
-    except EosToolError as err:
-        raise click.UsageError(str(err)) from None
-    mode, resolved = _resolve_inputs(inputs, rho_grid, T_grid, u_grid, data_dir)
+        mode, inputs = conv.classify_inputs(
+            params["inputs"], tabulating=tabulating, data_dir=params["data_dir"]
+        )
+    except UnsupportedError as err:
+        raise click.UsageError(err.render(OPTION_NAMES)) from None
     if mode == "tabulate":
-        _tabulate(resolved[0], fmt, output, out_dir, ctx.params)
+        _tabulate(inputs[0], fmt, params)
         return
-    if mode == "fetched" and output is None and out_dir is None:
+    out_dir = params["out_dir"]
+    if mode == "fetched" and params["output"] is None and out_dir is None:
         out_dir = Path()  # never write into the data directory unasked
-    if T_grid is not None:
-        raise click.UsageError("--T-grid tabulates a material (give its name, not a file)")
-    if (rho_grid or u_grid) and fmt != "hm80":
-        raise click.UsageError(
-            "--rho-grid/--u-grid with input files resample onto an HM80 grid: add --to hm80"
-        )
-    options = conv.ConvertOptions(
-        to=fmt,
-        material_id=material_id,
-        rho_grid=_spec(rho_grid, spacing, "--rho-grid"),
-        u_grid=_spec(u_grid, spacing, "--u-grid"),
-        hm80_material=hm80_material,
-        version_date=version_date,
-        force=force,
-    )
-    plan = conv.plan_batch(resolved, options, out_dir=out_dir, output=output)
-    if dry_run:
-        for item in plan:
-            prefix = {"convert": "convert", "skipped": "skip", "failed": "fail"}[item.status]
-            click.echo(f"{prefix} {item.describe()}")
-        line, _ = conv.summarise(plan, dry_run=True)
-        click.echo(f"eostool: {line}", err=True)
-        return
-    results = _run(plan, options, jobs, quiet)
-    for item in results:
-        for warning in item.warnings:
-            if warning.startswith(f"{item.source}: "):
-                log.warning("%s", warning)  # it names the file already
-            else:
-                log.warning("%s: %s", item.source, warning)
-        if item.status == conv.CONVERTED:
-            click.echo(str(item.output))
-    line, details = conv.summarise(results)
-    for detail in details:
-        click.echo(f"eostool: {detail}", err=True)
-    if not quiet and len(results) > 1:
-        click.echo(f"eostool: {line}", err=True)
-    if any(item.status == conv.FAILED for item in results):
+    _check_file_options(params, fmt)
+    options = _options(params, fmt)
+    plan = conv.plan_batch(inputs, options, out_dir=out_dir, output=params["output"])
+    quiet = is_quiet(ctx)
+    results = plan if params["dry_run"] else _run(plan, options, params["jobs"], quiet)
+    if _render(results, dry_run=params["dry_run"], quiet=quiet):
         ctx.exit(1)
-
-
-def _run(
-    plan: list[conv.Outcome], options: conv.ConvertOptions, jobs: int, quiet: bool
-) -> list[conv.Outcome]:
-    """Run the plan with a progress bar on stderr when it is a terminal and -q is not given."""
-    todo = sum(1 for item in plan if item.status == conv.CONVERT)
-    if quiet or todo < 2 or not sys.stderr.isatty():
-        return conv.run_batch(plan, options, jobs=jobs)
-    with click.progressbar(length=todo, label="converting", file=sys.stderr) as bar:
-        return conv.run_batch(plan, options, jobs=jobs, on_result=lambda _: bar.update(1))
-
-
-def _resolve_inputs(
-    inputs: tuple[str, ...],
-    rho_grid: str | None,
-    T_grid: str | None,
-    u_grid: str | None,
-    data_dir: Path | None,
-) -> tuple[str, list[str]]:
-    """``("files", inputs)`` for files and globs; ``("tabulate", [name])`` for a material name with a
-    grid; ``("fetched", [path])`` for a tabulated material's table in the data directory."""
-    if len(inputs) != 1 or Path(inputs[0]).exists() or any(c in inputs[0] for c in "*?["):
-        return "files", list(inputs)
-    try:
-        info = lookup(inputs[0])
-    except MaterialError:
-        return "files", list(inputs)  # reported as "no such file" by the batch
-    if rho_grid or T_grid or u_grid:
-        return "tabulate", [info.name]
-    found = find_table(info, data_dir)
-    if found is not None:
-        return "fetched", [str(found)]
-    if info.table_file:
-        msg = (
-            f"{inputs[0]} is not a file, and {info.name}'s table {info.table_file} is not in the data "
-            f"directory: run `eostool fetch {info.name}`, or give the file"
-        )
-        raise TableNotFoundError(msg)
-    msg = (
-        f"{inputs[0]} is not a file; to tabulate the material give --rho-grid and --T-grid "
-        "(SWIFT table) or --u-grid (HM80 table)"
-    )
-    raise click.UsageError(msg)
-
-
-def _tabulate(name: str, fmt: str, output: Path | None, out_dir: Path | None, params: dict) -> None:
-    """Tabulate material ``name`` on the grids in the command's ``params`` and write it."""
-    rho_grid, T_grid, u_grid = params["rho_grid"], params["T_grid"], params["u_grid"]
-    spacing, force = params["spacing"], params["force"]
-    if rho_grid is None or (T_grid is None and u_grid is None):
-        msg = (
-            f"tabulating {name} needs --rho-grid and --T-grid (SWIFT (rho, T) table) or --u-grid (HM80 table)"
-        )
-        raise click.UsageError(msg)
-    if fmt == "hm80" and T_grid is not None:
-        raise click.UsageError("an HM80 table is on (rho, u): give --u-grid, not --T-grid")
-    if fmt == "swift" and u_grid is not None:
-        raise click.UsageError("a SWIFT SESAME-style table is on (rho, T): give --T-grid")
-    if T_grid is not None:
-        grids = {"rho_T": (_grid(rho_grid, spacing, "--rho-grid"), _grid(T_grid, spacing, "--T-grid"))}
-        kind = "custom"
-    else:
-        grids = {"hm80_grid": (_spec(rho_grid, spacing, "--rho-grid"), _spec(u_grid, spacing, "--u-grid"))}
-        kind = "hm80"
-    if output is None:
-        output = (out_dir or Path()) / f"{name}_{kind}{conv.OUTPUT_SUFFIXES[fmt]}"
-    if params["dry_run"]:
-        click.echo(f"tabulate {name} -> {output} ({fmt})")
-        return
-    if output.exists() and not force:
-        msg = f"{output} exists; use --force to overwrite it"
-        raise OutputExistsError(msg)
-    options = conv.ConvertOptions(to=fmt, hm80_material=params["hm80_material"], force=force)
-    eos = load_material(
-        name, params["table"], data_dir=params["data_dir"], gamma=params["gamma"], c_v=params["c_v"]
-    )
-    conv.tabulate_material(eos, output, options, version_date=params["version_date"], **grids)  # type: ignore[arg-type]
-    click.echo(str(output))

@@ -75,8 +75,10 @@ class EosToolGroup(click.Group):
         except (EosToolError, OSError) as err:
             if (ctx.obj or {}).get("verbosity", 0) >= 2:
                 raise
-            message = str(err) or type(err).__name__
-            click.echo(f"eostool: error: {message}", err=True)
+            from eostool.cli.options import OPTION_NAMES
+
+            message = err.render(OPTION_NAMES) if isinstance(err, EosToolError) else str(err)
+            click.echo(f"eostool: error: {message or type(err).__name__}", err=True)
             ctx.exit(1)
 
 

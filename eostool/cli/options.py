@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -84,3 +85,35 @@ precision_option = click.option(
     help="Tables: float32 computes as SWIFT does (the default, its numbers to the last digit); "
     "float64 runs the same algorithm in double precision.",
 )
+
+
+#: How the command line names the library's arguments, for messages (see EosToolError.render).
+OPTION_NAMES = {
+    "table": "--table",
+    "to": "--to",
+    "material": "--material",
+    "material_id": "--material-id",
+    "force": "--force",
+    "precision": "--precision",
+    "spacing": "--spacing",
+    "rho_grid": "--rho-grid",
+    "T_grid": "--T-grid",
+    "u_grid": "--u-grid",
+    "hm80_material": "--hm80-material",
+    "data_dir": "--data-dir",
+}
+
+
+def material_names(kind: str | None = None) -> list[str]:
+    """The SWIFT material names (of one kind, e.g. ``materials.HM80``), for choices and completion."""
+    from eostool import materials
+
+    return [m.name for m in materials.MATERIALS if kind is None or m.kind == kind]
+
+
+def complete_material_or_file(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[Any]:
+    """Shell completion of an input: material names that start with what is typed, then files."""
+    from click.shell_completion import CompletionItem
+
+    names = [n for n in material_names() if n.lower().startswith(incomplete.lower())]
+    return [CompletionItem(n) for n in names] + [CompletionItem(incomplete, type="file")]

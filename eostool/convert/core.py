@@ -1,37 +1,34 @@
-"""Convert EoS tables between formats, one file or a batch in worker processes: the library behind
-``eostool convert``.
+"""Convert EoS tables between formats, one file at a time: the library behind ``eostool convert``.
 
 The conversions that make sense: SESAME-style (rho, T) tables between SWIFT text, HDF5 and LANL SESAME
-(from LANL and Stewart files through ``LanlFile.to_sesame_table``, to LANL through
+(from LANL and Stewart files through ``convert.lanl.to_sesame_table``, to LANL through
 ``from_sesame_table``; LANL -> LANL keeps every table), HM80 tables between HM80 text and HDF5, and a
 SESAME-style table resampled onto an HM80 (ln rho, ln u) grid for a named HM80 material. An HM80 table
 cannot become a (rho, T) table: it has no temperature axis. Every output is written under a temporary
 name and renamed into place, and an existing one is replaced only with ``force``. Units stay SI (kg/m^3,
 K, J/kg, Pa, m/s, J/K/kg). docs/formats.md says what each conversion keeps and loses.
 
-In a batch (no explicit output), an input already in the target format is skipped (LANL -> LANL
-converts only with a material ID, which selects that material), and when two inputs map to one output
-the first wins and the others are skipped.
+Batches of files are in :mod:`eostool.convert.batch`.
 """
 
 from __future__ import annotations
 
 import contextlib
-import glob
 import itertools
 import logging
 import re
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from eostool import materials
+from eostool.convert.lanl import from_sesame_table, to_sesame_table
 from eostool.convert.tabulate import resample_to_hm80, tabulate_hm80, tabulate_rho_T, uniform_log_grid
 from eostool.eos.base import EoS
 from eostool.errors import EosToolError, OutputExistsError, UnsupportedError
-from eostool.formats.registry import detect, read_table, table_files_in, write_table
+from eostool.formats.lanl import LanlFile
+from eostool.formats.registry import detect, read_table, write_table
 from eostool.model import HM80Table, SesameTable
 
 log = logging.getLogger("eostool.convert")
@@ -42,7 +39,6 @@ WRITABLE_FORMATS = ("swift", "hm80", "hdf5", "lanl")
 SUFFIX_FORMATS = {".h5": "hdf5", ".hdf5": "hdf5", ".ses": "lanl", ".txt": TEXT}
 #: The SWIFT HM80 materials: an HM80 output stands in for one of them (it fixes the sound-speed rule).
 HM80_MATERIALS = ("HM80_HHe", "HM80_ice", "HM80_rock")
-_GZIP_MAGIC = b"\x1f\x8b"
 OUTPUT_SUFFIXES = {"swift": ".txt", "hm80": ".txt", TEXT: ".txt", "hdf5": ".h5", "lanl": ".ses"}
 _INPUT_SUFFIXES = (".txt", ".h5", ".hdf5", ".ses", ".dat")
 
@@ -84,6 +80,8 @@ class Outcome:
     source_format: str | None = None
     target_format: str | None = None
     warnings: list[str] = field(default_factory=list)
+    #: The argument a failure's reason names (``material_id=ID``), for a front end to rename.
+    argument: str | tuple[str, ...] | None = None
 
     def describe(self) -> str:
         """One line for a plan or a summary: ``IN (swift) -> OUT (hdf5)`` or ``IN: reason``."""
@@ -146,14 +144,9 @@ def read_source(path: str | Path) -> tuple[Any, str]:
     return read_table(path, spec.name), spec.name
 
 
-def _is_lanl_file(obj: Any) -> bool:
-    return callable(getattr(obj, "to_sesame_table", None))
-
-
-def _dropped_lanl_tables(lanl_file: Any, material_id: int | None) -> list[str]:
+def _dropped_lanl_tables(lanl_file: LanlFile, material_id: int | None) -> list[str]:
     """Notes on the LANL tables a SESAME-style table does not carry (all but 201 and 301)."""
-    dropped = getattr(lanl_file, "dropped_tables", None)
-    tables = sorted({int(t) for t in dropped(material_id)}) if callable(dropped) else []
+    tables = sorted({int(t) for t in lanl_file.dropped_tables(material_id)})
     if not tables:
         return []
     listed = ", ".join(str(t) for t in tables)
@@ -163,9 +156,9 @@ def _dropped_lanl_tables(lanl_file: Any, material_id: int | None) -> list[str]:
     ]
 
 
-def _dropped_ext_arrays(lanl_file: Any) -> list[str]:
+def _dropped_ext_arrays(lanl_file: LanlFile) -> list[str]:
     """Notes on the arrays of a Stewart EXT table, which a LANL SESAME output has no table for."""
-    held = sorted({q for m in getattr(lanl_file, "materials", {}).values() for q in m.extra})
+    held = sorted({q for m in lanl_file.materials.values() for q in m.extra})
     if not held:
         return []
     return [
@@ -199,53 +192,92 @@ def default_lanl_material_id(table: SesameTable, given: int | None = None) -> in
     raise UnsupportedError(msg)
 
 
+def _lanl_to_lanl(obj: LanlFile, options: ConvertOptions, notes: list[str]) -> LanlFile:
+    """A LANL (or Stewart) file as LANL: every table, or the one material ``material_id`` selects."""
+    if options.material_id is not None:
+        others = [m for m in obj.material_ids if m != options.material_id]
+        obj = obj.select(options.material_id)
+        if others:
+            notes.append(
+                f"only material {options.material_id} is written; the input also holds "
+                f"{', '.join(map(str, others))}"
+            )
+    notes += _dropped_ext_arrays(obj)
+    return obj
+
+
+def _lanl_to_sesame(obj: LanlFile, options: ConvertOptions, notes: list[str]) -> SesameTable:
+    extra = {} if options.version_date is None else {"version_date": options.version_date}
+    table = to_sesame_table(obj, options.material_id, warnings=notes, **extra)
+    notes += _dropped_lanl_tables(obj, options.material_id)
+    return table
+
+
+def _hm80_as_hm80(obj: HM80Table, options: ConvertOptions, notes: list[str]) -> HM80Table:
+    if options.rho_grid or options.u_grid:
+        notes.append("the grid options are ignored: the input is already an HM80 table")
+    return _relabel_hm80(obj, options, notes)
+
+
+def _sesame_to_lanl(obj: SesameTable, options: ConvertOptions, notes: list[str]) -> LanlFile:
+    return from_sesame_table(obj, default_lanl_material_id(obj, options.material_id), warnings=notes)
+
+
+def _as_is(obj: Any, options: ConvertOptions, notes: list[str]) -> Any:
+    return obj
+
+
+#: (what a reader returned, target format) -> the conversion, and the format ``text`` stands for.
+_CONVERSIONS: dict[tuple[type, str], Callable[[Any, ConvertOptions, list[str]], Any]] = {
+    (LanlFile, "lanl"): _lanl_to_lanl,
+    (HM80Table, "hm80"): _hm80_as_hm80,
+    (HM80Table, "hdf5"): _hm80_as_hm80,
+    (SesameTable, "swift"): _as_is,
+    (SesameTable, "hdf5"): _as_is,
+    (SesameTable, "hm80"): lambda obj, options, notes: _resample(obj, options, notes),
+    (SesameTable, "lanl"): _sesame_to_lanl,
+}
+_TEXT_FORMAT = {HM80Table: "hm80", SesameTable: "swift"}
+_KIND_NAMES = {HM80Table: "an HM80 table", SesameTable: "a SESAME-style table", LanlFile: "a LANL file"}
+_WHY_NOT = {
+    (HM80Table, "swift"): "an HM80 table is on (rho, u) with no temperature axis, and a SESAME-style "
+    "table needs (rho, T)",
+    (HM80Table, "lanl"): "an HM80 table is on (rho, u) with no temperature axis, and a LANL table needs "
+    "(rho, T)",
+}
+
+
+def targets_of(kind: type) -> list[str]:
+    """The formats a table of type ``kind`` (as a reader returns it) converts to."""
+    direct = [to for (source, to) in _CONVERSIONS if source is kind]
+    if kind is LanlFile:
+        direct += [to for (source, to) in _CONVERSIONS if source is SesameTable and to not in direct]
+    if kind in _TEXT_FORMAT:  # "text" stands for the kind's own text format
+        direct.insert(direct.index(_TEXT_FORMAT[kind]) + 1, TEXT)
+    return direct
+
+
 def coerce(obj: Any, to: str, options: ConvertOptions) -> tuple[Any, str, list[str]]:
-    """Bring what a reader returned to the table type ``to`` writes.
+    """Bring what a reader returned to the table type ``to`` writes: a look-up in the conversions,
+    keyed by (table type, target format).
 
     Returns the table, the concrete format (``text`` resolved to swift or hm80) and notes for the user
     (dropped LANL tables, a resampling). A conversion that makes no sense is an UnsupportedError that
-    says why.
+    says why and lists the formats that fit.
     """
     notes: list[str] = []
-    if _is_lanl_file(obj):
-        if to == "lanl":
-            if options.material_id is not None and hasattr(obj, "select"):
-                others = [m for m in getattr(obj, "material_ids", []) if m != options.material_id]
-                obj = obj.select(options.material_id)
-                if others:
-                    notes.append(
-                        f"only material {options.material_id} is written; the input also holds "
-                        f"{', '.join(map(str, others))}"
-                    )
-            notes += _dropped_ext_arrays(obj)
-            return obj, "lanl", notes
-        extra = {} if options.version_date is None else {"version_date": options.version_date}
-        table = obj.to_sesame_table(options.material_id, **extra)
-        notes += _dropped_lanl_tables(obj, options.material_id)
-        obj = table
-    if isinstance(obj, HM80Table):
-        if to in ("hm80", "hdf5", TEXT):
-            if options.rho_grid or options.u_grid:
-                notes.append("the grid options are ignored: the input is already an HM80 table")
-            return _relabel_hm80(obj, options, notes), ("hm80" if to == TEXT else to), notes
-        msg = (
-            f"cannot convert an HM80 table to {to}: an HM80 table is on (rho, u) with no "
-            "temperature axis, and a SESAME-style table needs (rho, T); use --to hm80 or --to text "
-            "(HM80 text), or --to hdf5"
-        )
-        raise UnsupportedError(msg)
-    if isinstance(obj, SesameTable):
-        if to in ("swift", "hdf5", TEXT):
-            return obj, ("swift" if to == TEXT else to), notes
-        if to == "hm80":
-            return _resample(obj, options), "hm80", notes
-        if to == "lanl":
-            from eostool.convert.lanl import from_sesame_table
-
-            material_id = default_lanl_material_id(obj, options.material_id)
-            return from_sesame_table(obj, material_id), "lanl", notes
-    msg = f"eostool cannot convert a {type(obj).__name__} to {to}"
-    raise UnsupportedError(msg)
+    if isinstance(obj, LanlFile) and to != "lanl":
+        obj = _lanl_to_sesame(obj, options, notes)
+    kind = type(obj)
+    target = _TEXT_FORMAT.get(kind, to) if to == TEXT else to
+    convert = _CONVERSIONS.get((kind, target))
+    if convert is None:
+        why = _WHY_NOT.get((kind, target), "eostool has no such conversion")
+        fits = " or ".join(f"to={fit}" for fit in targets_of(kind)) or "nothing"
+        what = _KIND_NAMES.get(kind, kind.__name__)
+        msg = f"cannot convert {what} to {target}: {why}; use {fits}"
+        raise UnsupportedError(msg, argument="to")
+    return convert(obj, options, notes), target, notes
 
 
 def hm80_material_needed(doing: str) -> str:
@@ -283,18 +315,23 @@ def _relabel_hm80(table: HM80Table, options: ConvertOptions, notes: list[str]) -
     return replace(table, header=header, material=chosen)
 
 
-def _resample(table: SesameTable, options: ConvertOptions) -> HM80Table:
+def _resample(table: SesameTable, options: ConvertOptions, notes: list[str]) -> HM80Table:
     if hm80_material_of(options.hm80_material) is None:
         raise UnsupportedError(hm80_material_needed("resampling a SESAME-style table onto an HM80 grid"))
     log_rho = uniform_log_grid(*options.rho_grid) if options.rho_grid else None
     log_u = uniform_log_grid(*options.u_grid) if options.u_grid else None
     return resample_to_hm80(
-        table, log_rho, log_u, material=options.hm80_material, version_date=options.version_date
+        table,
+        log_rho,
+        log_u,
+        material=options.hm80_material,
+        version_date=options.version_date,
+        warnings=notes,
     )
 
 
 def convert_file(source: str | Path, output: str | Path, options: ConvertOptions) -> Outcome:
-    """Convert one file; errors propagate (EosToolError subclasses), warnings go to the log."""
+    """Convert one file; errors propagate (EosToolError subclasses), warnings come back in the Outcome."""
     source, output = Path(source), Path(output)
     if output.exists() and not options.force:
         msg = f"{output} exists; use --force to overwrite it"
@@ -302,9 +339,7 @@ def convert_file(source: str | Path, output: str | Path, options: ConvertOptions
     obj, source_format = read_source(source)
     table, fmt, notes = coerce(obj, options.to, options)
     write_table(table, output, fmt, force=options.force)
-    for note in notes:
-        log.warning("%s", note)
-    return Outcome(source, output, CONVERTED, source_format=source_format, target_format=fmt)
+    return Outcome(source, output, CONVERTED, source_format=source_format, target_format=fmt, warnings=notes)
 
 
 def write_converted(table: Any, output: str | Path, options: ConvertOptions) -> Outcome:
@@ -312,9 +347,7 @@ def write_converted(table: Any, output: str | Path, options: ConvertOptions) -> 
     output = Path(output)
     converted, fmt, notes = coerce(table, options.to, options)
     write_table(converted, output, fmt, force=options.force)
-    for note in notes:
-        log.warning("%s", note)
-    return Outcome(Path(table.material or "table"), output, CONVERTED, target_format=fmt)
+    return Outcome(Path(table.material or "table"), output, CONVERTED, target_format=fmt, warnings=notes)
 
 
 def tabulate_material(
@@ -344,6 +377,7 @@ def tabulate_material(
         if chosen is None:
             raise UnsupportedError(hm80_material_needed(f"tabulating {material or eos.name} on an HM80 grid"))
         options = replace(options, hm80_material=chosen)
+    warnings: list[str] = []
     if rho_T is not None:
         table = tabulate_rho_T(
             eos, round_grid(rho_T[0]), round_grid(rho_T[1]), material, version_date=version_date
@@ -357,8 +391,11 @@ def tabulate_material(
             material=options.hm80_material or material,
             version_date=version_date,
             source=material or eos.name,
+            warnings=warnings,
         )
-    return write_converted(table, output, options)
+    outcome = write_converted(table, output, options)
+    outcome.warnings[:0] = warnings
+    return outcome
 
 
 def round_grid(values: Sequence[float], digits: int = 9) -> list[float]:
@@ -370,227 +407,49 @@ def round_grid(values: Sequence[float], digits: int = 9) -> list[float]:
     return rounded
 
 
-# --- batches --------------------------------------------------------------------------------------
-def expand_inputs(patterns: Iterable[str | Path]) -> tuple[list[Path], list[Outcome]]:
-    """Files named by ``patterns``: paths, globs, and directories (the table files directly in them).
+@dataclass(frozen=True)
+class Tabulation:
+    """A material to tabulate: on (rho, T) nodes (a SWIFT custom table) or on an HM80 (ln rho, ln u)
+    grid. ``rho_T`` = (rho nodes kg/m^3, T nodes K); ``hm80_grid`` = ((rho min, max, n) kg/m^3,
+    (u min, max, n) J/kg). ``material`` options as :func:`eostool.material` takes them."""
 
-    Returns the files (in order, each once) and a failed Outcome for each pattern that names nothing.
-    """
-    files: list[Path] = []
-    missing: list[Outcome] = []
-    for pattern in patterns:
-        text = str(pattern)
-        path = Path(text)
-        if path.is_dir():
-            found = table_files_in(path)
-            if not found:
-                missing.append(Outcome(path, None, FAILED, "no table files in this directory"))
-            files += found
-        elif path.exists():
-            files.append(path)
-        elif glob.has_magic(text):
-            found = sorted(Path(p) for p in glob.glob(text) if Path(p).is_file())
-            if not found:
-                missing.append(Outcome(path, None, FAILED, "no file matches this pattern"))
-            files += found
-        else:
-            missing.append(Outcome(path, None, FAILED, "no such file"))
-    unique = list(dict.fromkeys(files))
-    return unique, missing
+    name: str
+    rho_T: tuple[Sequence[float], Sequence[float]] | None = None
+    hm80_grid: tuple[GridSpec, GridSpec] | None = None
+    table: Path | None = None
+    data_dir: Path | None = None
+    gamma: float | None = None
+    c_v: float | None = None
+    version_date: int | None = None
+
+    def default_output(self, fmt: str, out_dir: str | Path | None = None) -> Path:
+        """``<material>_custom.txt`` or ``<material>_hm80.txt`` (or the format's suffix) in ``out_dir``."""
+        kind = "custom" if self.rho_T is not None else "hm80"
+        return Path(out_dir or ".") / f"{self.name}_{kind}{OUTPUT_SUFFIXES[fmt]}"
 
 
-def plan_batch(
-    inputs: Iterable[str | Path],
-    options: ConvertOptions,
-    *,
-    out_dir: str | Path | None = None,
-    output: str | Path | None = None,
-) -> list[Outcome]:
-    """What a conversion would do, per input: ``convert`` (with the output), ``skipped`` or ``failed``.
+def tabulate_named(request: Tabulation, output: str | Path, options: ConvertOptions) -> Outcome:
+    """Tabulate the material ``request`` names and write it to ``output`` in ``options.to``."""
+    if options.to == "hm80" and request.rho_T is not None:
+        msg = "an HM80 table is on (rho, u): give an HM80 grid (u_grid=), not T_grid="
+        raise UnsupportedError(msg, argument=("u_grid", "T_grid"))
+    if options.to == "swift" and request.hm80_grid is not None:
+        msg = "a SWIFT SESAME-style table is on (rho, T): give T_grid=, not u_grid="
+        raise UnsupportedError(msg, argument=("T_grid", "u_grid"))
+    output = Path(output)
+    if output.exists() and not options.force:
+        msg = f"{output} exists; use --force to overwrite it"
+        raise OutputExistsError(msg)
+    from eostool.api import material
 
-    ``output`` names the output of a single input (an existing one is a failure without ``force``);
-    else each goes to ``out_dir`` (default: beside its input) under :func:`output_name`, and an input
-    already in the target format is skipped (see :func:`already_in_format`), as is an existing output
-    without ``force``, and an input whose output an earlier input already claims (the first wins).
-    Nothing is read beyond each file's first bytes.
-    """
-    files, plan = expand_inputs(inputs)
-    if output is not None and len(files) + len(plan) != 1:
-        raise UnsupportedError("-o names the output of one input; use --out-dir for several")
-    claimed: dict[Path, Path] = {}
-    for source in files:
-        try:
-            source_format = detect(source).name
-        except EosToolError as err:
-            plan.append(Outcome(source, None, FAILED, _reason(err, source)))
-            continue
-        if output is not None:
-            dest = Path(output)
-        else:
-            base = Path(out_dir) if out_dir is not None else source.parent
-            dest = base / output_name(source, options.to, source_format)
-        shown = options.to
-        if shown == TEXT:  # an HDF5 file may hold either kind; it is read only when converted
-            shown = {"hm80": "hm80", "hdf5": TEXT}.get(source_format, "swift")
-        item = Outcome(source, dest, CONVERT, source_format=source_format, target_format=shown)
-        plan.append(item)
-        problem = _planned_failure(source_format, options)
-        if problem:
-            item.status, item.reason = FAILED, problem
-        elif _same_file(dest, source):
-            item.status, item.reason = FAILED, "the output would overwrite the input; use --out-dir"
-        elif output is not None:
-            if dest.exists() and not options.force:
-                item.status, item.reason = FAILED, f"{dest} exists; use --force to overwrite it"
-        elif already_in_format(source, source_format, options):
-            item.status = SKIPPED
-            item.reason = f"already in {_format_label(source_format, options.to)} format"
-        elif dest.resolve() in claimed:
-            item.status = SKIPPED
-            item.reason = f"{claimed[dest.resolve()]} converts to {dest} already (the first input wins)"
-        else:
-            claimed[dest.resolve()] = source
-            if dest.exists() and not options.force:
-                item.status, item.reason = SKIPPED, f"{dest} exists; use --force to overwrite it"
-    return plan
-
-
-def already_in_format(source: str | Path, source_format: str, options: ConvertOptions) -> bool:
-    """Whether converting ``source`` (in ``source_format``) to ``options.to`` would only copy it.
-
-    True when the formats match (``text`` matches SWIFT and HM80 text) and the file is not
-    gzip-compressed (a batch output never is, so a gzipped input is worth decompressing). LANL -> LANL
-    is a conversion only with ``options.material_id``: it then writes just that material.
-    """
-    same = source_format == options.to or (options.to == TEXT and source_format in ("swift", "hm80"))
-    if not same or (source_format == "lanl" and options.material_id is not None):
-        return False
-    try:
-        with Path(source).open("rb") as stream:
-            return stream.read(2) != _GZIP_MAGIC
-    except OSError:
-        return False
-
-
-def _format_label(source_format: str, to: str) -> str:
-    return {
-        "swift": "SWIFT SESAME-style text",
-        "hm80": "HM80 text",
-        "hdf5": "HDF5",
-        "lanl": "LANL SESAME",
-    }.get(source_format, to)
-
-
-def _planned_failure(source_format: str, options: ConvertOptions) -> str:
-    """Why a conversion is bound to fail, when the input's format alone says so ("" otherwise)."""
-    resamples = options.to == "hm80" and source_format in ("swift", "lanl", "stewart")
-    if resamples and hm80_material_of(options.hm80_material) is None:
-        return hm80_material_needed("resampling a SESAME-style table onto an HM80 grid")
-    return ""
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    try:
-        return a.resolve() == b.resolve()
-    except OSError:
-        return False
-
-
-def _reason(err: BaseException, source: Path) -> str:
-    text = str(err) or type(err).__name__
-    if not isinstance(err, EosToolError | OSError):
-        text = f"unexpected {type(err).__name__}: {text}"
-    return text if str(source) in text else f"{source}: {text}"
-
-
-class _Collect(logging.Handler):
-    def __init__(self) -> None:
-        super().__init__(logging.WARNING)
-        self.messages: list[str] = []
-
-    def emit(self, record: logging.LogRecord) -> None:
-        self.messages.append(record.getMessage())
-
-
-@contextlib.contextmanager
-def _captured_warnings() -> Iterator[list[str]]:
-    """Collect the eostool logger's warnings instead of printing them, so the caller can name the file."""
-    root = logging.getLogger("eostool")
-    saved = (root.handlers[:], root.propagate, root.level)
-    collect = _Collect()
-    root.handlers[:] = [collect]
-    root.propagate = False
-    if root.level == logging.NOTSET or root.level > logging.WARNING:
-        root.setLevel(logging.WARNING)
-    try:
-        yield collect.messages
-    finally:
-        root.handlers[:], root.propagate = saved[0], saved[1]
-        root.setLevel(saved[2])
-
-
-def run_one(item: Outcome, options: ConvertOptions) -> Outcome:
-    """Carry out one planned conversion, never raising: a failure becomes a ``failed`` Outcome."""
-    if item.status != CONVERT or item.output is None:
-        return item
-    done = replace(item, warnings=[])
-    with _captured_warnings() as warnings:
-        try:
-            result = convert_file(item.source, item.output, options)
-            done.status, done.target_format = CONVERTED, result.target_format
-        except OutputExistsError as err:
-            done.status, done.reason = SKIPPED, str(err)
-        except Exception as err:  # a batch goes on past any bad file
-            done.status, done.reason = FAILED, _reason(err, item.source)
-    done.warnings = list(warnings)
-    return done
-
-
-def run_batch(
-    plan: Sequence[Outcome],
-    options: ConvertOptions,
-    *,
-    jobs: int = 1,
-    on_result: Callable[[Outcome], None] | None = None,
-) -> list[Outcome]:
-    """Carry out a plan with ``jobs`` worker processes (1: in this process); results in plan order.
-
-    ``on_result`` is called with each finished Outcome as it completes (for a progress bar).
-    """
-    results: list[Outcome | None] = list(plan)
-    todo = [i for i, item in enumerate(plan) if item.status == CONVERT]
-    if jobs <= 1 or len(todo) <= 1:
-        for i in todo:
-            results[i] = run_one(plan[i], options)
-            if on_result is not None:
-                on_result(results[i])
-    else:
-        with ProcessPoolExecutor(max_workers=min(jobs, len(todo))) as pool:
-            futures = {pool.submit(run_one, plan[i], options): i for i in todo}
-            for future in as_completed(futures):
-                i = futures[future]
-                try:
-                    results[i] = future.result()
-                except Exception as err:  # a dead worker fails its file only
-                    results[i] = replace(plan[i], status=FAILED, reason=_reason(err, plan[i].source))
-                if on_result is not None:
-                    on_result(results[i])
-    return [r for r in results if r is not None]
-
-
-def summarise(outcomes: Sequence[Outcome], *, dry_run: bool = False) -> tuple[str, list[str]]:
-    """The summary line (``converted 3, skipped 1, failed 1``) and one line per skip or failure."""
-    counts = {CONVERTED: 0, SKIPPED: 0, FAILED: 0}
-    for item in outcomes:
-        key = CONVERTED if item.status in (CONVERT, CONVERTED) else item.status
-        counts[key] = counts.get(key, 0) + 1
-    verb = "would convert" if dry_run else "converted"
-    skip = "would skip" if dry_run else "skipped"
-    fail = "would fail" if dry_run else "failed"
-    line = f"{verb} {counts[CONVERTED]}, {skip} {counts[SKIPPED]}, {fail} {counts[FAILED]}"
-    details = []
-    for item in outcomes:
-        if item.status in (SKIPPED, FAILED):
-            reason = item.reason if str(item.source) in item.reason else f"{item.source}: {item.reason}"
-            details.append(f"{item.status}: {reason}")
-    return line, details
+    eos = material(
+        request.name, request.table, data_dir=request.data_dir, gamma=request.gamma, c_v=request.c_v
+    )
+    return tabulate_material(
+        eos,
+        output,
+        options,
+        rho_T=request.rho_T,
+        hm80_grid=request.hm80_grid,
+        version_date=request.version_date,
+    )

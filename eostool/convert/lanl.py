@@ -33,7 +33,7 @@ import logging
 import numpy as np
 
 from eostool import materials
-from eostool.errors import FormatError, MaterialError, UnsupportedError
+from eostool.errors import FormatError, MaterialError, UnsupportedError, warn
 from eostool.formats.lanl import (
     END_CARD,
     FloatArray,
@@ -132,7 +132,12 @@ def _sound_speed(
 
 
 def _entropy(
-    material: LanlMaterial, T: FloatArray, u: FloatArray, A: FloatArray | None, source: str
+    material: LanlMaterial,
+    T: FloatArray,
+    u: FloatArray,
+    A: FloatArray | None,
+    source: str,
+    warnings: list[str] | None,
 ) -> tuple[FloatArray, str, bool]:
     """(s in J/K/kg, a note saying where it came from, whether it was derived)."""
     if "s" in material.extra:
@@ -145,10 +150,10 @@ def _entropy(
         s, n_filled = fill_invalid(s, valid)
         s = np.where(np.isfinite(s), s, 0.0)
         return s, f"s = (u - A)/T from the free energy A; {n_filled} points at T <= 0 filled", True
-    LOG.warning(
-        "%s: material %s has no free energy A in table 301; writing s = 0, which is not a real entropy",
-        source,
-        material.material_id,
+    warn(
+        warnings,
+        f"{source}: material {material.material_id} has no free energy A in table 301; writing s = 0, "
+        "which is not a real entropy",
     )
     return np.zeros_like(u), "s = 0: the table has no free energy A (not a real entropy)", True
 
@@ -160,12 +165,14 @@ def to_sesame_table(
     name: str | None = None,
     version_date: int | None = None,
     c_fill: str = "nearest",
+    warnings: list[str] | None = None,
 ) -> SesameTable:
     """One material of a LANL or Stewart table as a SWIFT-style SesameTable in SI units.
 
     ``name`` goes on the ``# Material`` line (default ``LANL_<id>`` or ``Stewart_<id>``);
     ``version_date`` (YYYYMMDD) defaults to today; ``c_fill`` is "nearest" or "floor" (see the
-    module docstring). rho in kg/m^3, T in K, u in J/kg, P in Pa, c in m/s, s in J/K/kg.
+    module docstring). rho in kg/m^3, T in K, u in J/kg, P in Pa, c in m/s, s in J/K/kg. Warnings
+    go to ``warnings`` when given, else to the log.
     """
     if c_fill not in C_FILLS:
         msg = f"c_fill must be one of {', '.join(C_FILLS)}, not {c_fill!r}"
@@ -186,7 +193,7 @@ def to_sesame_table(
     u = table.E * E_TO_SI
     P = table.P * P_TO_SI
     c, c_note, c_long_note, c_derived = _sound_speed(material, rho, T, P, u, c_fill)
-    s, s_note, s_derived = _entropy(material, T, u, table.A, source)
+    s, s_note, s_derived = _entropy(material, T, u, table.A, source, warnings)
 
     kind = "Stewart" if lanl_file.source_format == "stewart" else "LANL"
     name = name or f"{kind}_{mat_id}"
@@ -276,6 +283,7 @@ def from_sesame_table(
     rho0: float | None = None,
     bulk_modulus: float | None = None,
     day: datetime.date | None = None,
+    warnings: list[str] | None = None,
 ) -> LanlFile:
     """A SWIFT-style SesameTable as a one-material LanlFile: comment 101, tables 201 and 301.
 
@@ -308,9 +316,10 @@ def from_sesame_table(
     dropped = ["the sound speed c (table 301 has no place for it)"]
     if not has_entropy:
         dropped.append("the entropy s (all zero, so no free energy A = u - T s is written)")
-    LOG.warning(
-        "SWIFT-style -> LANL: dropping %s; the header lines and version_date are not kept either",
-        " and ".join(dropped),
+    warn(
+        warnings,
+        f"SWIFT-style -> LANL: dropping {' and '.join(dropped)}; the header lines and version_date are "
+        "not kept either",
     )
     derived_rho0, derived_k = reference_state(R, T, P)
     notes = []

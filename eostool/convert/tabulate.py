@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 from eostool import materials
 from eostool.eos.base import EoS
 from eostool.eos.ideal_gas import IdealGas
-from eostool.errors import EosToolError, UnsupportedError
+from eostool.errors import EosToolError, UnsupportedError, warn
 from eostool.formats import hm80 as hm80_format
 from eostool.formats.swift import header_with_notes
 from eostool.model import FloatArray, HM80Table, SesameTable, today_version_date
@@ -46,7 +46,7 @@ def parse_grid(text: str, spacing: str = "log", *, name: str = "grid") -> FloatA
 
     Units are those of the quantity (kg/m^3, K, J/kg). ``log`` spacing needs MIN > 0. A string that is
     not three fields, a count below 2, MIN >= MAX or a non-finite bound is a :class:`GridError` that
-    names ``name`` (e.g. ``--rho-grid``).
+    names ``name`` (the caller's name for the grid, e.g. ``rho_grid``).
     """
     if spacing not in SPACINGS:
         msg = f"{name}: unknown spacing {spacing!r}; choose log or lin"
@@ -76,8 +76,8 @@ def parse_grid(text: str, spacing: str = "log", *, name: str = "grid") -> FloatA
         raise GridError(msg)
     if spacing == "log":
         if lo <= 0:
-            msg = f"{name}: log spacing needs MIN > 0, got {fields[0]}; use --spacing lin"
-            raise GridError(msg)
+            msg = f"{name}: log spacing needs MIN > 0, got {fields[0]}; use spacing=lin"
+            raise GridError(msg, argument="spacing")
         grid = np.geomspace(lo, hi, num)
     else:
         grid = np.linspace(lo, hi, num)
@@ -259,6 +259,7 @@ def tabulate_hm80(
     *,
     version_date: int | None = None,
     source: str | None = None,
+    warnings: list[str] | None = None,
 ) -> HM80Table:
     """An HM80-style table of ``eos``: P(rho, u) (Pa) and T(rho, u) (K) on a uniform (ln rho, ln u) grid.
 
@@ -289,12 +290,10 @@ def tabulate_hm80(
         tiny = 1e-3 * float(positive.min()) if positive.size else 1e-3
         P = np.where(bad, tiny, P)
         notes.append(f"P <= 0 at {int(bad.sum())} nodes set to {tiny:.3g} Pa")
-        log.warning(
-            "%s: P <= 0 at %d of %d nodes replaced by %.3g Pa (SWIFT takes ln P)",
-            origin,
-            int(bad.sum()),
-            P.size,
-            tiny,
+        warn(
+            warnings,
+            f"{origin}: P <= 0 at {int(bad.sum())} of {P.size} nodes replaced by {tiny:.3g} Pa "
+            "(SWIFT takes ln P)",
         )
     known = materials.by_material_line(f"# Material {material}") if material else None
     if known is not None and known.kind == materials.HM80:
@@ -352,6 +351,7 @@ def resample_to_hm80(
     *,
     material: str | None = None,
     version_date: int | None = None,
+    warnings: list[str] | None = None,
 ) -> HM80Table:
     """A SESAME-style table resampled onto a uniform (ln rho, ln u) grid through SWIFT's look-ups.
 
@@ -367,5 +367,11 @@ def resample_to_hm80(
     source = table.meta.get("source_file") or table.meta.get("source")
     origin = table.material or (Path(source).name if source else "a SESAME-style table")
     return tabulate_hm80(
-        Sesame(table), log_rho, log_u, material=material, version_date=version_date, source=origin
+        Sesame(table),
+        log_rho,
+        log_u,
+        material=material,
+        version_date=version_date,
+        source=origin,
+        warnings=warnings,
     )

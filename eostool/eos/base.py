@@ -86,11 +86,13 @@ class EoS:
     """An equation of state: the functions SWIFT's planetary EoS provides, on numpy arrays.
 
     Subclasses implement what their model supports; the rest raise :class:`UnsupportedError`.
-    ``info`` is the registry entry when the EoS stands for a SWIFT material, else None.
+    ``info`` is the registry entry when the EoS stands for a SWIFT material, else None; ``path`` the
+    file its table or parameters came from, when it was built from one.
     ``quantities_rho_u`` and ``quantities_rho_T`` list what ``evaluate`` can return for each input pair.
     """
 
     info: Any = None
+    path: Any = None
     quantities_rho_u: tuple[str, ...] = ("P", "c", "T")
     quantities_rho_T: tuple[str, ...] = ()
 
@@ -164,7 +166,7 @@ class EoS:
         ``s``. ``quantities`` defaults to everything the model provides for that pair.
         """
         if (u is None) == (T is None):
-            raise ValueError("give exactly one of u and T")
+            raise InputError("give exactly one of u and T")
         if u is not None:
             methods = {"P": self.pressure, "c": self.sound_speed, "T": self.temperature, "s": self.entropy}
             chosen = quantities or self.quantities_rho_u

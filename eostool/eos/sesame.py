@@ -74,7 +74,7 @@ from eostool.eos.bracket import (
     swift_find,
     weight,
 )
-from eostool.errors import FormatError
+from eostool.errors import FormatError, InputError
 from eostool.model import SesameTable
 
 IntArray = NDArray[np.intp]
@@ -607,7 +607,7 @@ class Sesame(EoS):
         unknown = [q for q in chosen if q not in compute]
         if unknown:
             msg = f"unknown quantities {unknown}; choose from {sorted(compute)}"
-            raise ValueError(msg)
+            raise InputError(msg)
 
         def all_of(r: FloatArray, y: FloatArray) -> tuple[FloatArray, ...]:
             cells = self._locate(r, y)

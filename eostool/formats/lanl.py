@@ -184,8 +184,8 @@ class LanlFile:
         if material_id is None:
             if len(self.materials) == 1:
                 return next(iter(self.materials.values()))
-            msg = f"{where}the file holds several materials ({present}); choose one with --material-id"
-            raise MaterialError(msg)
+            msg = f"{where}the file holds several materials ({present}); choose one as material_id=ID"
+            raise MaterialError(msg, argument="material_id")
         key = _material_key(material_id)
         if key not in self.materials:
             msg = f"{where}no material {key} in the file; it holds materials {present}"
@@ -201,13 +201,6 @@ class LanlFile:
         """Table IDs of the material that a conversion to a SWIFT-style table does not carry:
         every table but 201 (reported in the header) and 301 (the data)."""
         return [t for t in self.material(material_id).table_ids if t not in (201, 301)]
-
-    def to_sesame_table(self, material_id: int | str | None = None, **options: Any) -> Any:
-        """The material as a SWIFT-style :class:`~eostool.model.SesameTable` in SI units, with c
-        and s derived where the source lacks them; see :func:`eostool.convert.lanl.to_sesame_table`."""
-        from eostool.convert.lanl import to_sesame_table  # physics lives outside the formats
-
-        return to_sesame_table(self, material_id, **options)
 
 
 def is_comment_table(table_id: int) -> bool:

@@ -377,6 +377,7 @@ class _Validation:
     def _read_other(self, name: str, what: str) -> SesameTable | HM80Table | None:
         """The table of a file in another format (a LANL or Stewart file converted, quietly),
         or None after a ``format`` error saying why there is none."""
+        from eostool.convert.lanl import to_sesame_table
         from eostool.formats import registry
 
         step = "read"
@@ -386,7 +387,7 @@ class _Validation:
                 return loaded
             step = "convert"
             with _quiet_conversion():
-                return loaded.to_sesame_table()
+                return to_sesame_table(loaded)
         except Exception as err:  # any reader failure is a finding
             log.debug("could not %s %s", step, self.path, exc_info=True)
             if isinstance(err, EosToolError):
