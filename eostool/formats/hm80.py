@@ -69,7 +69,11 @@ def _table(scan: swift_grammar.TextScan, path: Path) -> HM80Table:
 def parse(text: str, path: str | Path = "<text>") -> HM80Table:
     """Parse the text of an HM80 table file (see the module docstring); errors name file and line."""
     path = Path(path)
-    data = text.encode("latin-1")
+    try:
+        data = text.encode("latin-1")
+    except UnicodeEncodeError as err:
+        msg = f"HM80 text is latin-1; this text holds {text[err.start]!r}, which it cannot"
+        raise FormatError(msg, path) from err
     scan = swift_grammar.scan_text(padded(data), len(data), swift_grammar.HM80_KIND)
     swift_grammar.raise_first_error(scan, path)
     return _table(scan, path)

@@ -46,6 +46,8 @@ SWIFT_LINE_BUFFER = 100
 FGETS_BYTES = SWIFT_LINE_BUFFER - 1
 #: Longest HM80 header line (characters, without the line end) that SWIFT's fgets reads whole.
 MAX_HEADER_CHARS = FGETS_BYTES - 1
+#: Bytes read to recognise a file whose first 4 KB end inside the header (long comment lines).
+IDENTIFY_BYTES = 1 << 20
 #: Lines searched for the first number (the version_date) by the lenient scan.
 SCAN_LINES = 200
 _INT = re.compile(rb"[+-]?\d+")
@@ -172,7 +174,10 @@ def identify(path: Path, head: bytes, kind: str) -> bool:
     numbers (HM80). A head cut inside the header (a long comment line) is read further."""
     needed = HEADER_LINES[kind] + 2
     if head.count(b"\n") < needed and len(head) >= HEAD_BYTES:
-        head = read_head(path, 1 << 20)
+        try:
+            head = read_head(path, IDENTIFY_BYTES)
+        except FormatError:
+            return False
     lines = head.split(b"\n")
     if len(lines) < needed:
         return False
@@ -227,12 +232,11 @@ def scan_text(buf: bytearray, size: int, kind: str) -> TextScan:
 def _no_numbers(spans: list[tuple[int, int]], expected: int, scan: TextScan) -> None:
     where = "the file holds" if len(spans) < SCAN_LINES else f"the first {SCAN_LINES} lines hold"
     if len(spans) < expected:
-        tail = f"but the file has only {len(spans)} lines"
+        tail = f", but the file has only {len(spans)} lines"
     else:
-        tail = "the file is truncated or not a table"
+        tail = "; the file is truncated or not a table"
     msg = (
-        f"{where} no numbers: expected {expected} header lines starting with '#', then the "
-        f"version_date; {tail}"
+        f"{where} no numbers: expected {expected} header lines starting with '#', then the version_date{tail}"
     )
     scan.add(
         "counts",
