@@ -112,3 +112,10 @@ def read_buffer(path: str | Path, pad: int = 0) -> tuple[bytearray, int, bool]:
         buf[:size] = data
     buf[size:] = b" " * (len(buf) - size)
     return buf, size, gzipped
+
+
+def is_unreadable(err: FormatError) -> bool:
+    """Whether ``err``, raised by :func:`read_buffer` or :func:`read_bytes`, means that the file could
+    not be opened or read at all (rather than that its gzip stream is corrupt)."""
+    cause = err.__cause__
+    return isinstance(cause, OSError) and not isinstance(cause, gzip.BadGzipFile)

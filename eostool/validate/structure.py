@@ -9,12 +9,11 @@ version_date that is an integer but no calendar date).
 
 from __future__ import annotations
 
-import gzip
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from eostool.errors import FormatError
-from eostool.files import read_buffer
+from eostool.files import is_unreadable, read_buffer
 from eostool.formats import swift_grammar
 from eostool.formats.swift_grammar import (
     HM80_HEADER_LINES,
@@ -59,8 +58,7 @@ def read_raw(path: Path) -> RawFile:
     try:
         data, _, gzipped = read_buffer(path)
     except FormatError as err:
-        cause = err.__cause__
-        unreadable = isinstance(cause, OSError) and not isinstance(cause, gzip.BadGzipFile)
+        unreadable = is_unreadable(err)
         return RawFile(None, [_fatal(err.reason)], gzipped=not unreadable, readable=not unreadable)
     found: list[Finding] = []
     if gzipped:
