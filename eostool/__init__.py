@@ -4,8 +4,7 @@ The public API: :func:`material` gives an evaluable EoS for any SWIFT material; 
 reads a table file in any supported format; :func:`write_table` writes one.
 """
 
-__version__ = "0.1.0"
-
+from eostool._version import __version__
 from eostool.api import identify_material, load_table, material, read_table
 from eostool.formats.registry import write_table
 

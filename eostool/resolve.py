@@ -4,7 +4,8 @@ Every command and the Python API go through here. An input is a material name (a
 material ID, the path of a table file, a directory (its table files) or a glob. :func:`resolve` turns
 one input into a :class:`Source` (the material, the file, and the table, read lazily and once per
 process); :func:`expand` turns inputs into files; :func:`build_eos` binds a source to its evaluation
-core. Nothing here parses a format (``formats/`` does) or computes physics (``eos/`` does).
+core; :func:`classify_inputs` says what the inputs of a conversion are. Nothing here parses a format
+(``formats/`` does) or computes physics (``eos/`` does).
 """
 
 from __future__ import annotations
@@ -13,12 +14,14 @@ import functools
 import glob
 import logging
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from eostool import materials
-from eostool.errors import FormatError, MaterialError, TableNotFoundError
+from eostool.convert.lanl import to_sesame_table
+from eostool.errors import FormatError, MaterialError, TableNotFoundError, UnsupportedError
 from eostool.fetch.datadir import data_dir as data_dir_path
 from eostool.fetch.datadir import find_table
 from eostool.formats import registry
@@ -38,13 +41,14 @@ _TABLE_SUFFIX = re.compile(r"\.(txt|gz|h5|hdf5|ses|dat)$", re.IGNORECASE)
 @dataclass(eq=False)
 class Source:
     """What one input names: ``info`` the SWIFT material, ``path`` the file that holds it (None for an
-    analytic material), ``given`` the input as the user wrote it. ``read()`` and ``table()`` read the
-    file on first use (cached by path, size and modification time)."""
+    analytic material or an in-memory table), ``given`` the input as the user wrote it. ``read()`` and
+    ``table()`` read the file on first use (cached by path, size and modification time)."""
 
     given: str
     info: MaterialInfo
     path: Path | None
     _format: str | None = field(default=None, repr=False)
+    _table: Any = field(default=None, repr=False)  # an in-memory table stands in for the file
 
     @property
     def label(self) -> str:
@@ -53,6 +57,8 @@ class Source:
 
     def read(self) -> Any:
         """What the file's format reader returns (a table, or every material of a LANL file)."""
+        if self._table is not None:
+            return self._table
         if self.path is None:
             msg = f"{self.info.name} is analytic: it has no table file"
             raise TableNotFoundError(msg)
@@ -162,31 +168,32 @@ def table_path(name: str | int | Path, data_dir: str | Path | None = None) -> Pa
     return source.path
 
 
-def expand(inputs: Any) -> tuple[list[Path], list[tuple[Path, str]]]:
-    """The files that inputs name: paths, globs and directories (the table files directly in them).
-
-    Returns the files, in order and each once, and ``(input, reason)`` for each input that names none.
-    """
-    files: list[Path] = []
-    missing: list[tuple[Path, str]] = []
-    for item in inputs:
-        text = str(item)
-        path = Path(text)
-        if path.is_dir():
-            found = registry.table_files_in(path)
-            if not found:
-                missing.append((path, "no table files in this directory"))
-            files += found
-        elif path.exists():
-            files.append(path)
-        elif glob.has_magic(text):
-            found = sorted(Path(p) for p in glob.glob(text) if Path(p).is_file())
-            if not found:
-                missing.append((path, "no file matches this pattern"))
-            files += found
-        else:
-            missing.append((path, "no such file"))
-    return list(dict.fromkeys(files)), missing
+def classify_inputs(
+    inputs: Sequence[str], *, tabulating: bool, data_dir: str | Path | None = None
+) -> tuple[str, list[str]]:
+    """What the inputs of a conversion are: ``("files", inputs)`` for files, globs and directories;
+    ``("tabulate", [name])`` for one material name when grids are given; ``("fetched", [path])`` for a
+    tabulated material, which stands for its table in the data directory."""
+    if (
+        len(inputs) != 1
+        or Path(inputs[0]).exists()
+        or looks_like_path(inputs[0])
+        or glob.has_magic(inputs[0])
+    ):
+        return "files", list(inputs)
+    try:
+        info = materials.lookup(inputs[0])
+    except MaterialError:
+        return "files", list(inputs)  # reported as "no such file" by the batch
+    if tabulating:
+        return "tabulate", [info.name]
+    if not info.needs_file or info.user_file:
+        msg = (
+            f"{inputs[0]} is not a file; to tabulate the material give rho_grid= and T_grid= "
+            "(SWIFT table) or u_grid= (HM80 table)"
+        )
+        raise UnsupportedError(msg, argument=("rho_grid", "T_grid", "u_grid"))
+    return "fetched", [str(resolve(info.name, data_dir=data_dir).path)]
 
 
 def load_table(path: str | Path, format: str | None = None) -> Any:
@@ -210,8 +217,6 @@ def evaluable_table(loaded: Any, path: Path | None = None) -> SesameTable | HM80
     if isinstance(loaded, SesameTable | HM80Table):
         return loaded
     if isinstance(loaded, LanlFile):
-        from eostool.convert.lanl import to_sesame_table
-
         return to_sesame_table(loaded)
     msg = f"cannot evaluate a {type(loaded).__name__}: eostool evaluates SESAME-style and HM80 tables"
     raise FormatError(msg, path)

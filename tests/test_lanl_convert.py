@@ -9,6 +9,7 @@ import logging
 import numpy as np
 import pytest
 
+from eostool.convert.core import default_lanl_material_id
 from eostool.convert.lanl import fill_invalid, from_sesame_table, reference_state, to_sesame_table
 from eostool.errors import FormatError, MaterialError, UnsupportedError
 from eostool.formats import lanl, stewart
@@ -235,7 +236,8 @@ def test_reference_state_of_a_linear_isotherm():
 def test_swift_to_lanl_to_swift_keeps_u_P_and_s(tmp_path):
     original = to_sesame_table(hand_case())
     path = tmp_path / "back.ses"
-    lanl.write(original, path)  # a SesameTable is converted first, with its meta's material ID
+    material_id = default_lanl_material_id(original)  # the one its meta records
+    lanl.write(from_sesame_table(original, material_id), path)
     again = lanl.read(path)
     assert again.material_ids == [77]
     assert again.material().table_ids == [101, 201, 301]

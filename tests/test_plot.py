@@ -240,8 +240,9 @@ def test_map_of_an_hm80_table_of_unknown_material_needs_it_only_for_evaluation()
     table = hm80_table()
     table.material = None
     plot.map_figure(table, "P")  # drawn from the nodes: no material needed
-    with pytest.raises(MaterialError, match="--material HM80_ice"):
+    with pytest.raises(MaterialError, match="material=HM80_ice") as caught:
         plot.map_figure(table, "c")
+    assert "--material HM80_ice" in caught.value.render({"material": "--material"})
 
 
 # --- isotherms -----------------------------------------------------------------------------------

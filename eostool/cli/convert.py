@@ -11,6 +11,7 @@ import click
 
 from eostool import convert as conv
 from eostool import materials
+from eostool.api import material
 from eostool.cli.options import (
     OPTION_NAMES,
     complete_material_or_file,
@@ -26,6 +27,7 @@ from eostool.cli.options import (
 )
 from eostool.convert.tabulate import GridError, parse_grid
 from eostool.errors import EosToolError, UnsupportedError
+from eostool.resolve import classify_inputs
 
 
 def _version_date(ctx: click.Context, param: click.Parameter, value: str | None) -> int | None:
@@ -122,7 +124,10 @@ def _tabulate(name: str, fmt: str, p: dict[str, Any]) -> None:
     if p["dry_run"]:
         click.echo(f"tabulate {name} -> {output} ({fmt})")
         return
-    done = conv.tabulate_named(request, output, _options(p, fmt))
+    eos = material(
+        request.name, request.table, data_dir=request.data_dir, gamma=request.gamma, c_v=request.c_v
+    )
+    done = conv.tabulate_named(request, eos, output, _options(p, fmt))
     _report_warnings(done)
     click.echo(str(output))
 
@@ -264,9 +269,7 @@ def convert(ctx: click.Context, **params: Any) -> None:
     fmt = _check_usage(params)
     tabulating = any(params[g] for g in ("rho_grid", "T_grid", "u_grid"))
     try:
-        mode, inputs = conv.classify_inputs(
-            params["inputs"], tabulating=tabulating, data_dir=params["data_dir"]
-        )
+        mode, inputs = classify_inputs(params["inputs"], tabulating=tabulating, data_dir=params["data_dir"])
     except UnsupportedError as err:
         raise click.UsageError(err.render(OPTION_NAMES)) from None
     if mode == "tabulate":

@@ -16,7 +16,7 @@ from typing import Any
 
 import click
 
-from eostool import __version__
+from eostool._version import __version__
 from eostool.errors import EosToolError
 
 #: Subcommand name -> "module:attribute"; modules are imported only when their command runs.

@@ -2,7 +2,7 @@
 analytic materials (:mod:`.tabulate`), and the LANL/Stewart <-> SWIFT conversions (:mod:`.lanl`).
 Units stay SI (kg/m^3, K, J/kg, Pa, m/s, J/K/kg)."""
 
-from eostool.convert.batch import classify_inputs, expand_inputs, plan_batch, run_batch, run_one, summarise
+from eostool.convert.batch import expand_inputs, plan_batch, run_batch, run_one, summarise
 from eostool.convert.core import (
     CONVERT,
     CONVERTED,
@@ -37,7 +37,6 @@ __all__ = [
     "GridSpec",
     "Outcome",
     "Tabulation",
-    "classify_inputs",
     "coerce",
     "convert_file",
     "expand_inputs",

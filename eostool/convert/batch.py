@@ -8,13 +8,11 @@ output the first wins and the others are skipped.
 
 from __future__ import annotations
 
-import glob
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import replace
 from pathlib import Path
 
-from eostool import materials
 from eostool.convert.core import (
     CONVERT,
     CONVERTED,
@@ -28,38 +26,9 @@ from eostool.convert.core import (
     hm80_material_of,
     output_name,
 )
-from eostool.errors import EosToolError, MaterialError, OutputExistsError, UnsupportedError, name_argument
+from eostool.errors import EosToolError, OutputExistsError, UnsupportedError, name_argument
 from eostool.files import GZIP_MAGIC
-from eostool.formats.registry import detect
-from eostool.resolve import expand, looks_like_path, resolve
-
-
-def classify_inputs(
-    inputs: Sequence[str], *, tabulating: bool, data_dir: str | Path | None = None
-) -> tuple[str, list[str]]:
-    """What the inputs of a conversion are: ``("files", inputs)`` for files, globs and directories;
-    ``("tabulate", [name])`` for one material name when grids are given; ``("fetched", [path])`` for a
-    tabulated material, which stands for its table in the data directory."""
-    if (
-        len(inputs) != 1
-        or Path(inputs[0]).exists()
-        or looks_like_path(inputs[0])
-        or glob.has_magic(inputs[0])
-    ):
-        return "files", list(inputs)
-    try:
-        info = materials.lookup(inputs[0])
-    except MaterialError:
-        return "files", list(inputs)  # reported as "no such file" by the batch
-    if tabulating:
-        return "tabulate", [info.name]
-    if not info.needs_file or info.user_file:
-        msg = (
-            f"{inputs[0]} is not a file; to tabulate the material give rho_grid= and T_grid= "
-            "(SWIFT table) or u_grid= (HM80 table)"
-        )
-        raise UnsupportedError(msg, argument=("rho_grid", "T_grid", "u_grid"))
-    return "fetched", [str(resolve(info.name, data_dir=data_dir).path)]
+from eostool.formats.registry import detect, expand
 
 
 def expand_inputs(patterns: Iterable[str | Path]) -> tuple[list[Path], list[Outcome]]:

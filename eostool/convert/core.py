@@ -428,8 +428,9 @@ class Tabulation:
         return Path(out_dir or ".") / f"{self.name}_{kind}{OUTPUT_SUFFIXES[fmt]}"
 
 
-def tabulate_named(request: Tabulation, output: str | Path, options: ConvertOptions) -> Outcome:
-    """Tabulate the material ``request`` names and write it to ``output`` in ``options.to``."""
+def tabulate_named(request: Tabulation, eos: EoS, output: str | Path, options: ConvertOptions) -> Outcome:
+    """Tabulate ``eos``, the material ``request`` names (``eostool.material(request.name, ...)``), and
+    write it to ``output`` in ``options.to``."""
     if options.to == "hm80" and request.rho_T is not None:
         msg = "an HM80 table is on (rho, u): give an HM80 grid (u_grid=), not T_grid="
         raise UnsupportedError(msg, argument=("u_grid", "T_grid"))
@@ -440,11 +441,6 @@ def tabulate_named(request: Tabulation, output: str | Path, options: ConvertOpti
     if output.exists() and not options.force:
         msg = f"{output} exists; use --force to overwrite it"
         raise OutputExistsError(msg)
-    from eostool.api import material
-
-    eos = material(
-        request.name, request.table, data_dir=request.data_dir, gamma=request.gamma, c_v=request.c_v
-    )
     return tabulate_material(
         eos,
         output,

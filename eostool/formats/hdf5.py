@@ -74,7 +74,7 @@ def _material_id(name: str | None) -> int:
 
 
 def _write_common(f: h5py.File, layout: str, table: SesameTable | HM80Table) -> None:
-    from eostool import __version__
+    from eostool._version import __version__
 
     f.attrs["eostool_layout"] = layout
     f.attrs["eostool_layout_version"] = np.int64(LAYOUT_VERSION)
@@ -271,4 +271,5 @@ SPEC = FormatSpec(
     identify=identify,
     read=read,
     write=write,
+    table_types=(SesameTable, HM80Table),
 )

@@ -258,4 +258,5 @@ SPEC = FormatSpec(
     identify=identify,
     read=read,
     write=write,
+    table_types=(HM80Table,),
 )

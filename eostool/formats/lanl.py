@@ -19,7 +19,7 @@ Table 201 holds mean Z, mean A, normal density (g/cm^3), solid bulk modulus (GPa
 coefficient; table 301 holds ``NR, NT, R(NR), T(NT), P(NR*NT), E(NR*NT)[, A(NR*NT)]`` with density
 varying fastest, in g/cm^3, K, GPa, MJ/kg and MJ/kg. Every other table is kept as its raw words, so
 that a LANL -> LANL write carries it through unchanged. No physics here: unit conversion and derived
-quantities live in :mod:`eostool.convert.lanl`.
+quantities live in :mod:`eostool.convert.lanl`, which this module does not import.
 """
 
 from __future__ import annotations
@@ -555,16 +555,12 @@ def lines_of(lanl_file: LanlFile, word_width: int | None = None) -> list[str]:
 
 
 def write(
-    lanl_file: Any, path: str | Path, word_width: int | None = None, material_id: int | str | None = None
+    lanl_file: LanlFile, path: str | Path, word_width: int | None = None, material_id: int | str | None = None
 ) -> None:
-    """Write ``lanl_file`` (a LanlFile, or a SWIFT-style SesameTable, converted first with
-    ``material_id``) to ``path`` in LANL SESAME ASCII layout. ``word_width`` (15 or 22) overrides
-    the width each record was read with."""
-    if not isinstance(lanl_file, LanlFile):
-        from eostool.convert.lanl import from_sesame_table  # physics lives outside the formats
-
-        lanl_file = from_sesame_table(lanl_file, material_id)
-    elif material_id is not None:
+    """Write ``lanl_file`` (or its material ``material_id``) to ``path`` in LANL SESAME ASCII layout.
+    ``word_width`` (15 or 22) overrides the width each record was read with. A SWIFT-style table is
+    converted first, by :func:`eostool.convert.lanl.from_sesame_table`."""
+    if material_id is not None:
         lanl_file = lanl_file.select(material_id)
     text = "\n".join(lines_of(lanl_file, word_width)) + "\n"
     with Path(path).open("w", encoding="latin-1", newline="\n") as out:
@@ -578,4 +574,5 @@ SPEC = FormatSpec(
     identify=identify,
     read=read,
     write=write,
+    table_types=(LanlFile,),
 )

@@ -8,9 +8,10 @@ is consulted only when no content test matches.
 
 from __future__ import annotations
 
+import glob
 import gzip
 import importlib
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,6 +29,8 @@ class FormatSpec:
     ``read(path, **options)`` returns a table object (see :mod:`eostool.model`, or the format's own
     type); ``write(table, path, **options)`` writes one to ``path`` (the registry handles temporary
     names and ``force``). Either may be None when the format is read-only or write-only.
+    ``table_types`` are the types ``read`` returns and ``write`` takes: the registry is keyed by
+    (format, table type), so that what fits is looked up, never guessed.
     """
 
     name: str
@@ -36,6 +39,12 @@ class FormatSpec:
     identify: Callable[[Path, bytes], bool]
     read: Callable[..., Any] | None = None
     write: Callable[..., None] | None = None
+    table_types: tuple[type, ...] = ()
+
+
+def writers_of(table: Any) -> list[str]:
+    """The formats that write a table of this type, in registry order."""
+    return [s.name for s in formats().values() if s.write is not None and isinstance(table, s.table_types)]
 
 
 def formats() -> dict[str, FormatSpec]:
@@ -105,6 +114,33 @@ def table_files_in(directory: str | Path) -> list[Path]:
     return sorted(p for p in Path(directory).iterdir() if is_table_file(p))
 
 
+def expand(inputs: Iterable[str | Path]) -> tuple[list[Path], list[tuple[Path, str]]]:
+    """The files that inputs name: paths, globs and directories (the table files directly in them).
+
+    Returns the files, in order and each once, and ``(input, reason)`` for each input that names none.
+    """
+    files: list[Path] = []
+    missing: list[tuple[Path, str]] = []
+    for item in inputs:
+        text = str(item)
+        path = Path(text)
+        if path.is_dir():
+            found = table_files_in(path)
+            if not found:
+                missing.append((path, "no table files in this directory"))
+            files += found
+        elif path.exists():
+            files.append(path)
+        elif glob.has_magic(text):
+            found = sorted(Path(p) for p in glob.glob(text) if Path(p).is_file())
+            if not found:
+                missing.append((path, "no file matches this pattern"))
+            files += found
+        else:
+            missing.append((path, "no such file"))
+    return list(dict.fromkeys(files)), missing
+
+
 def read_table(path: str | Path, format: str | None = None, **options: Any) -> Any:
     """Read the table at ``path`` in the given format, or in the one :func:`detect` finds."""
     path = Path(path)
@@ -126,6 +162,13 @@ def write_table(table: Any, path: str | Path, format: str, *, force: bool = Fals
     spec = get(format)
     if spec.write is None:
         msg = f"eostool cannot write the {spec.name} format"
+        raise FormatError(msg, path)
+    if not isinstance(table, spec.table_types):
+        fits = ", ".join(writers_of(table)) or "none"
+        msg = (
+            f"the {spec.name} format does not hold a {type(table).__name__}; formats that do: {fits} "
+            "(eostool.convert converts between table types)"
+        )
         raise FormatError(msg, path)
     compress = Path(path).name.lower().endswith(".gz")
     if compress and spec.name == "hdf5":

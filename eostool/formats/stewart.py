@@ -183,4 +183,5 @@ SPEC = FormatSpec(
     identify=identify,
     read=read,
     write=None,
+    table_types=(LanlFile,),
 )

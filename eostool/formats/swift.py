@@ -625,4 +625,5 @@ SPEC = FormatSpec(
     identify=identify,
     read=read,
     write=write,
+    table_types=(SesameTable,),
 )

@@ -16,12 +16,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from eostool import api, materials
-from eostool.api import DEFAULT_PRECISION
+from eostool import materials
 from eostool.eos.base import EoS
-from eostool.errors import EosToolError, MaterialError, TableNotFoundError, UnsupportedError
-from eostool.fetch.datadir import find_table
+from eostool.errors import EosToolError, MaterialError, UnsupportedError
 from eostool.model import FloatArray, HM80Table, SesameTable
+from eostool.resolve import (
+    DEFAULT_PRECISION,
+    Source,
+    build_eos,
+    evaluable_table,
+    load_table,
+    looks_like_path,
+    table_path,
+)
+from eostool.resolve import resolve as resolve_input
 
 Range = tuple[float, float] | None
 Window = tuple[float, float, float, float]  # rho_min, rho_max, y_min, y_max
@@ -69,40 +77,19 @@ class PlotSource:
 
 
 def _eos_of_table(src: PlotSource) -> EoS:
-    if isinstance(src.table, SesameTable):
-        from eostool.eos.sesame import Sesame
-
-        return Sesame(src.table, precision=DEFAULT_PRECISION)
-    if isinstance(src.table, HM80Table):
-        from eostool.eos.hm80 import HM80
-
-        if src.material is None:
-            msg = (
-                f"{src.label}: cannot tell which HM80 material this is (its sound speed depends "
-                "on it); give the material, e.g. --material HM80_ice"
-            )
-            raise MaterialError(msg)
-        return HM80(src.table, src.material, precision=DEFAULT_PRECISION)
-    msg = f"{src.label}: nothing to evaluate"
-    raise PlotError(msg)
-
-
-def _table_of_eos(eos: EoS) -> SesameTable | HM80Table | None:
-    for name in ("table", "_table"):
-        found = getattr(eos, name, None)
-        if isinstance(found, SesameTable | HM80Table):
-            return found
-    return None
-
-
-def _as_table(loaded: Any, path: Path) -> SesameTable | HM80Table:
-    if isinstance(loaded, SesameTable | HM80Table):
-        return loaded
-    to_sesame = getattr(loaded, "to_sesame_table", None)
-    if callable(to_sesame):
-        return to_sesame()
-    msg = f"{path}: eostool cannot plot a table of type {type(loaded).__name__}"
-    raise PlotError(msg)
+    """The evaluation core of an in-memory table (SWIFT's float32, as material() uses)."""
+    if src.table is None:
+        msg = f"{src.label}: nothing to evaluate"
+        raise PlotError(msg)
+    info = materials.lookup(src.material) if src.material else None
+    if isinstance(src.table, HM80Table) and (info is None or info.kind != materials.HM80):
+        msg = (
+            f"{src.label}: cannot tell which HM80 material this is (its sound speed depends "
+            "on it); give it as material=HM80_ice, HM80_rock or HM80_HHe"
+        )
+        raise MaterialError(msg, argument="material")
+    info = info or materials.lookup("custom_0")
+    return build_eos(Source(src.label, info, None, _table=src.table), precision=DEFAULT_PRECISION)
 
 
 def resolve(
@@ -116,6 +103,7 @@ def resolve(
 
     ``table`` is the table (or Tillotson parameter) file for a material name; ``material`` names the
     material an existing file holds when its name and header do not say (HM80 sound speeds need it).
+    Names and files are resolved by :func:`eostool.resolve.resolve`, as every command resolves them.
     """
     if isinstance(source, PlotSource):
         return source
@@ -123,18 +111,27 @@ def resolve(
         return PlotSource(source.material or type(source).__name__, source, source.material)
     if isinstance(source, EoS):
         return PlotSource(source.name, _table_of_eos(source), source.name, _eos=source)
-    if table is None and Path(str(source)).is_file():
-        path = Path(source)
-        loaded = _as_table(api.load_table(path), path)
+    try:
+        found = resolve_input(source, table, material=material, data_dir=data_dir)
+    except MaterialError:
+        if not (table is None and looks_like_path(source) and Path(source).is_file()):
+            raise
+        loaded = evaluable_table(load_table(source), Path(source))  # drawn; evaluating it says why not
+        return PlotSource(Path(source).name, loaded, None)
+    if found.path is None:
+        eos = build_eos(found)
+        return PlotSource(eos.name, None, eos.name, _eos=eos)
+    loaded = found.table() if found.info.kind != materials.TILLOTSON else None
+    label = found.label if table is None else found.info.name
+    return PlotSource(label, loaded, found.info.name, _build=lambda: build_eos(found))
 
-        def build() -> EoS:
-            if material is not None:
-                return api.material(material, table=path, data_dir=data_dir)
-            return api.material(path)
 
-        return PlotSource(path.name, loaded, material or loaded.material, _build=build)
-    eos = api.material(source, table=table, data_dir=data_dir)
-    return PlotSource(eos.name, _table_of_eos(eos), eos.name, _eos=eos)
+def _table_of_eos(eos: EoS) -> SesameTable | HM80Table | None:
+    for name in ("table", "_table"):
+        found = getattr(eos, name, None)
+        if isinstance(found, SesameTable | HM80Table):
+            return found
+    return None
 
 
 def table_file(source: Any, table: str | Path | None = None, data_dir: str | Path | None = None) -> Path:
@@ -142,23 +139,10 @@ def table_file(source: Any, table: str | Path | None = None, data_dir: str | Pat
     material name in the data directory (else TableNotFoundError, saying how to get it)."""
     if table is not None:
         return Path(table)
-    if isinstance(source, str | Path) and Path(source).is_file():
-        return Path(source)
     if not isinstance(source, str | int | Path):
         msg = "findings needs a table file to validate, or a report"
         raise PlotError(msg)
-    info = materials.lookup(str(source))
-    found = find_table(info, data_dir)
-    if found is None:
-        if not info.needs_file:
-            msg = f"{info.name} is a model without a table: there is no file to validate"
-            raise UnsupportedError(msg)
-        msg = (
-            f"no table for {info.name} in the data directory; run `eostool fetch {info.name}` "
-            "or give --table FILE"
-        )
-        raise TableNotFoundError(msg)
-    return found
+    return table_path(source, data_dir)
 
 
 # --- checks ------------------------------------------------------------------------------------
