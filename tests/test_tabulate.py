@@ -235,8 +235,11 @@ def test_tillotson_tabulation_matches_the_model_at_the_nodes():
 def test_ideal_gas_without_a_heat_capacity_on_rho_T_suggests_one():
     from eostool.eos.ideal_gas import IdealGas
 
-    with pytest.raises(UnsupportedError, match=r"--cv J/K/kg .*c_v=") as info:
+    with pytest.raises(UnsupportedError, match=r"heat capacity c_v=J/K/kg") as info:
         tabulate_rho_T(IdealGas(1.4), [1.0, 10.0], [100.0, 1000.0])
-    assert "--u-grid" in str(info.value)
+    assert "u_grid=MIN:MAX:N" in str(info.value)
+    rendered = info.value.render({"c_v": "--cv", "u_grid": "--u-grid", "to": "--to"})
+    assert "--cv J/K/kg" in rendered
+    assert "--to hm80, --u-grid MIN:MAX:N" in rendered
     table = tabulate_rho_T(IdealGas(1.4, c_v=700.0), [1.0, 10.0], [100.0, 1000.0], zero_nodes=False)
     np.testing.assert_allclose(table.P, 0.4 * np.outer([1.0, 10.0], [700.0 * 100.0, 700.0 * 1000.0]))

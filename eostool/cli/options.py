@@ -101,6 +101,8 @@ OPTION_NAMES = {
     "u_grid": "--u-grid",
     "hm80_material": "--hm80-material",
     "data_dir": "--data-dir",
+    "c_v": "--cv",
+    "gamma": "--gamma",
 }
 
 

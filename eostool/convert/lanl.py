@@ -206,31 +206,9 @@ def to_sesame_table(
         name, [f"{kind} SESAME material {mat_id}, table 301 of {file_name}, in SI units", c_note, s_note]
     )
     known = materials.by_material_line(header[0])
-    dropped = [f"table {t}" for t in lanl_file.dropped_tables(mat_id)]
-    dropped += [f"EXT {q}" for q in ("c_v", "phase") if q in material.extra]
-    meta = {
-        "source": source,
-        "source_format": lanl_file.source_format,
-        "material_id": str(mat_id),
-        "units": "from g/cm^3, K, GPa, MJ/kg (x1e3, x1, x1e9, x1e6) to kg/m^3, K, Pa, J/kg",
-        "c": c_long_note,
-        "s": s_note,
-        "derived": ", ".join(q for q, d in (("c", c_derived), ("s", s_derived)) if d),
-        "dropped": ", ".join(dropped),
-        "version_date": f"{version_date} ({date_note})",
-        "source_dates": f"created {record.created or '?'}, updated {record.updated or '?'}",
-    }
-    t201 = material.table_201()
-    if t201 is not None:
-        meta["table_201"] = (
-            f"Z = {t201.z_mean:g}, A = {t201.a_mean:g}, rho0 = {t201.rho0:g}, "
-            f"bulk modulus = {t201.bulk_modulus:g}, "
-            f"5th word = {t201.exchange_coefficient:g}"
-        )
-    if dropped:
-        LOG.info(
-            "%s: material %s: not carried into the SWIFT-style table: %s", source, mat_id, ", ".join(dropped)
-        )
+    meta = _provenance(lanl_file, material, source, f"{version_date} ({date_note})")
+    meta.update(c=c_long_note, s=s_note)
+    meta["derived"] = ", ".join(q for q, d in (("c", c_derived), ("s", s_derived)) if d)
     return SesameTable(
         rho=rho,
         T=T,
@@ -243,6 +221,37 @@ def to_sesame_table(
         material=known.name if known else None,
         meta=meta,
     )
+
+
+def _provenance(
+    lanl_file: LanlFile, material: LanlMaterial, source: str, version_date: str
+) -> dict[str, str]:
+    """Where a converted table came from and what it left behind, for its ``meta``."""
+    mat_id = material.material_id
+    record = material.record(301)
+    dropped = [f"table {t}" for t in lanl_file.dropped_tables(mat_id)]
+    dropped += [f"EXT {q}" for q in ("c_v", "phase") if q in material.extra]
+    meta = {
+        "source": source,
+        "source_format": lanl_file.source_format,
+        "material_id": str(mat_id),
+        "units": "from g/cm^3, K, GPa, MJ/kg (x1e3, x1, x1e9, x1e6) to kg/m^3, K, Pa, J/kg",
+        "dropped": ", ".join(dropped),
+        "version_date": version_date,
+        "source_dates": f"created {record.created or '?'}, updated {record.updated or '?'}" if record else "",
+    }
+    t201 = material.table_201()
+    if t201 is not None:
+        meta["table_201"] = (
+            f"Z = {t201.z_mean:g}, A = {t201.a_mean:g}, rho0 = {t201.rho0:g}, "
+            f"bulk modulus = {t201.bulk_modulus:g}, "
+            f"5th word = {t201.exchange_coefficient:g}"
+        )
+    if dropped:
+        LOG.info(
+            "%s: material %s: not carried into the SWIFT-style table: %s", source, mat_id, ", ".join(dropped)
+        )
+    return meta
 
 
 def reference_state(
@@ -273,6 +282,35 @@ def _lanl_date(day: datetime.date) -> str:
     return str(int(day.strftime("%m%d%y")))
 
 
+def _lanl_material_id(table: SesameTable, material_id: int | str | None) -> int:
+    """The LANL material ID to write: the one given, else the one the table's meta records."""
+    if material_id is None:
+        material_id = table.meta.get("material_id")
+    if material_id is None:
+        msg = (
+            "a LANL SESAME file needs a material ID for this table; give one as material_id=ID, "
+            "e.g. the SESAME number of the material"
+        )
+        raise UnsupportedError(msg, argument="material_id")
+    try:
+        return int(material_id)
+    except (TypeError, ValueError) as err:
+        msg = f"material ID must be an integer, got {material_id!r}"
+        raise MaterialError(msg) from err
+
+
+def _comment_101(table: SesameTable, source: str, notes: str) -> str:
+    """The text of comment table 101 of a LANL file converted from a SWIFT-style table."""
+    name = table.material or (
+        table.header[0].removeprefix("# Material").strip() if table.header else "unknown"
+    )
+    return (
+        f"material. {name} /source. converted by eostool from a SWIFT-style table"
+        f"{' (' + source + ')' if source else ''} /notes. SI converted to g/cm3, K, GPa, "
+        f"MJ/kg; the sound speed c is not stored; {notes} /"
+    )
+
+
 def from_sesame_table(
     table: SesameTable,
     material_id: int | str | None = None,
@@ -291,19 +329,7 @@ def from_sesame_table(
     LANL file). ``rho0`` (g/cm^3) and ``bulk_modulus`` (GPa) default to :func:`reference_state`
     of the table; ``day`` (default today) dates the cards. c is not stored (301 has no place for it).
     """
-    if material_id is None:
-        material_id = table.meta.get("material_id")
-    if material_id is None:
-        msg = (
-            "a LANL SESAME file needs a material ID for this table; give one "
-            "(--material-id), e.g. the SESAME number of the material"
-        )
-        raise UnsupportedError(msg)
-    try:
-        mat_id = int(material_id)
-    except (TypeError, ValueError) as err:
-        msg = f"material ID must be an integer, got {material_id!r}"
-        raise MaterialError(msg) from err
+    mat_id = _lanl_material_id(table, material_id)
     R = np.asarray(table.rho, dtype=np.float64) / RHO_TO_SI
     T = np.asarray(table.T, dtype=np.float64)
     P = np.asarray(table.P, dtype=np.float64) / P_TO_SI
@@ -329,18 +355,10 @@ def from_sesame_table(
         )
     rho0 = derived_rho0 if rho0 is None else float(rho0)
     bulk_modulus = derived_k if bulk_modulus is None else float(bulk_modulus)
-    name = table.material or (
-        table.header[0].removeprefix("# Material").strip() if table.header else "unknown"
-    )
     source = table.meta.get("source", "")
-    comment = (
-        f"material. {name} /source. converted by eostool from a SWIFT-style table"
-        f"{' (' + source + ')' if source else ''} /notes. SI converted to g/cm3, K, GPa, "
-        f"MJ/kg; the sound speed c is not stored; "
-        f"{'A = u - T s' if has_entropy else 'no A (s was all zero)'}; table 201: Z and A "
-        f"{'given' if z_mean or a_mean else 'set to 0'}"
-        f"{'; ' + notes[0] if notes else ''} /"
-    )
+    extras = "A = u - T s" if has_entropy else "no A (s was all zero)"
+    extras += f"; table 201: Z and A {'given' if z_mean or a_mean else 'set to 0'}"
+    comment = _comment_101(table, source, extras + (f"; {notes[0]}" if notes else ""))
     date = _lanl_date(day or datetime.date.today())
     common = {"kind": "r", "created": date, "updated": date, "version": "1"}
     records = [

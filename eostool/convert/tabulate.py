@@ -193,17 +193,7 @@ def tabulate_rho_T(
     if rho[0] <= 0 or T[0] <= 0:
         raise GridError("rho and T grids must be positive (SWIFT interpolates in their logs)")
     name = material or eos.name
-    missing = [q for q in ("u", "P") if q not in eos.quantities_rho_T]
-    if missing:
-        what = " and ".join(f"{q}(rho, T)" for q in missing)
-        fix = "tabulate P(rho, u) on an HM80 grid instead (--to hm80 --u-grid MIN:MAX:N)"
-        if isinstance(eos, IdealGas) and eos.c_v is None:
-            fix = (
-                "SWIFT's ideal gas has no temperature: give it a heat capacity with --cv J/K/kg "
-                '(T = u / c_v; in Python eostool.material("idg_def", c_v=...)), or ' + fix
-            )
-        msg = f"{eos.name} does not provide {what}, so it cannot be tabulated on (rho, T); {fix}"
-        raise UnsupportedError(msg)
+    _check_tabulable_on_rho_T(eos)
     rho_at, T_at = rho, T
     if zero_nodes:
         rho_at = np.concatenate(([ZERO_NODE_FACTOR * rho[0]], rho))
@@ -216,6 +206,41 @@ def tabulate_rho_T(
     s, s_source = _entropy_rho_T(eos, R, TT, u)
     for symbol, values in (("u", u), ("P", P), ("c", c), ("s", s)):
         _check_finite(symbol, values, (rho_at, T_at), ("rho", "T"))
+    notes, meta = _rho_T_provenance(eos, name, rho, T, s_source, zero_nodes)
+    return SesameTable(
+        rho=rho,
+        T=T,
+        u=u,
+        P=P,
+        c=c,
+        s=s,
+        version_date=today_version_date() if version_date is None else int(version_date),
+        header=header_with_notes(f"{name}, tabulated by eostool", notes),
+        material=None,  # a custom table (900-909), not the registry material it was made from
+        meta=meta,
+    )
+
+
+def _check_tabulable_on_rho_T(eos: EoS) -> None:
+    """An UnsupportedError, saying what to do instead, for a model without u(rho, T) or P(rho, T)."""
+    missing = [q for q in ("u", "P") if q not in eos.quantities_rho_T]
+    if not missing:
+        return
+    what = " and ".join(f"{q}(rho, T)" for q in missing)
+    fix = "tabulate P(rho, u) on an HM80 grid instead (to=hm80, u_grid=MIN:MAX:N)"
+    if isinstance(eos, IdealGas) and eos.c_v is None:
+        fix = (
+            "SWIFT's ideal gas has no temperature: give it a heat capacity c_v=J/K/kg "
+            "(then T = u / c_v), or " + fix
+        )
+    msg = f"{eos.name} does not provide {what}, so it cannot be tabulated on (rho, T); {fix}"
+    raise UnsupportedError(msg, argument=("to", "u_grid", "c_v"))
+
+
+def _rho_T_provenance(
+    eos: EoS, name: str, rho: FloatArray, T: FloatArray, s_source: str, zero_nodes: bool
+) -> tuple[list[str], dict[str, str]]:
+    """The header notes and ``meta`` of a (rho, T) tabulation."""
     kind = _kind_label(eos)
     if s_source:
         s_note = f"s = {s_source} from {kind}"
@@ -237,18 +262,41 @@ def tabulate_rho_T(
         "grid": grid_note,
         "derived": f"u, P from (rho, T); c from c(rho, u(rho, T)); {s_note}",
     }
-    return SesameTable(
-        rho=rho,
-        T=T,
-        u=u,
-        P=P,
-        c=c,
-        s=s,
-        version_date=today_version_date() if version_date is None else int(version_date),
-        header=header_with_notes(f"{name}, tabulated by eostool", notes),
-        material=None,  # a custom table (900-909), not the registry material it was made from
-        meta=meta,
+    return notes, meta
+
+
+def _positive_pressure(
+    P: FloatArray, origin: str, notes: list[str], warnings: list[str] | None
+) -> FloatArray:
+    """P with non-positive entries replaced by 1e-3 of the smallest positive P (SWIFT takes ln P)."""
+    bad = P <= 0
+    if not bad.any():
+        return P
+    positive = P[~bad]
+    tiny = 1e-3 * float(positive.min()) if positive.size else 1e-3
+    notes.append(f"P <= 0 at {int(bad.sum())} nodes set to {tiny:.3g} Pa")
+    count = int(bad.sum())
+    warn(
+        warnings,
+        f"{origin}: P <= 0 at {count} of {P.size} nodes replaced by {tiny:.3g} Pa (SWIFT takes ln P)",
     )
+    return np.where(bad, tiny, P)
+
+
+def _hm80_header(material: str | None, origin: str, notes: list[str]) -> tuple[list[str], str | None]:
+    """An HM80 table's header lines with the notes in its free lines, and its registry material."""
+    known = materials.by_material_line(f"# Material {material}") if material else None
+    if known is not None and known.kind == materials.HM80:
+        header = list(hm80_format.default_header(known.name))
+    else:
+        known = None
+        header = list(hm80_format.default_header(f"{material or origin}, resampled by eostool"))
+    note_lines = [f"# eostool: {note}" for note in notes[:2]]
+    if len(notes) > 2:
+        note_lines[1] = f"# eostool: {'; '.join(notes[1:])}"
+    for index, line in zip((5, 9), note_lines, strict=False):
+        header[index] = _header_line(line)  # replaces a "# ...  ..." line
+    return header, known.name if known is not None else None
 
 
 def tabulate_hm80(
@@ -284,28 +332,8 @@ def tabulate_hm80(
     else:
         T = np.zeros_like(P)
         notes.append("T = 0 (not given)")
-    bad = P <= 0
-    if bad.any():
-        positive = P[~bad]
-        tiny = 1e-3 * float(positive.min()) if positive.size else 1e-3
-        P = np.where(bad, tiny, P)
-        notes.append(f"P <= 0 at {int(bad.sum())} nodes set to {tiny:.3g} Pa")
-        warn(
-            warnings,
-            f"{origin}: P <= 0 at {int(bad.sum())} of {P.size} nodes replaced by {tiny:.3g} Pa "
-            "(SWIFT takes ln P)",
-        )
-    known = materials.by_material_line(f"# Material {material}") if material else None
-    if known is not None and known.kind == materials.HM80:
-        header = list(hm80_format.default_header(known.name))
-    else:
-        known = None
-        header = list(hm80_format.default_header(f"{material or origin}, resampled by eostool"))
-    note_lines = [f"# eostool: {note}" for note in notes[:2]]
-    if len(notes) > 2:
-        note_lines[1] = f"# eostool: {'; '.join(notes[1:])}"
-    for index, line in zip((5, 9), note_lines, strict=False):
-        header[index] = _header_line(line)  # replaces a "# ...  ..." line
+    P = _positive_pressure(P, origin, notes, warnings)
+    header, known_name = _hm80_header(material, origin, notes)
     meta = {
         "source": f"resampled by eostool from {origin} ({_kind_label(eos)})",
         "grid": (
@@ -323,7 +351,7 @@ def tabulate_hm80(
         T=T,
         version_date=HM80_VERSION_DATE if version_date is None else int(version_date),
         header=tuple(header),
-        material=known.name if known is not None else None,
+        material=known_name,
         meta=meta,
     )
 
