@@ -145,4 +145,5 @@ SPEC = FormatSpec(
     identify=identify,
     read=read,
     write=write,
+    table_types=(HM80Table,),
 )
