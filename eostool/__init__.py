@@ -1,12 +1,23 @@
 """eostool: fetch, validate, convert, query and plot the EoS tables of SWIFT's planetary EoS.
 
 The public API: :func:`material` gives an evaluable EoS for any SWIFT material; :func:`read_table`
-reads a table file in any supported format; :func:`write_table` writes one.
+reads a table file in any supported format; :func:`write_table` writes one; :func:`hugoniot` and
+:func:`isentrope` give shock curves (:mod:`eostool.shock`).
 """
 
 __version__ = "0.1.0"
 
 from eostool.api import identify_material, load_table, material
 from eostool.formats.registry import read_table, write_table
+from eostool.shock import hugoniot, isentrope
 
-__all__ = ["__version__", "identify_material", "load_table", "material", "read_table", "write_table"]
+__all__ = [
+    "__version__",
+    "hugoniot",
+    "identify_material",
+    "isentrope",
+    "load_table",
+    "material",
+    "read_table",
+    "write_table",
+]

@@ -20,7 +20,16 @@ from numpy.typing import NDArray
 from eostool.eos.base import EoS, Flag
 from eostool.errors import EosToolError, FormatError
 
-UNITS = {"rho": "kg/m^3", "u": "J/kg", "T": "K", "P": "Pa", "c": "m/s", "s": "J/K/kg"}
+UNITS = {
+    "rho": "kg/m^3",
+    "u": "J/kg",
+    "T": "K",
+    "P": "Pa",
+    "c": "m/s",
+    "s": "J/K/kg",
+    "u_p": "m/s",
+    "U_s": "m/s",
+}
 NAMES = {
     "rho": "density",
     "u": "specific internal energy",

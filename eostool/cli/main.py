@@ -23,6 +23,8 @@ from eostool.errors import EosToolError
 SUBCOMMANDS = {
     "convert": "eostool.cli.convert:convert",
     "fetch": "eostool.cli.fetch:fetch",
+    "hugoniot": "eostool.cli.hugoniot:hugoniot",
+    "isentrope": "eostool.cli.isentrope:isentrope",
     "plot": "eostool.cli.plot:plot",
     "query": "eostool.cli.query:query",
     "validate": "eostool.cli.validate:validate",

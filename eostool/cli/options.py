@@ -84,3 +84,21 @@ precision_option = click.option(
     help="Tables: float32 computes as SWIFT does (the default, its numbers to the last digit); "
     "float64 runs the same algorithm in double precision.",
 )
+
+
+curve_format_option = click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "csv", "json"]),
+    default=None,
+    help="Output format (default: from the -o suffix, .csv or .json, else table).",
+)
+
+points_option = click.option(
+    "-n",
+    "num_points",
+    type=click.IntRange(min=1),
+    default=100,
+    show_default=True,
+    help="Number of states (rows), geometrically spaced in density.",
+)

@@ -31,6 +31,7 @@ class Flag(enum.IntFlag):
     Y_ABOVE = 8  #: u (or T, or s) above the table's range at that density: extrapolated
     LOWEST_T_FALLBACK = 16  #: the lowest-T values were used (u below the row minimum, or P falls with T)
     FLOOR = 32  #: a floor or cut-off fixed the value (Tillotson P_min or c floor, HM80 P = 0 for u <= 0)
+    NO_ROOT = 64  #: no state in the model's range meets the condition asked (a Hugoniot or isentrope point)
 
     @classmethod
     def describe(cls, value: int, y: str = "u") -> str:

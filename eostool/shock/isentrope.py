@@ -1,0 +1,238 @@
+"""Isentropes: adiabatic expansion from a state, such as the release of shocked material.
+
+Two methods:
+
+- ``"entropy"`` (tables with an entropy): at each density, the temperature where the table's
+  s(rho, T) equals the starting entropy, found between the table's temperature nodes;
+- ``"integrate"`` (every other model, or when asked): du = (P / rho^2) drho, the first law at constant
+  entropy, integrated with the classical fourth-order Runge-Kutta method in ln rho (steps of at most
+  0.002) through the model's P(rho, u), which on a table is SWIFT's own look-up.
+
+The particle velocity gained in the release (a centred rarefaction) is the Riemann integral
+u_p = int c d(ln rho) from the state down to rho, with c^2 = dP/drho along the computed curve
+(second-order differences, trapezoidal rule). SI units: rho kg/m^3, T K, u J/kg, P Pa, s J/K/kg, m/s.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from eostool.eos.base import EoS
+from eostool.errors import InputError
+from eostool.model import FloatArray
+from eostool.shock import roots
+from eostool.shock.curve import ShockCurve
+from eostool.shock.states import (
+    State,
+    T_nodes,
+    as_eos,
+    entropy,
+    positive,
+    row_flags,
+    solve,
+    solves_in_T,
+    state,
+)
+
+METHODS = ("entropy", "integrate")
+#: Without rho_min or P_min the isentrope expands to this fraction of the starting density.
+DEFAULT_EXPANSION = 0.1
+#: The largest step in ln rho of the integration.
+MAX_LOG_STEP = 0.002
+#: States found per row (the rows and the densities between them) for the release velocity.
+SUBDIVISIONS = 4
+#: How far below the starting density (as a fraction) P_min is looked for on analytic models.
+LOWEST_FRACTION = 1e-6
+
+
+def isentrope(
+    material: EoS | str | int | Path,
+    *,
+    rho: float,
+    T: float | None = None,
+    u: float | None = None,
+    rho_min: float | None = None,
+    P_min: float | None = None,
+    n: int = 100,
+    method: str | None = None,
+) -> ShockCurve:
+    """The isentrope of ``material`` through (rho, T) or (rho, u), expanding to ``rho_min`` (kg/m^3)
+    or to where the pressure falls to ``P_min`` (Pa); default rho_min = rho / 10.
+
+    ``n`` densities below rho, geometrically spaced, the last at rho_min. ``method`` is
+    ``"entropy"`` (the default where the model has s) or ``"integrate"`` (see the module notes).
+    Rows where no state has the starting entropy within the table carry NO_ROOT and NaN values.
+    """
+    eos = as_eos(material)
+    start = state(eos, rho, T=T, u=u)
+    method = method or ("entropy" if _has_table_entropy(eos) else "integrate")
+    if method not in METHODS:
+        msg = f"unknown method {method!r}: choose entropy or integrate"
+        raise InputError(msg)
+    if method == "entropy" and not _has_table_entropy(eos):
+        msg = f"{eos.name} has no s(rho, T) to follow; use method='integrate'"
+        raise InputError(msg)
+    if rho_min is not None and P_min is not None:
+        raise InputError("give rho_min or P_min, not both")
+    if int(n) < 1:
+        msg = f"n must be at least 1, got {n}"
+        raise InputError(msg)
+    if P_min is not None:
+        rho_min = _density_at_pressure(eos, start, positive("P_min", P_min), method)  # type: ignore[arg-type]
+    elif rho_min is None:
+        rho_min = DEFAULT_EXPANSION * start.rho
+    rho_min = positive("rho_min", rho_min)
+    if not rho_min < start.rho:  # type: ignore[operator]
+        msg = f"rho_min must be below rho = {start.rho:g} kg/m^3 (an expansion), got {rho_min:g}"
+        raise InputError(msg)
+    densities = start.rho * (rho_min / start.rho) ** (np.arange(1, int(n) + 1) / int(n))
+    densities[-1] = rho_min
+    return curve(eos, start, densities, method)
+
+
+def curve(eos: EoS, start: State, rho: FloatArray, method: str) -> ShockCurve:
+    """The isentrope from ``start`` at the decreasing densities ``rho`` (kg/m^3) by ``method``.
+
+    The states are also found at SUBDIVISIONS - 1 densities between neighbouring rows, so that the
+    release velocity integrates dP/drho on a finer grid than the rows."""
+    rho = np.asarray(rho, dtype=np.float64)
+    log_rho = np.log(np.concatenate(([start.rho], rho)))
+    steps = np.arange(1, SUBDIVISIONS + 1) / SUBDIVISIONS
+    fine = np.exp((log_rho[:-1, None] + np.diff(log_rho)[:, None] * steps[None, :]).ravel())
+    fine[SUBDIVISIONS - 1 :: SUBDIVISIONS] = rho  # the rows themselves, unrounded
+    found = _states(eos, start, fine, method)
+    rows = slice(SUBDIVISIONS - 1, None, SUBDIVISIONS)
+    columns = {k: v[rows] for k, v in found.columns.items()}
+    columns["u_p"] = _release_velocity(start, fine, found.P)[rows]
+    return ShockCurve(
+        "isentrope", found.material, columns, found.flags[rows], found.y, found.initial, found.method
+    )
+
+
+def _has_table_entropy(eos: EoS) -> bool:
+    return solves_in_T(eos) and "s" in eos.quantities_rho_T
+
+
+def _states(eos: EoS, start: State, rho: FloatArray, method: str) -> ShockCurve:
+    """The isentrope's states (all columns but u_p) at the decreasing densities ``rho``."""
+    T = np.full(rho.shape, np.nan)
+    if method == "entropy":
+        T, found = _entropy_temperatures(eos, start, rho)
+        u = np.full(rho.shape, np.nan)
+        P = np.full(rho.shape, np.nan)
+        u[found] = eos.internal_energy_from_temperature(rho[found], T[found])
+        P[found] = eos.pressure_from_temperature(rho[found], T[found])
+        s = np.full(rho.shape, np.nan)
+        s[found] = entropy(eos, rho[found], u[found], T[found])
+        y, on = "T", "T"
+        how = "s(rho, T) = s0 solved for T at each density"
+    else:
+        u = _integrate(eos, start, rho)
+        found = np.isfinite(u)
+        P = np.asarray(eos.pressure(rho, u), dtype=np.float64)
+        if "T" in eos.quantities_rho_u:
+            T = np.asarray(eos.temperature(rho, u), dtype=np.float64)
+        s = np.asarray(eos.entropy(rho, u)) if "s" in eos.quantities_rho_u else np.full(rho.shape, np.nan)
+        y, on = "u", "u"
+        how = "du = (P / rho^2) drho integrated (RK4 in ln rho) through P(rho, u)"
+    columns = {"rho": rho, "T": T, "P": P, "u": u, "s": s}
+    has_T = solves_in_T(eos) or "T" in eos.quantities_rho_u
+    has_s = _has_table_entropy(eos) if method == "entropy" else "s" in eos.quantities_rho_u
+    columns = {k: v for k, v in columns.items() if (k != "T" or has_T) and (k != "s" or has_s)}
+    flags = row_flags(eos, rho, u, T, found, on=on)
+    return ShockCurve("isentrope", eos.name, columns, flags, y, start.as_dict(), how)
+
+
+def _entropy_temperatures(eos: EoS, start: State, rho: FloatArray) -> tuple[FloatArray, Any]:
+    s0 = start.s
+
+    def residual(r: FloatArray, T: FloatArray) -> tuple[FloatArray, FloatArray]:
+        return eos.entropy_from_temperature(r, T) - s0, np.full(np.shape(T), abs(s0))
+
+    return solve(residual, rho, T_nodes(eos))
+
+
+def _rk4_step(eos: EoS, log_rho: float, u: float, h: float) -> float:
+    """One Runge-Kutta step of du/d(ln rho) = P(rho, u) / rho."""
+
+    def slope(x: float, e: float) -> float:
+        r = math.exp(x)
+        return float(eos.pressure(np.array([r]), np.array([e]))[0]) / r
+
+    k1 = slope(log_rho, u)
+    k2 = slope(log_rho + 0.5 * h, u + 0.5 * h * k1)
+    k3 = slope(log_rho + 0.5 * h, u + 0.5 * h * k2)
+    k4 = slope(log_rho + h, u + h * k3)
+    return u + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+
+
+def _integrate(eos: EoS, start: State, rho: FloatArray, P_stop: float | None = None) -> FloatArray:
+    """u (J/kg) along the isentrope at the decreasing densities ``rho``; with ``P_stop`` the
+    integration stops (the rest NaN) after the first density where P falls to P_stop or below."""
+    u_out = np.full(rho.shape, np.nan)
+    log_rho, u = math.log(start.rho), start.u
+    for i, target in enumerate(np.log(rho)):
+        steps = max(1, math.ceil(abs(target - log_rho) / MAX_LOG_STEP))
+        h = (target - log_rho) / steps
+        for k in range(steps):
+            u = _rk4_step(eos, log_rho + k * h, u, h)
+        log_rho = target
+        if not math.isfinite(u):
+            break
+        u_out[i] = u
+        if P_stop is not None and float(eos.pressure(np.array([rho[i]]), np.array([u]))[0]) <= P_stop:
+            break
+    return u_out
+
+
+def _release_velocity(start: State, rho: FloatArray, P: FloatArray) -> FloatArray:
+    """u_p = int c d(ln rho) from the start down to each density, c^2 = dP/drho along the curve."""
+    r = np.concatenate(([start.rho], rho))
+    p = np.concatenate(([start.P], P))
+    if r.size < 3:
+        c2 = np.diff(p) / np.diff(r)
+        c2 = np.concatenate((c2, c2))
+    else:
+        c2 = np.gradient(p, r, edge_order=2)
+    c = np.sqrt(np.clip(c2, 0.0, None))
+    steps = 0.5 * (c[1:] + c[:-1]) * -np.diff(np.log(r))
+    return np.cumsum(steps)
+
+
+def _lowest_density(eos: EoS, start: State) -> float:
+    prepared = getattr(eos, "prepared", None)
+    if prepared is not None:
+        return float(max(prepared.rho[1], prepared.rho[0]))
+    return LOWEST_FRACTION * start.rho
+
+
+def _density_at_pressure(eos: EoS, start: State, P_min: float, method: str) -> float:
+    """The density (kg/m^3) where the isentrope from ``start`` falls to P_min (Pa)."""
+    if not P_min < start.P:
+        msg = f"P_min = {P_min:g} Pa is not below the starting pressure {start.P:g} Pa"
+        raise InputError(msg)
+    bottom = _lowest_density(eos, start)
+    steps = max(2, math.ceil(math.log(start.rho / bottom) / (MAX_LOG_STEP * 10)))
+    rho = start.rho * (bottom / start.rho) ** (np.arange(1, steps + 1) / steps)
+    if method == "entropy":
+        P = _states(eos, start, rho, method).P
+    else:
+        u = _integrate(eos, start, rho, P_stop=P_min)
+        P = np.where(
+            np.isfinite(u), np.asarray(eos.pressure(rho, np.nan_to_num(u)), dtype=np.float64), np.nan
+        )
+    grid = np.concatenate(([start.rho], rho))
+    excess = np.concatenate(([start.P], P)) - P_min
+    first, ok = roots.first_sign_change(-excess[None, :])
+    if not ok[0]:
+        msg = f"the isentrope does not fall to P_min = {P_min:g} Pa above rho = {bottom:g} kg/m^3"
+        raise InputError(msg)
+    j = int(first[0])
+    # P is close to a power of rho between neighbouring candidates: interpolate ln P in ln rho
+    lo, hi = np.log(np.clip(excess[[j, j + 1]] + P_min, 1e-300, None))
+    w = (math.log(P_min) - lo) / (hi - lo) if hi != lo else 1.0
+    return float(math.exp((1 - w) * math.log(grid[j]) + w * math.log(grid[j + 1])))
