@@ -20,16 +20,8 @@ from numpy.typing import NDArray
 from eostool.eos.base import EoS, Flag
 from eostool.errors import EosToolError, FormatError
 
-UNITS = {
-    "rho": "kg/m^3",
-    "u": "J/kg",
-    "T": "K",
-    "P": "Pa",
-    "c": "m/s",
-    "s": "J/K/kg",
-    "u_p": "m/s",
-    "U_s": "m/s",
-}
+UNITS = {"rho": "kg/m^3", "u": "J/kg", "T": "K", "P": "Pa", "c": "m/s", "s": "J/K/kg"}
+UNITS |= {"u_p": "m/s", "U_s": "m/s"}  # particle and shock velocities of eostool.shock curves
 NAMES = {
     "rho": "density",
     "u": "specific internal energy",

@@ -40,6 +40,8 @@ from eostool.shock.states import (
 DEFAULT_COMPRESSION = 2.0
 #: Densities tried at once when looking for the density where the Hugoniot reaches P_max.
 P_MAX_CANDIDATES = 64
+#: Scans of narrowing density ranges in that search.
+LIMIT_SEARCHES = 8
 #: Powers of two that scale the first guess of u - u0 on (rho, u) models.
 U_STEPS = np.arange(-40, 61, dtype=np.float64)
 
@@ -164,16 +166,29 @@ def _highest_density(eos: EoS) -> float:
 def density_at_pressure(eos: EoS, start: State, P_max: float) -> float:
     """The density (kg/m^3) where the Hugoniot from ``start`` reaches the pressure P_max (Pa).
 
-    Searched up to the table's highest density, or 50 rho0 for analytic models; an InputError names
-    P_max when the Hugoniot does not reach it there.
+    Searched up to the table's highest density, or 50 rho0 for analytic models: a scan of
+    P_MAX_CANDIDATES densities, narrowed towards the last solved one where the Hugoniot stops having
+    states before it reaches P_max (as at the ideal gas's compression limit), then refined. An
+    InputError names P_max when the Hugoniot does not reach it.
     """
     if not P_max > start.P:
         msg = f"P_max = {P_max:g} Pa is not above the initial pressure P0 = {start.P:g} Pa"
         raise InputError(msg)
     top = min(_highest_density(eos), 50.0 * start.rho)
-    rho = start.rho * (top / start.rho) ** (np.arange(1, P_MAX_CANDIDATES + 1) / P_MAX_CANDIDATES)
-    P = curve(eos, start, rho).P - P_max
-    first, ok = roots.first_sign_change(np.concatenate(([-1.0], P))[None, :])
+    lo, f_lo, hi = start.rho, start.P - P_max, top
+    for _ in range(LIMIT_SEARCHES):
+        rho = lo * (hi / lo) ** (np.arange(1, P_MAX_CANDIDATES + 1) / P_MAX_CANDIDATES)
+        grid = np.concatenate(([lo], rho))
+        f = np.concatenate(([f_lo], curve(eos, start, rho).P - P_max))
+        first, ok = roots.first_sign_change(f[None, :])
+        if ok[0]:
+            break
+        solved = np.flatnonzero(np.isfinite(f))
+        if solved[-1] == f.size - 1:  # solved to the end, and still below P_max
+            solved = np.array([], dtype=np.intp)
+        if not solved.size:
+            break
+        lo, f_lo, hi = grid[solved[-1]], f[solved[-1]], grid[solved[-1] + 1]
     if not ok[0]:
         msg = (
             f"the Hugoniot from rho0 = {start.rho:g} kg/m^3 does not reach P_max = {P_max:g} Pa "
@@ -181,11 +196,9 @@ def density_at_pressure(eos: EoS, start: State, P_max: float) -> float:
         )
         raise InputError(msg)
     j = int(first[0])
-    grid = np.concatenate(([start.rho], rho))
 
     def residual(rows: Any, r: FloatArray) -> tuple[FloatArray, FloatArray]:
         return curve(eos, start, r).P - P_max, np.full(r.shape, P_max)
 
-    f = np.concatenate(([start.P - P_max], P))
     found, _ = roots.refine(residual, grid[[j]], grid[[j + 1]], f[[j]], f[[j + 1]], rtol=1e-10)
     return float(found[0])
