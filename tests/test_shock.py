@@ -178,7 +178,8 @@ def test_hugoniot_ends_at_P_max_and_starts_just_above_rho0():
     assert curve.P[-1] == pytest.approx(2e11, rel=1e-6)
     assert len(curve) == 30
     assert 7800 < curve.rho[0] < curve.rho[1]
-    assert curve.initial["rho"] == 7800 and curve.initial["T"] == pytest.approx(300)
+    assert curve.initial["rho"] == 7800
+    assert curve.initial["T"] == pytest.approx(300)
 
 
 def test_hm80_initial_temperature_is_found_from_its_T_of_rho_u():
@@ -204,7 +205,8 @@ def test_records_hold_the_columns_and_flags():
     assert records.dtype.names == ("rho", "P", "u", "u_p", "U_s", "flags")
     np.testing.assert_array_equal(records.U_s, curve.U_s)
     assert records["flags"][-1] == Flag.NO_ROOT  # records.flags is numpy's own attribute
-    assert curve.T is None and curve.s is None  # SWIFT's ideal gas has neither
+    assert curve.T is None
+    assert curve.s is None
     try:
         import pandas  # noqa: F401
     except ImportError:
@@ -299,7 +301,8 @@ def test_iron_hugoniot_matches_measured_iron_shock_data():
     # those first rows, and only those, are flagged
     floor = (curve.flags & Flag.FLOOR).astype(bool)
     first_free = int(np.argmin(floor))
-    assert 0 < first_free < 40 and not floor[first_free:].any()
+    assert 0 < first_free < 40
+    assert not floor[first_free:].any()
     assert (curve.P[floor] < 1e9).all()
     assert not curve.flagged[first_free:].any()
     for u_p, U_s, source in IRON_SHOCK_DATA:
