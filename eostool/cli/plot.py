@@ -339,3 +339,9 @@ def _draw(figures: Any, kind: str, sources: list[Any], title: str | None, option
             sources[0], sources[1], options["var"], mode=mode, title=title, **extra, **evaluated
         )
     return figures.coverage_figure(*sources, title=title, **ranges)
+
+
+# `eostool plot hugoniot` lives in its own module (issue 15); this hooks it in
+from eostool.cli.plot_hugoniot import with_hugoniot  # noqa: E402
+
+plot = with_hugoniot(plot)
