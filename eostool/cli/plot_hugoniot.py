@@ -126,11 +126,15 @@ class _KindDispatch(click.Command):
     """A single ``plot`` command that hands ``plot hugoniot ...`` to :func:`plot_hugoniot`."""
 
     def __init__(self, base: click.Command) -> None:
+        hint = (
+            "\b\nhugoniot   Hugoniots and release isentropes beside shock data:\n"
+            "           eostool plot hugoniot MATERIAL... --rho0 R --T0 T (see its --help)"
+        )
         super().__init__(
             base.name,
             params=base.params,
             callback=base.callback,
-            help=base.help,
+            help=f"{base.help or ''}\n\n{hint}",
             context_settings=base.context_settings,
             short_help=base.short_help,
         )

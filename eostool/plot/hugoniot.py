@@ -80,8 +80,10 @@ def read_shock_data(path: str | Path, label: str | None = None) -> ShockData:
             if name not in header:
                 continue
             cell = row[header.index(name)].strip()
+            if not cell and name.endswith("_err"):
+                continue  # no error given for this point
             try:
-                values[name][line - 2] = float(cell) if cell or name.endswith("_err") else float("x")
+                values[name][line - 2] = float(cell)
             except ValueError:
                 msg = f"column {name}: {cell!r} is not a number"
                 raise FormatError(msg, path, line) from None
