@@ -5,10 +5,9 @@ reads a table file in any supported format; :func:`write_table` writes one; :fun
 :func:`isentrope` give shock curves (:mod:`eostool.shock`).
 """
 
-__version__ = "0.1.0"
-
-from eostool.api import identify_material, load_table, material
-from eostool.formats.registry import read_table, write_table
+from eostool._version import __version__
+from eostool.api import identify_material, load_table, material, read_table
+from eostool.formats.registry import write_table
 from eostool.shock import hugoniot, isentrope
 
 __all__ = [
