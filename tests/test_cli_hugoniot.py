@@ -91,7 +91,7 @@ def test_existing_output_needs_force_and_misuse_exits_2(tmp_path):
 def test_library_errors_are_one_line_and_exit_1():
     result = run("hugoniot", "Til_iron", "--rho0", "7800", "--T0", "300", "--rho-max", "7000")
     assert result.exit_code == 1
-    assert result.stderr.strip().startswith("eostool: error: rho_max must be above rho0")
+    assert result.stderr.strip().startswith("eostool: error: --rho-max 7000 is not above --rho0 7800 kg/m^3")
     assert "Traceback" not in result.output
 
 

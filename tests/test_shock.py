@@ -189,11 +189,11 @@ def test_hm80_initial_temperature_is_found_from_its_T_of_rho_u():
 
 
 def test_hugoniot_inputs_are_checked_by_argument_name():
-    with pytest.raises(InputError, match="T0 and u0"):
+    with pytest.raises(InputError, match="T0= and u0="):
         hugoniot("Til_iron", rho0=7800, T0=300, u0=1e5)
-    with pytest.raises(InputError, match="rho_max must be above rho0"):
+    with pytest.raises(InputError, match="rho_max=7000 is not above rho0=7800"):
         hugoniot("Til_iron", rho0=7800, T0=300, rho_max=7000)
-    with pytest.raises(InputError, match="rho0 must be a positive"):
+    with pytest.raises(InputError, match="rho0=-1 is not a positive"):
         hugoniot("Til_iron", rho0=-1, T0=300)
     with pytest.raises(InputError, match="does not reach P_max"):
         hugoniot(IdealGas(5 / 3), rho0=1.0, u0=1.0, P_max=1e300)
@@ -234,7 +234,7 @@ def test_isentrope_to_P_min_ends_near_it():
 
 
 def test_isentrope_inputs_are_checked():
-    with pytest.raises(InputError, match="rho_min must be below"):
+    with pytest.raises(InputError, match="rho_min=9000 is not below"):
         isentrope("Til_iron", rho=7800, T=300, rho_min=9000)
     with pytest.raises(InputError, match="no s"):
         isentrope("Til_iron", rho=7800, T=300, method="entropy")

@@ -135,3 +135,21 @@ points_option = click.option(
     show_default=True,
     help="Number of states (rows), geometrically spaced in density.",
 )
+
+#: The shock commands' options (hugoniot, isentrope, plot hugoniot), for messages.
+OPTION_NAMES.update(
+    {
+        "rho0": "--rho0",
+        "T0": "--T0",
+        "u0": "--u0",
+        "rho_max": "--rho-max",
+        "P_max": "--P-max",
+        "rho_min": "--rho-min",
+        "P_min": "--P-min",
+        "rho": "--rho",
+        "T": "--T",
+        "u": "--u",
+        "n": "-n",
+        "method": "--method",
+    }
+)

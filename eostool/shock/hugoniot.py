@@ -67,13 +67,13 @@ def hugoniot(
     eos = as_eos(material)
     rho0 = positive("rho0", rho0)  # type: ignore[assignment]
     if (T0 is None) == (u0 is None):
-        raise InputError("give exactly one of T0 and u0 for the initial state")
+        raise InputError("give exactly one of T0= and u0= for the initial state", argument=("T0", "u0"))
     if rho_max is not None and P_max is not None:
-        raise InputError("give rho_max or P_max, not both")
+        raise InputError("give rho_max= or P_max=, not both", argument=("rho_max", "P_max"))
     if int(n) < 1:
-        msg = f"n must be at least 1, got {n}"
-        raise InputError(msg)
-    start = state(eos, rho0, T=T0, u=u0)
+        msg = f"n={n} is fewer than 1 point"
+        raise InputError(msg, argument="n")
+    start = state(eos, rho0, T=T0, u=u0, names=("rho0", "T0", "u0"))
     if P_max is not None:
         P_max = positive("P_max", P_max)
         rho_max = density_at_pressure(eos, start, P_max)
@@ -81,8 +81,8 @@ def hugoniot(
         rho_max = min(DEFAULT_COMPRESSION * rho0, _highest_density(eos))
     rho_max = positive("rho_max", rho_max)  # type: ignore[assignment]
     if not rho_max > rho0:  # type: ignore[operator]
-        msg = f"rho_max must be above rho0 = {rho0:g} kg/m^3 (a shock compresses), got {rho_max:g}"
-        raise InputError(msg)
+        msg = f"rho_max={rho_max:g} is not above rho0={rho0:g} kg/m^3 (a shock compresses)"
+        raise InputError(msg, argument=("rho_max", "rho0"))
     rho = rho0 * (rho_max / rho0) ** (np.arange(1, int(n) + 1) / int(n))
     if P_max is not None:
         rho[-1] = rho_max  # exactly the density found, without rounding in the power
@@ -172,8 +172,8 @@ def density_at_pressure(eos: EoS, start: State, P_max: float) -> float:
     InputError names P_max when the Hugoniot does not reach it.
     """
     if not P_max > start.P:
-        msg = f"P_max = {P_max:g} Pa is not above the initial pressure P0 = {start.P:g} Pa"
-        raise InputError(msg)
+        msg = f"P_max={P_max:g} Pa is not above the initial pressure {start.P:g} Pa"
+        raise InputError(msg, argument="P_max")
     top = min(_highest_density(eos), 50.0 * start.rho)
     lo, f_lo, hi = start.rho, start.P - P_max, top
     for _ in range(LIMIT_SEARCHES):
@@ -191,10 +191,10 @@ def density_at_pressure(eos: EoS, start: State, P_max: float) -> float:
         lo, f_lo, hi = grid[solved[-1]], f[solved[-1]], grid[solved[-1] + 1]
     if not ok[0]:
         msg = (
-            f"the Hugoniot from rho0 = {start.rho:g} kg/m^3 does not reach P_max = {P_max:g} Pa "
-            f"below rho = {top:g} kg/m^3"
+            f"the Hugoniot from rho0={start.rho:g} kg/m^3 does not reach P_max={P_max:g} Pa "
+            f"below a density of {top:g} kg/m^3"
         )
-        raise InputError(msg)
+        raise InputError(msg, argument=("rho0", "P_max"))
     j = int(first[0])
 
     def residual(rows: Any, r: FloatArray) -> tuple[FloatArray, FloatArray]:

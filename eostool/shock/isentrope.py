@@ -71,24 +71,24 @@ def isentrope(
     start = state(eos, rho, T=T, u=u)
     method = method or ("entropy" if _has_table_entropy(eos) else "integrate")
     if method not in METHODS:
-        msg = f"unknown method {method!r}: choose entropy or integrate"
-        raise InputError(msg)
+        msg = f"method={method} is unknown: choose entropy or integrate"
+        raise InputError(msg, argument="method")
     if method == "entropy" and not _has_table_entropy(eos):
-        msg = f"{eos.name} has no s(rho, T) to follow; use method='integrate'"
-        raise InputError(msg)
+        msg = f"{eos.name} has no s(rho, T) to follow with method=entropy; use method=integrate"
+        raise InputError(msg, argument="method")
     if rho_min is not None and P_min is not None:
-        raise InputError("give rho_min or P_min, not both")
+        raise InputError("give rho_min= or P_min=, not both", argument=("rho_min", "P_min"))
     if int(n) < 1:
-        msg = f"n must be at least 1, got {n}"
-        raise InputError(msg)
+        msg = f"n={n} is fewer than 1 point"
+        raise InputError(msg, argument="n")
     if P_min is not None:
         rho_min = _density_at_pressure(eos, start, positive("P_min", P_min), method)  # type: ignore[arg-type]
     elif rho_min is None:
         rho_min = DEFAULT_EXPANSION * start.rho
     rho_min = positive("rho_min", rho_min)
     if not rho_min < start.rho:  # type: ignore[operator]
-        msg = f"rho_min must be below rho = {start.rho:g} kg/m^3 (an expansion), got {rho_min:g}"
-        raise InputError(msg)
+        msg = f"rho_min={rho_min:g} is not below rho={start.rho:g} kg/m^3 (an isentrope here expands)"
+        raise InputError(msg, argument=("rho_min", "rho"))
     densities = start.rho * (rho_min / start.rho) ** (np.arange(1, int(n) + 1) / int(n))
     densities[-1] = rho_min
     return curve(eos, start, densities, method)
@@ -213,8 +213,8 @@ def _lowest_density(eos: EoS, start: State) -> float:
 def _density_at_pressure(eos: EoS, start: State, P_min: float, method: str) -> float:
     """The density (kg/m^3) where the isentrope from ``start`` falls to P_min (Pa)."""
     if not P_min < start.P:
-        msg = f"P_min = {P_min:g} Pa is not below the starting pressure {start.P:g} Pa"
-        raise InputError(msg)
+        msg = f"P_min={P_min:g} Pa is not below the starting pressure {start.P:g} Pa"
+        raise InputError(msg, argument="P_min")
     bottom = _lowest_density(eos, start)
     steps = max(2, math.ceil(math.log(start.rho / bottom) / (MAX_LOG_STEP * 10)))
     rho = start.rho * (bottom / start.rho) ** (np.arange(1, steps + 1) / steps)
@@ -229,8 +229,8 @@ def _density_at_pressure(eos: EoS, start: State, P_min: float, method: str) -> f
     excess = np.concatenate(([start.P], P)) - P_min
     first, ok = roots.first_sign_change(-excess[None, :])
     if not ok[0]:
-        msg = f"the isentrope does not fall to P_min = {P_min:g} Pa above rho = {bottom:g} kg/m^3"
-        raise InputError(msg)
+        msg = f"the isentrope does not fall to P_min={P_min:g} Pa above a density of {bottom:g} kg/m^3"
+        raise InputError(msg, argument="P_min")
     j = int(first[0])
     # P is close to a power of rho between neighbouring candidates: interpolate ln P in ln rho
     lo, hi = np.log(np.clip(excess[[j, j + 1]] + P_min, 1e-300, None))

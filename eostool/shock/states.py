@@ -55,8 +55,8 @@ def positive(name: str, value: float | None) -> float | None:
         return None
     value = float(value)
     if not (np.isfinite(value) and value > 0):
-        msg = f"{name} must be a positive finite number (SI units), got {value:g}"
-        raise InputError(msg)
+        msg = f"{name}={value:g} is not a positive finite number (SI units)"
+        raise InputError(msg, argument=name)
     return value
 
 
@@ -117,15 +117,25 @@ def solve(
     return y, found
 
 
-def state(eos: EoS, rho: float, *, T: float | None = None, u: float | None = None) -> State:
-    """The state at density rho (kg/m^3) and temperature T (K) or internal energy u (J/kg)."""
+def state(
+    eos: EoS,
+    rho: float,
+    *,
+    T: float | None = None,
+    u: float | None = None,
+    names: tuple[str, str, str] = ("rho", "T", "u"),
+) -> State:
+    """The state at density rho (kg/m^3) and temperature T (K) or internal energy u (J/kg); ``names``
+    are the caller's names of the three, for messages."""
     if (T is None) == (u is None):
-        raise InputError("give exactly one of T and u")
-    rho = positive("rho", rho)  # type: ignore[assignment]
-    for name, value in (("T", T), ("u", u)):
-        if value is not None and not (np.isfinite(value) and (name == "u" or value >= 0)):
-            msg = f"{name} must be finite{' and >= 0 K' if name == 'T' else ' (J/kg)'}, got {value:g}"
-            raise InputError(msg)
+        msg = f"give exactly one of {names[1]}= and {names[2]}="
+        raise InputError(msg, argument=names[1:])
+    rho = positive(names[0], rho)  # type: ignore[assignment]
+    for name, value in ((names[1], T), (names[2], u)):
+        if value is not None and not (np.isfinite(value) and (name == names[2] or value >= 0)):
+            what = "a finite temperature >= 0 K" if name == names[1] else "finite (J/kg)"
+            msg = f"{name}={value:g} is not {what}"
+            raise InputError(msg, argument=name)
     r = np.array([rho])
     if solves_in_T(eos):
         if T is None:
@@ -162,7 +172,7 @@ def _table_temperature(eos: EoS, rho: float, u: float) -> float:
 
     T, found = solve(residual, np.array([rho]), T_nodes(eos))
     if not found[0]:
-        msg = f"{eos.name}: no temperature in the table gives u = {u:g} J/kg at rho = {rho:g} kg/m^3"
+        msg = f"{eos.name}: no temperature in the table gives u = {u:g} J/kg at a density of {rho:g} kg/m^3"
         raise InputError(msg)
     return float(T[0])
 
