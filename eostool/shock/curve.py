@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -42,7 +42,6 @@ class ShockCurve:
     y: str
     initial: dict[str, float]
     method: str
-    notes: list[str] = field(default_factory=list)
 
     def __len__(self) -> int:
         return int(self.flags.size)

@@ -154,12 +154,12 @@ def _solve(eos: EoS, start: State, rho: FloatArray) -> tuple[FloatArray, Any]:
 
 def _highest_density(eos: EoS) -> float:
     """The highest density (kg/m^3) of a table's grid; inf for analytic models."""
-    prepared = getattr(eos, "prepared", None)
-    if prepared is not None:
-        return float(prepared.rho[-1])
-    table = getattr(eos, "table", None)
-    if table is not None and hasattr(table, "log_rho_max"):
-        return float(np.exp(table.log_rho_max))
+    from eostool.eos.hm80 import HM80
+
+    if solves_in_T(eos):
+        return float(eos.prepared.rho[-1])  # type: ignore[attr-defined]
+    if isinstance(eos, HM80):
+        return float(np.exp(eos.table.log_rho_max))
     return float("inf")
 
 

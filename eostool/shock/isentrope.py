@@ -204,9 +204,14 @@ def _release_velocity(start: State, rho: FloatArray, P: FloatArray) -> FloatArra
 
 
 def _lowest_density(eos: EoS, start: State) -> float:
-    prepared = getattr(eos, "prepared", None)
-    if prepared is not None:
-        return float(max(prepared.rho[1], prepared.rho[0]))
+    """Where a search for P_min stops: a table's lowest density (not a zero node's stand-in), or
+    LOWEST_FRACTION of the starting density."""
+    from eostool.eos.hm80 import HM80
+
+    if solves_in_T(eos):
+        return float(eos.prepared.rho[1])  # type: ignore[attr-defined]
+    if isinstance(eos, HM80):
+        return float(np.exp(eos.table.log_rho_min))
     return LOWEST_FRACTION * start.rho
 
 
