@@ -147,7 +147,10 @@ def gunzip(data: bytes | memoryview, path: str | Path, limit: int | None = None)
         with gzip.GzipFile(fileobj=io.BytesIO(data)) as unzipped:
             return read_limited(unzipped, path, limit)
     except (OSError, EOFError, zlib.error) as err:  # BadGzipFile is an OSError
-        msg = f"not a valid gzip file ({err or 'truncated'})"
+        msg = (
+            f"not a valid gzip file: it starts like gzip but does not decompress ({err or 'truncated'}); "
+            "is it truncated?"
+        )
         raise FormatError(msg, path) from err
 
 
@@ -167,28 +170,18 @@ def read_head(path: str | Path, size: int = HEAD_BYTES) -> bytes:
         with gzip.open(path, "rb") as unzipped:
             return unzipped.read(size)
     except OSError as err:
-        msg = f"cannot read file: {err.strerror or err}"
+        msg = f"cannot read the file: {err.strerror or err}"
         raise FormatError(msg, path) from err
     except (EOFError, zlib.error) as err:
         msg = f"not a valid gzip file ({err or 'truncated'})"
         raise FormatError(msg, path) from err
 
 
-def read_bytes(path: str | Path, limit: int | None = None) -> bytes:
-    """The whole content of a regular file, gunzipped (streamed, capped at ``limit``, default
-    :func:`max_bytes`) when it is gzip; errors name the file."""
-    path = Path(path)
-    require_regular_file(path)
-    limit = max_bytes() if limit is None else limit
-    try:
-        with path.open("rb") as raw:
-            data = read_limited(raw, path, limit)
-    except OSError as err:
-        msg = f"cannot read file: {err.strerror or err}"
-        raise FormatError(msg, path) from err
-    if data[:2] == GZIP_MAGIC:
-        data = gunzip(data, path, limit)
-    return data
+def read_bytes(path: str | Path) -> bytes:
+    """The whole content of a regular file, gunzipped when it is gzip (streamed, capped at
+    :func:`max_bytes`); errors name the file (see :func:`read_buffer`)."""
+    buf, size, _ = read_buffer(path)
+    return bytes(buf) if len(buf) == size else bytes(buf[:size])
 
 
 # --------------------------------------------------------------------------------------------------
@@ -314,3 +307,45 @@ def _replace_if_absent(tmp: Path, path: Path) -> None:
         msg = f"{path} appeared while writing (another run?); not replaced, use --force to overwrite it"
         raise OutputError(msg)
     os.replace(tmp, path)
+
+
+def read_buffer(path: str | Path, pad: int = 0) -> tuple[bytearray, int, bool]:
+    """A regular file's content (gunzipped when it is gzip, by content; streamed and capped at
+    :func:`max_bytes`) in a buffer with ``pad`` spare bytes (spaces) after it, its size in bytes,
+    and whether the file was gzip.
+
+    An unreadable file (or one that is not a regular file) or a corrupt gzip stream is a
+    :class:`FormatError` naming the file (its ``__cause__`` is the OSError, or the gzip error).
+    """
+    path = Path(path)
+    try:
+        require_regular_file(path)
+    except FormatError as err:
+        raise FormatError(err.reason, path) from OSError(errno.EINVAL, err.reason)
+    limit = max_bytes()
+    try:
+        with path.open("rb") as handle:
+            size = os.fstat(handle.fileno()).st_size
+            if size > limit:
+                msg = f"the file is {limit_message(limit)}"
+                raise FormatError(msg, path)
+            buf = bytearray(size + pad)
+            size = handle.readinto(memoryview(buf)[:size])
+    except OSError as err:
+        msg = f"cannot read the file: {err.strerror or err}"
+        raise FormatError(msg, path) from err
+    gzipped = buf[:2] == GZIP_MAGIC
+    if gzipped:
+        data = gunzip(memoryview(buf)[:size], path, limit)
+        size = len(data)
+        buf = bytearray(size + pad)
+        buf[:size] = data
+    buf[size:] = b" " * (len(buf) - size)
+    return buf, size, gzipped
+
+
+def is_unreadable(err: FormatError) -> bool:
+    """Whether ``err``, raised by :func:`read_buffer` or :func:`read_bytes`, means that the file could
+    not be opened or read at all (rather than that its gzip stream is corrupt)."""
+    cause = err.__cause__
+    return isinstance(cause, OSError) and not isinstance(cause, gzip.BadGzipFile)

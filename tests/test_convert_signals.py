@@ -19,16 +19,16 @@ INPUTS = 12
 SCRIPT = textwrap.dedent(
     """
     import sys, time
-    import eostool.convert.core as core
+    import eostool.convert.batch as batch
 
-    real = core.convert_file
+    real = batch.convert_file
 
     def slow(source, output, options):  # each file takes a second: the batch is caught mid-way
         print("started", source, flush=True)
         time.sleep(1.0)
         return real(source, output, options)
 
-    core.convert_file = slow
+    batch.convert_file = slow
     from eostool.cli.main import main
 
     sys.argv = ["eostool", *sys.argv[1:]]

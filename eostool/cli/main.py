@@ -24,13 +24,15 @@ from typing import Any
 
 import click
 
-from eostool import __version__
+from eostool._version import __version__
 from eostool.errors import EosToolError
 
 #: Subcommand name -> "module:attribute"; modules are imported only when their command runs.
 SUBCOMMANDS = {
     "convert": "eostool.cli.convert:convert",
     "fetch": "eostool.cli.fetch:fetch",
+    "hugoniot": "eostool.cli.hugoniot:hugoniot",
+    "isentrope": "eostool.cli.isentrope:isentrope",
     "plot": "eostool.cli.plot:plot",
     "query": "eostool.cli.query:query",
     "validate": "eostool.cli.validate:validate",
@@ -111,7 +113,9 @@ def error_line(err: BaseException, files: list[str] | None = None) -> str:
     """One line for any exception: the eostool message, an OSError with its file, or an unexpected
     error named as such, with the file(s) of the command when the message does not name one."""
     if isinstance(err, EosToolError):
-        text = str(err) or type(err).__name__
+        from eostool.cli.options import OPTION_NAMES
+
+        text = err.render(OPTION_NAMES)
     elif isinstance(err, OSError):
         name = err.filename if err.filename is not None else None
         reason = err.strerror or str(err) or type(err).__name__

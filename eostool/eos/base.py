@@ -31,6 +31,7 @@ class Flag(enum.IntFlag):
     Y_ABOVE = 8  #: u (or T, or s) above the table's range at that density: extrapolated
     LOWEST_T_FALLBACK = 16  #: the lowest-T values were used (u below the row minimum, or P falls with T)
     FLOOR = 32  #: a floor or cut-off fixed the value (Tillotson P_min or c floor, HM80 P = 0 for u <= 0)
+    NO_ROOT = 64  #: no state in the model's range meets the condition asked (a Hugoniot or isentrope point)
 
     @classmethod
     def describe(cls, value: int, y: str = "u") -> str:
@@ -86,11 +87,13 @@ class EoS:
     """An equation of state: the functions SWIFT's planetary EoS provides, on numpy arrays.
 
     Subclasses implement what their model supports; the rest raise :class:`UnsupportedError`.
-    ``info`` is the registry entry when the EoS stands for a SWIFT material, else None.
+    ``info`` is the registry entry when the EoS stands for a SWIFT material, else None; ``path`` the
+    file its table or parameters came from, when it was built from one.
     ``quantities_rho_u`` and ``quantities_rho_T`` list what ``evaluate`` can return for each input pair.
     """
 
     info: Any = None
+    path: Any = None
     quantities_rho_u: tuple[str, ...] = ("P", "c", "T")
     quantities_rho_T: tuple[str, ...] = ()
 
@@ -164,7 +167,7 @@ class EoS:
         ``s``. ``quantities`` defaults to everything the model provides for that pair.
         """
         if (u is None) == (T is None):
-            raise ValueError("give exactly one of u and T")
+            raise InputError("give exactly one of u and T")
         if u is not None:
             methods = {"P": self.pressure, "c": self.sound_speed, "T": self.temperature, "s": self.entropy}
             chosen = quantities or self.quantities_rho_u

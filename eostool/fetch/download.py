@@ -48,6 +48,7 @@ from eostool.fetch.manifest import (
     load_manifest,
 )
 from eostool.fetch.sources import FETCHED, IMPORTED, Source, TransferError, make_source
+from eostool.files import GZIP_MAGIC
 
 UNREADABLE = "unreadable"
 
@@ -110,7 +111,7 @@ def file_digest(path: str | Path, *, gunzip: bool = True) -> tuple[int, str]:
     digest = hashlib.sha256()
     size = 0
     with path.open("rb") as raw:
-        gzipped = gunzip and raw.read(2) == b"\x1f\x8b"
+        gzipped = gunzip and raw.read(2) == GZIP_MAGIC
         raw.seek(0)
         stream: IO[bytes] = gzip.GzipFile(fileobj=raw) if gzipped else raw
         try:
