@@ -120,7 +120,7 @@ def require_regular_file(path: str | Path) -> None:
         return
     if not stat.S_ISREG(mode):
         what = "a directory" if stat.S_ISDIR(mode) else "not a regular file (a device, FIFO or socket)"
-        msg = f"is {what}; eostool reads tables only from regular files"
+        msg = f"cannot read the file: it is {what}; eostool reads only regular files"
         raise FormatError(msg, path)
 
 

@@ -152,17 +152,19 @@ def write(table: SesameTable | HM80Table, path: str | Path) -> None:
     else:
         msg = f"the HDF5 format holds SESAME-style and HM80 tables, not {type(table).__name__}"
         raise FormatError(msg, path)
-    # Built in memory, then written with Python's I/O: a full disk (or a file size limit) is then an
-    # OSError naming the file, where HDF5's own writes print tracebacks and may crash the process.
-    buffer = io.BytesIO()
+    # Built in memory (HDF5's core driver, no backing store: the same bytes as a file on disk), then
+    # written with Python's I/O: a full disk (or a file size limit) is then an OSError naming the
+    # file, where HDF5's own failed writes print tracebacks and may crash the process.
     try:
-        with h5py.File(buffer, "w") as f:
+        with h5py.File(path.name, "w", driver="core", backing_store=False) as f:
             writer(f, table, path)  # type: ignore[arg-type]
+            f.flush()
+            image = f.id.get_file_image()
     except OSError as err:
         msg = f"cannot write HDF5 file: {err}"
         raise FormatError(msg, path) from err
     with path.open("wb") as out:
-        out.write(buffer.getbuffer())
+        out.write(image)
 
 
 # --- reading ------------------------------------------------------------------------------------
