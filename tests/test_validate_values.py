@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from test_validate_tables import copy_table, hm80_text, ideal_gas, ideal_gas_hm80, row_line, write_sesame
 
+from eostool.errors import EosToolError
 from eostool.model import HM80Table
 from eostool.validate import validate_file
 
@@ -167,16 +168,28 @@ def test_outliers_ignore_steps_that_are_not_isolated(tmp_path):
     assert found == []
 
 
-def test_non_zero_first_entries_are_warned_about(tmp_path):
+@pytest.mark.parametrize(
+    ("release", "severity", "changes_swift"),
+    [("v2025.04", "warning", True), ("v2025.10", "warning", True), ("v2026.01", "info", False), ("v2026.04", "info", False)],
+)
+def test_non_zero_first_entries_matter_only_to_releases_that_drop_them(tmp_path, release, severity, changes_swift):
     table = ideal_gas()
     rho = table.rho.copy()
     rho[0] = 0.05
-    _, found = check(tmp_path, copy_table(table, rho=rho), "grid-first-entry")
+    report, found = check(tmp_path, copy_table(table, rho=rho), "grid-first-entry", swift_version=release)
     (finding,) = found
-    assert finding.severity == "warning"
+    assert report.swift_version == release
+    assert finding.severity == severity
+    assert finding.changes_swift is changes_swift
     assert "rho[0] = 0.05" in finding.message
+    assert release in finding.message
     assert finding.line == 15
     assert set(finding.indices[:, 0].tolist()) == {0}
+
+
+def test_unknown_swift_release_is_refused_before_reading(tmp_path):
+    with pytest.raises(EosToolError, match="v2025.04, v2025.10, v2026.01, v2026.04"):
+        validate_file(tmp_path / "missing.txt", swift_version="v2024.01")
 
 
 def test_negative_and_repeated_grid_entries_are_errors(tmp_path):

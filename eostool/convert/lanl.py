@@ -132,9 +132,15 @@ def _sound_speed(
 
 
 def _entropy(
-    material: LanlMaterial, T: FloatArray, u: FloatArray, A: FloatArray | None, source: str
+    material: LanlMaterial,
+    T: FloatArray,
+    u: FloatArray,
+    A: FloatArray | None,
+    source: str,
+    warnings: list[str] | None = None,
 ) -> tuple[FloatArray, str, bool]:
-    """(s in J/K/kg, a note saying where it came from, whether it was derived)."""
+    """(s in J/K/kg, a note saying where it came from, whether it was derived); the warning that
+    s = 0 goes to ``warnings`` when given, else to the log."""
     if "s" in material.extra:
         return material.extra["s"] * E_TO_SI, "s from the EXT table's S (MJ/K/kg -> J/K/kg)", False
     if A is not None and np.any(A != 0):
@@ -145,11 +151,14 @@ def _entropy(
         s, n_filled = fill_invalid(s, valid)
         s = np.where(np.isfinite(s), s, 0.0)
         return s, f"s = (u - A)/T from the free energy A; {n_filled} points at T <= 0 filled", True
-    LOG.warning(
-        "%s: material %s has no free energy A in table 301; writing s = 0, which is not a real entropy",
-        source,
-        material.material_id,
+    warning = (
+        f"{source}: material {material.material_id} has no free energy A in table 301; "
+        "writing s = 0, which is not a real entropy"
     )
+    if warnings is None:
+        LOG.warning("%s", warning)
+    else:
+        warnings.append(warning)
     return np.zeros_like(u), "s = 0: the table has no free energy A (not a real entropy)", True
 
 
@@ -160,8 +169,12 @@ def to_sesame_table(
     name: str | None = None,
     version_date: int | None = None,
     c_fill: str = "nearest",
+    warnings: list[str] | None = None,
 ) -> SesameTable:
     """One material of a LANL or Stewart table as a SWIFT-style SesameTable in SI units.
+
+    Warnings about what the table will hold go to ``warnings`` when it is given (a caller that
+    writes nothing, such as validation, returns them as data), else to the ``eostool`` log.
 
     ``name`` goes on the ``# Material`` line (default ``LANL_<id>`` or ``Stewart_<id>``);
     ``version_date`` (YYYYMMDD) defaults to today; ``c_fill`` is "nearest" or "floor" (see the
@@ -186,7 +199,7 @@ def to_sesame_table(
     u = table.E * E_TO_SI
     P = table.P * P_TO_SI
     c, c_note, c_long_note, c_derived = _sound_speed(material, rho, T, P, u, c_fill)
-    s, s_note, s_derived = _entropy(material, T, u, table.A, source)
+    s, s_note, s_derived = _entropy(material, T, u, table.A, source, warnings)
 
     kind = "Stewart" if lanl_file.source_format == "stewart" else "LANL"
     name = name or f"{kind}_{mat_id}"

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import contextlib
 import logging
-import threading
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -21,18 +19,17 @@ from eostool.validate.findings import (
     CHECKS,
     HM80,
     SESAME,
-    SWIFT_VERSION,
     FileReport,
     Finding,
+    changes_swift,
     resolve_checks,
     resolve_thresholds,
 )
 from eostool.validate.physics import PHYSICS_CHECKS, Skip
+from eostool.validate.releases import SwiftRelease, swift_release
 from eostool.validate.values import VALUE_CHECKS, Context
 
 log = logging.getLogger("eostool")
-#: The loggers whose records a conversion done for validation may write (see _quiet_conversion).
-_CONVERTER_LOGGERS = ("eostool", "eostool.convert.lanl")
 TABLE_CHECKS: dict[str, Callable[[Context], list[Finding]]] = {**VALUE_CHECKS, **PHYSICS_CHECKS}
 _KIND_OF = {materials.SESAME: SESAME, materials.HM80: HM80}
 _KIND_TEXT = {SESAME: "SESAME-style", HM80: "HM80"}
@@ -42,32 +39,6 @@ _OTHER_NAME = {
     "lanl": "a LANL SESAME file",
     "stewart": "a Stewart SESAME file",
 }
-
-
-class _DropConverterWarnings(logging.Filter):
-    """Drops the warnings a table conversion logs in this thread: they speak of a file being
-    written, and validation writes none (what they say is reported as findings instead)."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.thread = threading.get_ident()
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        return not (record.levelno == logging.WARNING and record.thread in (self.thread, None))
-
-
-@contextlib.contextmanager
-def _quiet_conversion() -> Iterator[None]:
-    """Silence the converter's warnings for the duration of one conversion."""
-    dropper = _DropConverterWarnings()
-    loggers = [logging.getLogger(name) for name in _CONVERTER_LOGGERS]
-    for logger in loggers:
-        logger.addFilter(dropper)
-    try:
-        yield
-    finally:
-        for logger in loggers:
-            logger.removeFilter(dropper)
 
 
 def _reason(err: BaseException, path: Path) -> tuple[str, int | None]:
@@ -107,20 +78,24 @@ def validate_file(
     material: str | int | None = None,
     select: Iterable[str] | None = None,
     ignore: Iterable[str] | None = None,
+    swift_version: str | SwiftRelease | None = None,
     **thresholds: float,
 ) -> FileReport:
     """Validate one table file and return its :class:`FileReport`; bad content never raises.
 
     ``material`` (a name or SWIFT ID) overrides what the file name or ``# Material`` line says;
     ``select`` / ``ignore`` take check IDs or group names (structure, grids, values, physics);
-    ``thresholds`` override :data:`~eostool.validate.findings.DEFAULT_THRESHOLDS`
-    (``sound_speed=0.2``, ``max_fraction=0.05``, ...). An unknown material, check or threshold is
-    an :class:`~eostool.errors.EosToolError`, raised before the file is read.
+    ``swift_version`` is the SWIFT release to judge against (default the newest, see
+    :data:`~eostool.validate.releases.RELEASES`); ``thresholds`` override
+    :data:`~eostool.validate.findings.DEFAULT_THRESHOLDS` (``sound_speed=0.2``,
+    ``max_fraction=0.05``, ...). An unknown material, check, release or threshold is an
+    :class:`~eostool.errors.EosToolError`, raised before the file is read.
     """
     limits = resolve_thresholds(thresholds)
     chosen = chosen_checks(select, ignore)
+    release = swift_release(swift_version)
     info = materials.lookup(material) if material is not None else None
-    return _Validation(Path(path), info, chosen, limits).run()
+    return _Validation(Path(path), info, chosen, limits, release).run()
 
 
 def validate_files(paths: Iterable[str | Path], **options: Any) -> list[FileReport]:
@@ -186,12 +161,20 @@ def exit_status(reports: Iterable[FileReport], strict: bool = False) -> int:
 
 
 class _Validation:
-    def __init__(self, path: Path, info: MaterialInfo | None, chosen: set[str], limits: dict[str, float]):
+    def __init__(
+        self,
+        path: Path,
+        info: MaterialInfo | None,
+        chosen: set[str],
+        limits: dict[str, float],
+        release: SwiftRelease,
+    ):
         self.path = path
         self.info = info
         self.chosen = chosen
         self.limits = limits
-        self.report = FileReport(path=path)
+        self.release = release
+        self.report = FileReport(path=path, swift_version=release.name)
         self.findings: list[Finding] = []
         self.statuses: dict[str, str] = {}
         self._skipped: str | None = None  # why the value and physics checks could not run
@@ -282,7 +265,7 @@ class _Validation:
         if wanted is None:
             msg = (
                 f"{info.name} (ID {info.id}) is an analytic EoS: SWIFT reads no table for it; "
-                "name the material this table holds with --material"
+                "say which material this table holds"
             )
             self.findings.append(Finding("format", "error", msg, swift_fails=True))
         elif wanted != kind and definite:
@@ -309,7 +292,7 @@ class _Validation:
         who = f"{info.name} (ID {info.id})" if info is not None else "every HM80 material"
         get = f"`eostool fetch {info.name}`" if info is not None else "`eostool fetch`"
         msg = (
-            f"SWIFT {SWIFT_VERSION} requires version_date {required} for {who}; "
+            f"SWIFT {self.release.name} requires version_date {required} for {who}; "
             f"found {version}" + (f" on line {line}" if line else "") + f"; get the current table with {get}"
         )
         self.findings.append(
@@ -340,7 +323,7 @@ class _Validation:
             return None
         scan.table.material = info.name if info is not None else None
         scan.table.meta = {"source_file": self.path.name, "source_format": kind}
-        return Context(scan.table, self.limits, scan)
+        return Context(scan.table, self.limits, scan, release=self.release)
 
     # -- other formats ------------------------------------------------------------------------------
     def _other(self, name: str) -> Context | None:
@@ -372,7 +355,7 @@ class _Validation:
                 Finding("version-date", "error", f"the version_date {version} is not a real YYYYMMDD date")
             )
         self._check_date(version, None, info, kind)
-        return Context(table, self.limits, None)
+        return Context(table, self.limits, None, release=self.release)
 
     def _read_other(self, name: str, what: str) -> SesameTable | HM80Table | None:
         """The table of a file in another format (a LANL or Stewart file converted, quietly),
@@ -385,8 +368,8 @@ class _Validation:
             if isinstance(loaded, SesameTable | HM80Table):
                 return loaded
             step = "convert"
-            with _quiet_conversion():
-                return loaded.to_sesame_table()
+            # what the converter warns about the table it would write is reported by the checks
+            return loaded.to_sesame_table(warnings=self.report.conversion_warnings)
         except Exception as err:  # any reader failure is a finding
             log.debug("could not %s %s", step, self.path, exc_info=True)
             if isinstance(err, EosToolError):
@@ -491,6 +474,8 @@ class _Validation:
         if report.format is None and not report.swift_blockers:
             report.swift_blockers = ["format"]
         keep_structure = not checked
+        for finding in self.findings:
+            finding.changes_swift = changes_swift(finding, self.release)
         order = {check: n for n, check in enumerate(CHECKS)}
         report.findings = sorted(
             (
@@ -499,6 +484,6 @@ class _Validation:
                 if f.check in self.chosen
                 or (keep_structure and CHECKS[f.check].group == "structure" and f.rank == 0)
             ),
-            key=lambda f: (f.rank, order[f.check], f.line or 0),
+            key=lambda f: (f.rank, not f.changes_swift, order[f.check], f.line or 0),
         )
         return report

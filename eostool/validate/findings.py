@@ -18,9 +18,10 @@ from numpy.typing import NDArray
 
 from eostool.errors import EosToolError
 from eostool.model import HM80Table
+from eostool.validate.releases import NEWEST, SwiftRelease, swift_release
 
-#: The SWIFT release whose loaders these checks model.
-SWIFT_VERSION = "v2026.04"
+#: The SWIFT release whose loaders these checks model by default (the newest eostool knows).
+SWIFT_VERSION = NEWEST.name
 
 SEVERITIES = ("error", "warning", "info")
 _RANK = {"error": 0, "warning": 1, "info": 2}
@@ -122,6 +123,28 @@ def _catalogue() -> dict[str, CheckInfo]:
 CHECKS: dict[str, CheckInfo] = _catalogue()
 GROUPS: tuple[str, ...] = ("structure", "grids", "values", "physics")
 
+#: Checks whose warnings and errors mean SWIFT computes something other than the table says (it
+#: holds inf or NaN, overwrites values, replaces non-positive ones, cannot look entropies up, or
+#: searches a grid that does not increase). Structure findings count when SWIFT would not load the
+#: file; grid-first-entry counts for releases that skip the first nodes; outliers and the physics
+#: checks judge the table itself, which SWIFT uses as it is.
+_CHANGES_SWIFT = frozenset(
+    {"grid-monotonic", "finite", "float32-range", "u-monotonic-T", "P-nonpositive", "c-nonpositive", "s-zero"}
+)
+#: Checks whose findings describe the whole table rather than a place in the file.
+FILE_WIDE = frozenset({"s-zero", "energy-consistency", "maxwell", "sound-speed", "cv-positive", "s-monotonic-T"})
+
+
+def changes_swift(finding: Finding, release: SwiftRelease | str | None = None) -> bool:
+    """Whether ``finding`` (a warning or error) changes what SWIFT ``release`` computes."""
+    if finding.rank == 2:
+        return False
+    if finding.swift_fails or (finding.check == "header" and finding.severity == "error"):
+        return True
+    if finding.check == "grid-first-entry":
+        return swift_release(release).skips_first_nodes
+    return finding.check in _CHANGES_SWIFT
+
 #: Default thresholds; keys are what ``validate_file(**thresholds)`` and ``--threshold`` accept.
 DEFAULT_THRESHOLDS: dict[str, float] = {
     "energy-consistency": 0.1,  # |relative residual| beyond which a point fails
@@ -132,6 +155,7 @@ DEFAULT_THRESHOLDS: dict[str, float] = {
     "max-fraction": 0.05,  # a physics check warns when more than this fraction of points fail
     "outliers": 5.0,  # decades between a point and the median of its neighbours
     "two-phase": 1e-3,  # (dP/drho)_T * rho / |P| at or below which a point counts as two-phase
+    "round-off": 1e-10,  # relative differences between neighbouring values taken as round-off
 }
 
 
@@ -188,7 +212,10 @@ class Finding:
     ``indices`` is an (n, 2) int array of the (i_rho, i_T) grid points concerned ((i_rho, i_u) for
     HM80), possibly empty; ``stats`` holds counts, fractions and residual distributions (JSON-ready);
     ``line`` is the 1-based file line, when the finding has one. ``swift_fails`` is True when this
-    finding alone means SWIFT v2026.04 would not load the table the file holds.
+    finding alone means SWIFT would not load the table the file holds. ``summary`` is a short form
+    of ``message`` for one line of text (None: cut from the message). ``baseline`` is None, or
+    ``"known"`` (in the baseline: reported as info, ``stats["baseline_severity"]`` keeps the
+    severity it had) or ``"new"`` (not in the baseline).
     """
 
     check: str
@@ -198,6 +225,9 @@ class Finding:
     indices: NDArray[np.intp] = field(default_factory=_no_points)
     stats: dict[str, Any] = field(default_factory=dict)
     swift_fails: bool = False
+    summary: str | None = None
+    baseline: str | None = None
+    changes_swift: bool = False
 
     def __post_init__(self) -> None:
         if self.check not in CHECKS:
@@ -225,7 +255,14 @@ class Finding:
             "indices": pairs.tolist(),
             "stats": jsonable(self.stats),
             "swift_fails": self.swift_fails,
+            "changes_swift": self.changes_swift,
+            "baseline": self.baseline,
         }
+
+    @property
+    def file_wide(self) -> bool:
+        """Whether the finding is about the whole table, not one place in the file."""
+        return self.check in FILE_WIDE or self.line is None
 
 
 def jsonable(value: Any) -> Any:
@@ -250,6 +287,7 @@ class FileReport:
     (None for a custom table); ``findings`` are the reported findings, worst first.
     ``checks`` maps every check ID to ``"run"`` or the reason it did not run. ``readable`` is False
     when the file could not be opened at all. ``table`` is the table the checks ran on, if any.
+    ``swift_version`` is the SWIFT release the file was judged against.
     """
 
     path: Path
@@ -262,6 +300,9 @@ class FileReport:
     gzipped: bool = False
     swift_blockers: list[str] = field(default_factory=list)
     table: Any = None
+    swift_version: str = SWIFT_VERSION
+    #: What converting a LANL or Stewart file for the checks warned about (the findings say it too).
+    conversion_warnings: list[str] = field(default_factory=list)
 
     @property
     def status(self) -> str:
@@ -280,8 +321,13 @@ class FileReport:
 
     @property
     def worst(self) -> Finding | None:
-        """The first of the most severe findings, or None."""
-        return min(self.findings, key=lambda f: f.rank, default=None)
+        """The headline: the most severe finding that changes what SWIFT computes, else the most
+        severe warning or error; None when there are only info findings."""
+        return min(
+            (f for f in self.findings if f.rank < 2),
+            key=lambda f: (not f.changes_swift, f.rank),
+            default=None,
+        )
 
     def counts(self) -> dict[str, int]:
         """How many findings of each severity."""
@@ -293,7 +339,7 @@ class FileReport:
 
     def swift_sentence(self) -> str:
         """Whether SWIFT v2026.04 would load the file, as which material."""
-        swift = f"SWIFT {SWIFT_VERSION}"
+        swift = f"SWIFT {self.swift_version}"
         if self.format is None:
             return f"{swift} cannot read it"
         if self.format not in (SESAME, HM80):
@@ -313,11 +359,7 @@ class FileReport:
         if self.material_id is not None:
             return f"as material ID {self.material_id} ({self.material})"
         if self.format == HM80:
-            return (
-                "as an HM80 material (IDs 200-202) once --material names which"
-                if loads
-                else "as an HM80 material"
-            )
+            return "as an HM80 material (IDs 200-202) once the material is named" if loads else "as an HM80 material"
         return (
             "as a custom table (material IDs 900-909, version_date not checked)"
             if loads
@@ -325,13 +367,16 @@ class FileReport:
         )
 
     def status_sentence(self) -> str:
-        """The status, the counts of findings and the worst one."""
+        """The status, the counts of findings and the check ID of the headline finding."""
         counts = self.counts()
         parts = [f"{n} {sev}{'s' if n != 1 and sev != 'info' else ''}" for sev, n in counts.items() if n]
+        known = sum(f.baseline == "known" for f in self.findings)
+        if known:
+            parts.append(f"{known} known from the baseline")
         text = f"{self.status} ({', '.join(parts) if parts else 'no findings'})"
         worst = self.worst
-        if worst is not None and worst.rank < 2:
-            text += f"; worst: {worst.severity} [{worst.check}] {worst.message}"
+        if worst is not None:
+            text += f"; worst: {worst.check}"
         return text
 
     def to_dict(self, max_indices: int | None = 1000) -> dict[str, Any]:
@@ -343,7 +388,7 @@ class FileReport:
             "material_id": self.material_id,
             "status": self.status,
             "swift_loads": self.swift_loads,
-            "swift_version": SWIFT_VERSION,
+            "swift_version": self.swift_version,
             "summary": self.summary(),
             "counts": self.counts(),
             "checks": dict(self.checks),

@@ -102,6 +102,39 @@ def _sesame_derivatives(ctx: Context) -> dict[str, Any]:
     }
 
 
+def _smallest_spacing(grid: FloatArray) -> FloatArray:
+    """Per node, the smaller of its spacings to its neighbours (the one spacing at an edge)."""
+    h = np.diff(grid)
+    return np.minimum(np.r_[h[0], h], np.r_[h, h[-1]])
+
+
+def derivative_noise(f: FloatArray, grid: FloatArray, axis: int, rtol: float) -> FloatArray:
+    """The size a grid derivative of ``f`` along ``axis`` takes from round-off alone.
+
+    Values known to a relative ``rtol`` of the local scale (the largest |f| at the node and its
+    neighbours along ``axis``) give a second-order difference on the non-uniform grid an error of at
+    most about 2 rtol max|f| / h, with h the smaller spacing at the node. Derivatives smaller than
+    this are indistinguishable from zero, so that values equal to ~1e-12 of their neighbours never
+    count as violations.
+    """
+    with np.errstate(invalid="ignore"):
+        mag = np.where(np.isfinite(f), np.abs(f), 0.0)
+    moved = np.moveaxis(mag, axis, 0)
+    local = moved.copy()
+    local[1:] = np.maximum(local[1:], moved[:-1])
+    local[:-1] = np.maximum(local[:-1], moved[1:])
+    local = np.moveaxis(local, 0, axis)
+    shape = [1, 1]
+    shape[axis] = grid.size
+    return 2.0 * rtol * local / _smallest_spacing(grid).reshape(shape)
+
+
+def _within_round_off(numerator: FloatArray, noise: FloatArray) -> FloatArray:
+    """``numerator`` with the values its round-off ``noise`` could explain set to zero."""
+    with np.errstate(invalid="ignore"):
+        return np.where(np.abs(numerator) <= noise, 0.0, numerator)
+
+
 def _ratio(numerator: FloatArray, *scales: FloatArray) -> FloatArray:
     """numerator / max(|scales|), NaN where the scale is zero or not finite."""
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
@@ -200,10 +233,17 @@ def check_energy_consistency(ctx: Context) -> list[Finding]:
         return _hm80_energy(ctx)
     d = _sesame(ctx)
     rho2 = d["rho"][:, None] ** 2
+    rtol = ctx.limits["round-off"]
+    P, T = d["sub"]["P"], d["T"][None, :]
     with np.errstate(invalid="ignore", over="ignore"):
         a = rho2 * d["du_drho"]
-        b = d["T"][None, :] * d["dP_dT"]
-        residual = _ratio(d["sub"]["P"] - a - b, d["sub"]["P"], a, b)
+        b = T * d["dP_dT"]
+        noise = (
+            rtol * (np.abs(P) + np.abs(a) + np.abs(b))
+            + rho2 * derivative_noise(d["sub"]["u"], d["rho"], 0, rtol)
+            + T * derivative_noise(P, d["T"], 1, rtol)
+        )
+        residual = _ratio(_within_round_off(P - a - b, noise), P, a, b)
     what = "expected P = rho^2 (du/drho)_T + T (dP/dT)_rho"
     return [_report(ctx, "energy-consistency", what, residual, d["domain"], d["two_phase"], d["offset"])]
 
@@ -221,9 +261,16 @@ def check_maxwell(ctx: Context) -> list[Finding]:
     d = _sesame(ctx)
     s, ok = _entropy(ctx, d)
     ds_drho, _ = d["thermo"].grid_derivatives(d["rho"], d["T"], s)
+    rtol = ctx.limits["round-off"]
     with np.errstate(invalid="ignore", over="ignore"):
-        q = d["dP_dT"] / d["rho"][:, None] ** 2
-        residual = _ratio(ds_drho + q, ds_drho, q)
+        rho2 = d["rho"][:, None] ** 2
+        q = d["dP_dT"] / rho2
+        noise = (
+            rtol * (np.abs(ds_drho) + np.abs(q))
+            + derivative_noise(s, d["rho"], 0, rtol)
+            + derivative_noise(d["sub"]["P"], d["T"], 1, rtol) / rho2
+        )
+        residual = _ratio(_within_round_off(ds_drho + q, noise), ds_drho, q)
     domain = d["domain"] & ok & np.isfinite(ds_drho)
     what = "expected (ds/drho)_T = -(1/rho^2) (dP/dT)_rho"
     return [_report(ctx, "maxwell", what, residual, domain, d["two_phase"], d["offset"])]
@@ -234,9 +281,11 @@ def check_sound_speed(ctx: Context) -> list[Finding]:
     d = _sesame(ctx)
     c_thermo = d["thermo"].thermodynamic_sound_speed(d["rho"], d["T"], d["sub"]["P"], d["sub"]["u"])
     c = d["sub"]["c"]
+    # where u is flat in T to round-off, (du/dT)_rho and so c_thermo are round-off too: not evaluated
+    flat = np.abs(d["du_dT"]) <= derivative_noise(d["sub"]["u"], d["T"], 1, ctx.limits["round-off"])
     with np.errstate(invalid="ignore", divide="ignore"):
         residual = np.where(
-            np.isfinite(c_thermo) & (c_thermo > 0) & np.isfinite(c),
+            np.isfinite(c_thermo) & (c_thermo > 0) & np.isfinite(c) & ~flat,
             (c - c_thermo) / np.where(c_thermo > 0, c_thermo, 1),
             np.nan,
         )
@@ -245,13 +294,16 @@ def check_sound_speed(ctx: Context) -> list[Finding]:
     return [_report(ctx, "sound-speed", what, residual, domain, d["two_phase"], d["offset"])]
 
 
-def _violation(derivative: FloatArray, axis_values: FloatArray, f: FloatArray) -> FloatArray:
-    """Relative size -(df/dy) y / |f| where df/dy < 0, NaN elsewhere (flat to the printed
-    precision is not counted)."""
+def _violation(
+    derivative: FloatArray, axis_values: FloatArray, f: FloatArray, rtol: float
+) -> FloatArray:
+    """Relative size -(df/dy) y / |f| where df/dy < 0 beyond its round-off (see
+    :func:`derivative_noise`), NaN elsewhere: f flat to ``rtol`` of its neighbours is no violation."""
+    noise = derivative_noise(f, axis_values, 1, rtol)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         size = -derivative * axis_values[None, :] / np.abs(f)
         size = np.where(np.isfinite(size), size, np.inf)
-        return np.where(derivative < 0, np.maximum(size, 0.0), np.nan)
+        return np.where(derivative < -noise, np.maximum(size, 0.0), np.nan)
 
 
 def check_cv_positive(ctx: Context) -> list[Finding]:
@@ -259,7 +311,7 @@ def check_cv_positive(ctx: Context) -> list[Finding]:
     if isinstance(ctx.table, HM80Table):
         return _hm80_cv(ctx)
     d = _sesame(ctx)
-    residual = _violation(d["du_dT"], d["T"], d["sub"]["u"])
+    residual = _violation(d["du_dT"], d["T"], d["sub"]["u"], ctx.limits["round-off"])
     what = "expected c_v = (du/dT)_rho > 0"
     return [
         _report(ctx, "cv-positive", what, residual, d["domain"], d["two_phase"], d["offset"], sign_check=True)
@@ -271,7 +323,7 @@ def check_s_monotonic(ctx: Context) -> list[Finding]:
     d = _sesame(ctx)
     s, ok = _entropy(ctx, d)
     _, ds_dT = d["thermo"].grid_derivatives(d["rho"], d["T"], s)
-    residual = _violation(ds_dT, d["T"], s)
+    residual = _violation(ds_dT, d["T"], s, ctx.limits["round-off"])
     domain = d["domain"] & ok & np.isfinite(ds_dT)
     what = "expected s to rise with T at each rho, (ds/dT)_rho > 0"
     return [
@@ -325,11 +377,19 @@ def _hm80_energy(ctx: Context) -> list[Finding]:
     P = np.where(d["ok"], table.P, np.nan)
     dT_drho, dT_du = d["thermo"].grid_derivatives(d["rho"], d["u"], T)
     _, dP_du = d["thermo"].grid_derivatives(d["rho"], d["u"], P)
+    rtol = ctx.limits["round-off"]
+    rho2 = d["rho"][:, None] ** 2
     with np.errstate(invalid="ignore", over="ignore"):
         a = P * dT_du
         b = T * dP_du
-        c = d["rho"][:, None] ** 2 * dT_drho
-        residual = _ratio(a - b + c, a, b, c)
+        c = rho2 * dT_drho
+        noise = (
+            rtol * (np.abs(a) + np.abs(b) + np.abs(c))
+            + np.abs(P) * derivative_noise(T, d["u"], 1, rtol)
+            + np.abs(T) * derivative_noise(P, d["u"], 1, rtol)
+            + rho2 * derivative_noise(T, d["rho"], 0, rtol)
+        )
+        residual = _ratio(_within_round_off(a - b + c, noise), a, b, c)
     domain = d["ok"] & np.isfinite(residual)
     what = "expected P (dT/du)_rho = T (dP/du)_rho - rho^2 (dT/drho)_u"
     return [_report(ctx, "energy-consistency", what, residual, domain, d["none"], d["offset"])]
@@ -340,7 +400,7 @@ def _hm80_cv(ctx: Context) -> list[Finding]:
     assert isinstance(table, HM80Table)
     d = _hm80(ctx)
     _, dT_du = d["thermo"].grid_derivatives(d["rho"], d["u"], np.where(d["ok"], table.T, np.nan))
-    residual = _violation(dT_du, d["u"], table.T)
+    residual = _violation(dT_du, d["u"], table.T, ctx.limits["round-off"])
     domain = d["ok"] & np.isfinite(dT_du)
     what = "expected T to rise with u at each rho, (dT/du)_rho > 0"
     return [_report(ctx, "cv-positive", what, residual, domain, d["none"], d["offset"], sign_check=True)]

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from eostool.model import FloatArray, HM80Table, SesameTable
 from eostool.validate.body import Scan
 from eostool.validate.findings import HM80, SESAME, Finding
+from eostool.validate.releases import KEEPS_FIRST_NODES_SINCE, NEWEST, SwiftRelease
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 FLOAT32_TINY = float(np.finfo(np.float32).tiny)
@@ -30,6 +31,7 @@ class Context:
     limits: dict[str, float]
     scan: Scan | None = None
     cache: dict[str, Any] = field(default_factory=dict)
+    release: SwiftRelease = NEWEST
 
     @property
     def kind(self) -> str:
@@ -184,9 +186,15 @@ def check_grid_monotonic(ctx: Context) -> list[Finding]:
 
 
 def check_grid_first_entry(ctx: Context) -> list[Finding]:
-    """A non-zero first rho or T: real data that SWIFT releases before v2026.01 throw away."""
+    """A non-zero first rho or T: real data that SWIFT releases before v2026.01 throw away.
+
+    ``load_table_SESAME`` in those releases reads the first rho, the first T and the row and column
+    at them into an ``ignore`` variable; from v2026.01 on it keeps them (see
+    :mod:`eostool.validate.releases`). A warning for a release that skips them, else a note (info).
+    """
     table = ctx.table
     assert isinstance(table, SesameTable)
+    release = ctx.release
     findings = []
     for axis, name, what in ((0, "rho", "density"), (1, "T", "temperature")):
         grid = table.rho if axis == 0 else table.T
@@ -196,16 +204,32 @@ def check_grid_first_entry(ctx: Context) -> list[Finding]:
                 mask[0, :] = True
             else:
                 mask[:, 0] = True
+            value = f"{name}[0] = {grid[0]:.6g} {UNITS[name]}"
+            if release.skips_first_nodes:
+                severity = "warning"
+                summary = f"{value} is not zero: SWIFT {release.name} drops it and the data at it"
+                message = (
+                    f"{value} is not zero: SWIFT {release.name} skips the first {what} as a zero "
+                    f"placeholder and silently drops the {int(mask.sum())} points at it; releases "
+                    f"from {KEEPS_FIRST_NODES_SINCE} on keep it"
+                )
+            else:
+                severity = "info"
+                summary = f"{value} is not zero: kept by {release.name}, dropped before {KEEPS_FIRST_NODES_SINCE}"
+                message = (
+                    f"{value} is not zero: SWIFT {release.name} keeps it; releases before "
+                    f"{KEEPS_FIRST_NODES_SINCE} skip the first {what} as a zero placeholder and drop "
+                    "the data at it (choose the SWIFT version to check against if you run one)"
+                )
             findings.append(
                 Finding(
                     "grid-first-entry",
-                    "warning",
-                    f"{name}[0] = {grid[0]:.6g} {UNITS[name]} is not "
-                    f"zero: SWIFT releases before v2026.01 skip the first {what} as a zero placeholder "
-                    f"and silently drop the data at it; v2026.04 keeps it",
+                    severity,
+                    message,
                     line=ctx.line(name, 0),
                     indices=_points(mask),
                     stats={"value": float(grid[0])},
+                    summary=summary,
                 )
             )
     return findings
@@ -234,6 +258,7 @@ def check_finite(ctx: Context) -> list[Finding]:
                 f"{_pct(idx.shape[0], values.size)}: {where}",
                 line=line,
                 indices=idx,
+                summary=f"{name}: {kinds} at {_pct(idx.shape[0], values.size)}",
                 stats={"quantity": name, "nan": nan, "inf": inf, "fraction": idx.shape[0] / values.size},
             )
         )
@@ -300,6 +325,8 @@ def check_float32_range(ctx: Context) -> list[Finding]:
                     f"{name}: {count} {text}; first at {where}",
                     line=line,
                     indices=idx,
+                    summary=f"{name}: {count} "
+                    + ("beyond the float32 maximum" if severity == "error" else "below the float32 minimum"),
                     stats={"quantity": name, "count": int(mask.sum())},
                 )
             )
@@ -310,8 +337,11 @@ def check_u_monotonic(ctx: Context) -> list[Finding]:
     """u falling with T at fixed rho; SWIFT v2026.04 then lowers the u below (a suffix minimum)."""
     table = ctx.table
     assert isinstance(table, SesameTable)
-    u = table.u
-    # SWIFT walks each row from the highest T down and copies a lower u onto the node below it.
+    # SWIFT holds the table as float32 (fscanf "%f"), then walks each row from the highest T down
+    # and copies a lower u onto the node below it (prepare_table_SESAME in sesame.h): values that
+    # differ below float32 resolution are equal there and are not changed.
+    with np.errstate(over="ignore"):
+        u = table.u.astype(np.float32).astype(np.float64)
     swift_u = np.fmin.accumulate(u[:, ::-1], axis=1)[:, ::-1]
     with np.errstate(invalid="ignore"):
         changed = (swift_u < u) & ctx.parsed("u", u.shape)
@@ -334,6 +364,8 @@ def check_u_monotonic(ctx: Context) -> list[Finding]:
             f"{relative[worst]:.3g} at {where}); span {ctx.ranges(idx)}",
             line=line,
             indices=idx,
+            summary=f"u falls with T at {rows.size} of {u.shape[0]} rho; SWIFT overwrites "
+            f"{_pct(idx.shape[0], u.size)}",
             stats={
                 "points": int(idx.shape[0]),
                 "rows": int(rows.size),
@@ -385,6 +417,7 @@ def _nonpositive(
             f": {detail}; span {ctx.ranges(idx)}; first at {where}; {consequence}",
             line=line,
             indices=idx,
+            summary=f"{name} <= 0 at {_pct(idx.shape[0], values.size)}: {detail}",
             stats={
                 "points": int(idx.shape[0]),
                 "zero": zero,
@@ -458,6 +491,7 @@ def check_s_zero(ctx: Context) -> list[Finding]:
             "work with this table",
             line=ctx.line("s", 0, 0),
             indices=_points(parsed),
+            summary=f"the entropy column is all zero ({count} values): no u(rho, s) look-ups",
             stats={"points": int(parsed.sum())},
         )
     ]
@@ -518,6 +552,8 @@ def check_outliers(ctx: Context) -> list[Finding]:
                 f"{count - up} below; up to {np.abs(jumps).max():.3g} decades): {where}",
                 line=line,
                 indices=idx,
+                summary=f"{name}: {count} isolated spike{'s' if count > 1 else ''} over {decades:g} "
+                f"decades (up to {np.abs(jumps).max():.3g})",
                 stats={
                     "quantity": name,
                     "points": count,
