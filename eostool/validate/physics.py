@@ -197,7 +197,7 @@ def _report(
     apart = f"; {n_two} two-phase point{'s' if n_two != 1 else ''} counted apart" if n_two else ""
     if sign_check and not magnitude.size:
         message = f"{what}: holds at all {n_eval} single-phase points{apart}"
-        return Finding(check, severity, message, stats=stats)
+        return Finding(check, severity, message, stats=stats, summary=f"holds at all {n_eval} points")
     where, line = "", None
     if n_beyond:
         scores = np.abs(np.nan_to_num(residual[beyond], nan=0.0))
@@ -215,13 +215,21 @@ def _report(
             f"{what}: violated at {int(magnitude.size)} of {n_eval} single-phase points "
             f"({sizes}){counted} ({share}){apart}{where}"
         )
+        summary = (
+            f"violated at {int(magnitude.size)} of {n_eval} points ({100 * magnitude.size / n_eval:.3g}%),"
+            f" median size {stats['median']:.2g}"
+        )
     else:
         message = (
             f"{what}: |relative residual| median {stats['median']:.2g}, 90th percentile "
             f"{stats['p90']:.2g}, max {stats['max']:.2g} over {n_eval} single-phase points; "
             f"{n_beyond} beyond {threshold:g} ({share}){apart}{where}"
         )
-    return Finding(check, severity, message, line=line, indices=idx, stats=stats)
+        summary = (
+            f"{100 * fraction:.3g}% of {n_eval} points beyond {threshold:g} "
+            f"(|r| median {stats['median']:.2g}, max {stats['max']:.2g})"
+        )
+    return Finding(check, severity, message, line=line, indices=idx, stats=stats, summary=summary)
 
 
 # --- SESAME-style (rho, T) tables ------------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""Renderers of validation reports: text (for people), json, junit (CI dashboards), github (annotations).
+"""Renderers of validation reports: text (for people), json, junit (CI dashboards), github
+(annotations) and sarif (code scanning, :mod:`eostool.validate.sarif`).
 
 Each renderer takes a list of :class:`~eostool.validate.findings.FileReport` and returns a string;
 none of them knows about click or the terminal (the caller says whether to use colour).
@@ -8,13 +9,18 @@ from __future__ import annotations
 
 import json
 import re
+import textwrap
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
 from eostool.model import HM80Table, SesameTable
-from eostool.validate.findings import CHECKS, FORMAT_NAMES, SWIFT_VERSION, FileReport, Finding
+from eostool.validate.findings import CHECKS, FORMAT_NAMES, FileReport, Finding
 
-FORMATS = ("text", "json", "junit", "github")
+FORMATS = ("text", "json", "junit", "github", "sarif")
+#: Where JUnit puts warnings: a failure, a skipped test case, or the test case's system-out.
+JUNIT_WARNINGS = ("failure", "skipped", "output")
+#: The widest line the text report writes (paths longer than this stay whole).
+TEXT_WIDTH = 100
 _COLOURS = {
     "error": "\033[1;31m",
     "warning": "\033[33m",
@@ -36,16 +42,27 @@ def render(
     color: bool = False,
     strict: bool = False,
     quiet: bool = False,
+    verbose: bool = False,
+    junit_warnings: str | None = None,
 ) -> str:
-    """The reports in ``format`` (one of :data:`FORMATS`), ending with a newline."""
+    """The reports in ``format`` (one of :data:`FORMATS`), ending with a newline.
+
+    ``verbose`` adds each finding's full message to the text report; ``junit_warnings`` (one of
+    :data:`JUNIT_WARNINGS`; default ``failure`` when ``strict``, else ``output``) says where JUnit
+    puts warnings.
+    """
     if format == "text":
-        return render_text(reports, color=color, strict=strict, quiet=quiet)
+        return render_text(reports, color=color, strict=strict, quiet=quiet, verbose=verbose)
     if format == "json":
         return render_json(reports)
     if format == "junit":
-        return render_junit(reports, strict=strict)
+        return render_junit(reports, strict=strict, warnings=junit_warnings)
     if format == "github":
         return render_github(reports, quiet=quiet)
+    if format == "sarif":
+        from eostool.validate.sarif import render_sarif
+
+        return render_sarif(reports)
     msg = f"unknown report format {format!r}; choose from {', '.join(FORMATS)}"
     raise ValueError(msg)
 
@@ -76,29 +93,70 @@ def _where(finding: Finding) -> str:
     return f"line {finding.line}: "
 
 
-def _finding_line(finding: Finding, color: bool) -> str:
-    where = _where(finding)
+def short_text(finding: Finding, width: int) -> str:
+    """The finding in at most ``width`` characters: its summary (or its message), cut at a clause
+    boundary, else a word, with ``...`` when something was cut."""
+    text = f"{_where(finding)}{finding.summary or finding.message}"
+    if finding.baseline == "known":
+        text = f"known: {text}"
+    if len(text) <= width:
+        return text
+    room = width - 4
+    for sep in ("; ", ", ", " "):
+        cut = text.rfind(sep, 0, room)
+        if cut > room // 2:
+            return text[:cut].rstrip(",;") + " ..."
+    return text[:room] + " ..."
+
+
+_LEAD = 2 + 7 + 1 + 18 + 1  # "  severity check-id " before the text of a finding
+
+
+def _finding_lines(finding: Finding, color: bool, verbose: bool) -> list[str]:
     severity = _paint(f"{finding.severity:<7}", finding.severity, color)
-    return f"  {severity} {finding.check:<18} {where}{finding.message}"
+    lines = [f"  {severity} {finding.check:<18} {short_text(finding, TEXT_WIDTH - _LEAD)}"]
+    if verbose:
+        detail = f"{_where(finding)}{finding.message}"
+        if finding.baseline == "known":
+            detail += f" (known from the baseline as {finding.stats.get('baseline_severity', '?')})"
+        indent = " " * 6
+        lines += textwrap.wrap(detail, TEXT_WIDTH, initial_indent=indent, subsequent_indent=indent)
+    return lines
+
+
+def _summary_lines(report: FileReport, color: bool) -> list[str]:
+    status = _paint(report.status, report.status, color)
+    rest = report.status_sentence().removeprefix(report.status)
+    one = f"  => {report.swift_sentence()}; "
+    if len(one) + len(report.status_sentence()) <= TEXT_WIDTH:
+        return [one + status + rest]
+    return [one.rstrip("; ").rstrip(";"), f"     {status}{rest}"]
 
 
 def render_text(
-    reports: Sequence[FileReport], *, color: bool = False, strict: bool = False, quiet: bool = False
+    reports: Sequence[FileReport],
+    *,
+    color: bool = False,
+    strict: bool = False,
+    quiet: bool = False,
+    verbose: bool = False,
 ) -> str:
-    """One block per file (its findings, worst first, then the summary line), then a total.
-
-    ``quiet`` leaves out warnings and info; ``strict`` counts warnings as failures in the total.
-    """
+    """One block per file (a heading, its findings worst first, then the summary line), then a
+    total; lines are at most :data:`TEXT_WIDTH` wide (but for long paths). ``verbose`` adds each
+    finding's full message; ``quiet`` leaves out warnings and info; ``strict`` counts warnings as
+    failures in the total."""
     lines = []
     for report in reports:
-        lines.append(_paint(f"{report.path}", "bold", color) + f"  ({describe(report)})")
+        heading = f"{report.path}  ({describe(report)})"
+        if len(heading) <= TEXT_WIDTH:
+            lines.append(_paint(f"{report.path}", "bold", color) + f"  ({describe(report)})")
+        else:
+            lines += [_paint(f"{report.path}", "bold", color), f"  ({describe(report)})"]
         for finding in report.findings:
             if quiet and finding.severity != "error":
                 continue
-            lines.append(_finding_line(finding, color))
-        status = _paint(report.status, report.status, color)
-        sentence = report.status_sentence().removeprefix(report.status)
-        lines.append(f"  => {report.swift_sentence()}; {status}{sentence}")
+            lines += _finding_lines(finding, color, verbose)
+        lines += _summary_lines(report, color)
     failing = {"error", "warning"} if strict else {"error"}
     failed = sum(r.status in failing for r in reports)
     totals = {s: sum(r.status == s for r in reports) for s in ("error", "warning", "ok")}
@@ -106,8 +164,7 @@ def render_text(
     if len(reports) != 1:
         verdict = f"{failed} failed" if failed else "all passed"
         lines.append(
-            f"{len(reports)} files checked: {words}; {verdict}"
-            + (" (--strict: warnings fail)" if strict else "")
+            f"{len(reports)} files checked: {words}; {verdict}" + (" (strict: warnings fail)" if strict else "")
         )
     return "\n".join(lines) + "\n"
 
@@ -119,14 +176,23 @@ def render_json(reports: Sequence[FileReport]) -> str:
 
 def _finding_text(finding: Finding) -> str:
     where = _where(finding)
-    return f"{finding.severity}: {where}{finding.message}"
+    known = " (known from the baseline)" if finding.baseline == "known" else ""
+    return f"{finding.severity}: {where}{finding.message}{known}"
 
 
-def render_junit(reports: Sequence[FileReport], *, strict: bool = False) -> str:
-    """JUnit XML: a test suite per file, a test case per check; errors (and, ``strict``, warnings)
-    are failures, checks that did not run are skipped, other findings go to system-out."""
-    failing = {"error", "warning"} if strict else {"error"}
-    root = ET.Element("testsuites", name=f"eostool validate (SWIFT {SWIFT_VERSION})")
+def render_junit(
+    reports: Sequence[FileReport], *, strict: bool = False, warnings: str | None = None
+) -> str:
+    """JUnit XML: a test suite per file, a test case per check. Errors are failures; warnings are
+    failures, skipped test cases or system-out as ``warnings`` says (default: failures when
+    ``strict``, else system-out); checks that did not run are skipped; info goes to system-out."""
+    warnings = warnings or ("failure" if strict else "output")
+    if warnings not in JUNIT_WARNINGS:
+        msg = f"junit warnings must be one of {', '.join(JUNIT_WARNINGS)}, not {warnings!r}"
+        raise ValueError(msg)
+    failing = {"error", "warning"} if warnings == "failure" else {"error"}
+    version = reports[0].swift_version if reports else ""
+    root = ET.Element("testsuites", name=f"eostool validate (SWIFT {version})".replace(" ()", ""))
     total = {"tests": 0, "failures": 0, "skipped": 0}
     for report in reports:
         suite = ET.SubElement(root, "testsuite", name=str(report.path))
@@ -137,6 +203,7 @@ def render_junit(reports: Sequence[FileReport], *, strict: bool = False) -> str:
             ("material_id", report.material_id),
             ("status", report.status),
             ("swift_loads", str(report.swift_loads).lower()),
+            ("swift_version", report.swift_version),
             ("summary", report.summary()),
         ):
             ET.SubElement(props, "property", name=key, value="" if value is None else str(value))
@@ -148,12 +215,16 @@ def render_junit(reports: Sequence[FileReport], *, strict: bool = False) -> str:
             )
             found = [f for f in report.findings if f.check == check]
             failures = [f for f in found if f.severity in failing]
+            skips = [f for f in found if f.severity == "warning" and warnings == "skipped"]
             status = report.checks.get(check, "run")
             if failures:
                 counts["failures"] += 1
                 first = failures[0]
                 failure = ET.SubElement(case, "failure", message=first.message, type=first.severity)
                 failure.text = "\n".join(_finding_text(f) for f in failures)
+            elif skips:
+                counts["skipped"] += 1
+                ET.SubElement(case, "skipped", message=f"warning: {skips[0].message}")
             elif status != "run" and not found:
                 counts["skipped"] += 1
                 ET.SubElement(case, "skipped", message=status)
@@ -189,9 +260,19 @@ def _annotation(level: str, path: str, title: str, message: str, line: int | Non
     return f"::{level} {','.join(props)}::{_escape_data(message)}"
 
 
+def annotation_line(report: FileReport, finding: Finding) -> int | None:
+    """The line an annotation can point at: none in a gzip file (GitHub shows no lines of it) or
+    for a finding about the whole table."""
+    if report.gzipped or str(report.path).endswith(".gz") or finding.file_wide:
+        return None
+    return finding.line
+
+
 def render_github(reports: Sequence[FileReport], *, quiet: bool = False) -> str:
     """GitHub Actions workflow commands: an ``::error``, ``::warning`` or (info findings)
     ``::notice`` annotation per finding, then each file's summary line as a ``::notice``.
+    Annotations in gzip files and findings about the whole table carry no line (the message
+    names it where there is one).
 
     ``quiet`` leaves out the info findings (not the summaries).
     """
@@ -203,6 +284,8 @@ def render_github(reports: Sequence[FileReport], *, quiet: bool = False) -> str:
                 continue
             title = f"eostool validate [{finding.check}]"
             level = _ANNOTATION_LEVEL[finding.severity]
-            lines.append(_annotation(level, path, title, finding.message, finding.line))
+            line = annotation_line(report, finding)
+            message = finding.message if line else f"{_where(finding)}{finding.message}"
+            lines.append(_annotation(level, path, title, message, line))
         lines.append(_annotation("notice", path, SUMMARY_TITLE, report.summary()))
     return "\n".join(lines) + "\n"

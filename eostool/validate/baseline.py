@@ -1,0 +1,217 @@
+"""Baselines: record today's findings, so that only new ones fail.
+
+A baseline is a JSON file listing, per table file (by name, path and sha256), its warnings and
+errors by check ID and location. Applying it to new reports turns the findings it holds into info
+(``Finding.baseline == "known"``) and marks the rest ``"new"``; a finding about grid points is
+known only when every one of its points is, so that one new bad value in a table with known bad
+values of the same kind still fails.
+
+Locations: the quantity (``u``, ``P``, ...) or ``grid`` plus the grid points, for the grid and
+value checks; ``table`` for the physics checks and ``s-zero``, which judge the whole table (known
+as long as they are no more severe); ``line N`` and the message for structure findings.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from eostool.errors import EosToolError
+from eostool.files import atomic_path
+from eostool.validate.findings import CHECKS, FILE_WIDE, FileReport, Finding
+
+BASELINE_FORMAT = 1
+_KEY = "eostool-validate-baseline"
+_RANK = {"error": 0, "warning": 1, "info": 2}
+
+
+def file_sha256(path: str | Path) -> str | None:
+    """The sha256 of the file's bytes as they are on disk, or None when it cannot be read."""
+    digest = hashlib.sha256()
+    try:
+        with open(path, "rb") as stream:
+            for block in iter(lambda: stream.read(1 << 20), b""):
+                digest.update(block)
+    except OSError:
+        return None
+    return digest.hexdigest()
+
+
+def location_of(finding: Finding) -> str:
+    """Where a finding is, in the terms a baseline records (see the module docstring)."""
+    group = CHECKS[finding.check].group
+    if finding.check in FILE_WIDE:
+        return "table"
+    if group == "structure" or not finding.indices.size:
+        where = f"line {finding.line}" if finding.line else "file"
+        return f"{where}: {finding.message}"
+    return str(finding.stats.get("quantity") or "grid")
+
+
+def _grid_columns(report: FileReport) -> int:
+    table = report.table
+    shape = np.shape(getattr(table, "u", None) if hasattr(table, "u") else getattr(table, "P", None))
+    return int(shape[1]) if len(shape) == 2 else 1
+
+
+def _cells(indices: NDArray[np.intp], columns: int) -> NDArray[np.int64]:
+    return np.unique(indices[:, 0].astype(np.int64) * columns + indices[:, 1])
+
+
+def _runs(cells: NDArray[np.int64]) -> list[list[int]]:
+    """Sorted cell numbers as [start, length] runs (compact for rows and columns of points)."""
+    if not cells.size:
+        return []
+    breaks = np.flatnonzero(np.diff(cells) != 1) + 1
+    starts = np.r_[0, breaks]
+    ends = np.r_[breaks, cells.size]
+    return [[int(cells[a]), int(b - a)] for a, b in zip(starts, ends, strict=True)]
+
+
+def _from_runs(runs: Iterable[Sequence[int]]) -> NDArray[np.int64]:
+    parts = [np.arange(int(start), int(start) + int(length), dtype=np.int64) for start, length in runs]
+    return np.concatenate(parts) if parts else np.empty(0, dtype=np.int64)
+
+
+def baseline_entries(report: FileReport) -> list[dict[str, Any]]:
+    """The warnings and errors of one report as baseline entries."""
+    columns = _grid_columns(report)
+    entries = []
+    for finding in report.findings:
+        if finding.rank == 2 and finding.baseline != "known":
+            continue
+        severity = finding.stats.get("baseline_severity", finding.severity)
+        entry: dict[str, Any] = {"check": finding.check, "location": location_of(finding), "severity": severity}
+        if finding.indices.size and entry["location"] != "table" and not entry["location"].startswith(("line", "file")):
+            cells = _cells(finding.indices, columns)
+            entry["points"] = int(cells.size)
+            entry["cells"] = _runs(cells)
+        entries.append(entry)
+    return entries
+
+
+def baseline_document(reports: Sequence[FileReport], where: Path) -> dict[str, Any]:
+    """The JSON-ready baseline of ``reports``; paths are relative to the directory ``where``."""
+    files = []
+    for report in reports:
+        try:
+            relative = os.path.relpath(Path(report.path).resolve(), where.resolve())
+        except ValueError:  # another drive
+            relative = str(report.path)
+        files.append(
+            {
+                "name": Path(report.path).name,
+                "path": Path(relative).as_posix(),
+                "sha256": file_sha256(report.path),
+                "findings": baseline_entries(report),
+            }
+        )
+    version = reports[0].swift_version if reports else None
+    return {_KEY: BASELINE_FORMAT, "swift_version": version, "files": files}
+
+
+def write_baseline(path: str | Path, reports: Sequence[FileReport]) -> int:
+    """Write the baseline of ``reports`` to ``path`` (replacing it: it is regenerated on purpose);
+    returns how many findings it records."""
+    path = Path(path)
+    document = baseline_document(reports, path.parent if str(path.parent) else Path.cwd())
+    with atomic_path(path, force=True) as tmp:
+        tmp.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
+    return sum(len(f["findings"]) for f in document["files"])
+
+
+def read_baseline(path: str | Path) -> dict[str, Any]:
+    """A baseline file, checked; an :class:`~eostool.errors.EosToolError` names what is wrong."""
+    path = Path(path)
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as err:
+        msg = f"cannot read the baseline {path}: {err.strerror or err}"
+        raise EosToolError(msg) from err
+    except ValueError as err:
+        msg = f"the baseline {path} is not JSON ({err})"
+        raise EosToolError(msg) from err
+    if not isinstance(document, dict) or document.get(_KEY) != BASELINE_FORMAT:
+        msg = f"{path} is not an eostool validate baseline (no {_KEY!r}: {BASELINE_FORMAT})"
+        raise EosToolError(msg)
+    return document
+
+
+def _entries_for(document: dict[str, Any], report: FileReport, sha: str | None) -> list[dict[str, Any]] | None:
+    files = document.get("files", [])
+    if sha is not None:
+        for item in files:
+            if item.get("sha256") == sha:
+                return item.get("findings", [])
+    named = [item for item in files if item.get("name") == Path(report.path).name]
+    if not named:
+        return None
+    as_given = [item for item in named if Path(item.get("path", "")).as_posix().endswith(Path(report.path).as_posix())]
+    return (as_given or named)[0].get("findings", [])
+
+
+def _mark_known(finding: Finding) -> None:
+    finding.stats["baseline_severity"] = finding.severity
+    finding.severity = "info"
+    finding.baseline = "known"
+
+
+def _mark_new_points(finding: Finding, new: NDArray[np.int64], columns: int, total: int, y: str) -> None:
+    finding.baseline = "new"
+    i, j = divmod(int(new[0]), columns)
+    lead = f"{new.size} of {total} points new since the baseline, first (i_rho={i}, i_{y}={j})"
+    finding.stats["new_points"] = int(new.size)
+    finding.summary = f"{lead}; {finding.summary or finding.message}"
+    finding.message = f"{lead}; {finding.message}"
+
+
+def apply_baseline(reports: Sequence[FileReport], document: dict[str, Any]) -> int:
+    """Mark each warning and error of ``reports`` known (now info) or new, per ``document``;
+    returns how many are new."""
+    new_count = 0
+    for report in reports:
+        entries = _entries_for(document, report, file_sha256(report.path))
+        columns = _grid_columns(report)
+        for finding in report.findings:
+            if finding.rank == 2:
+                continue
+            y = "u" if report.format == "hm80" else "T"
+            if entries is None or not _is_known(finding, entries, columns, y):
+                if finding.baseline is None:
+                    finding.baseline = "new"
+                new_count += 1
+            else:
+                _mark_known(finding)
+        order = {check: n for n, check in enumerate(CHECKS)}
+        report.findings.sort(key=lambda f: (f.rank, not f.changes_swift, order[f.check], f.line or 0))
+    return new_count
+
+
+def _is_known(finding: Finding, entries: list[dict[str, Any]], columns: int, y: str) -> bool:
+    where = location_of(finding)
+    rank = finding.rank
+    same = [
+        e
+        for e in entries
+        if e.get("check") == finding.check
+        and e.get("location") == where
+        and _RANK.get(str(e.get("severity")), 2) <= rank
+    ]
+    if not same:
+        return False
+    if "cells" not in same[0]:
+        return True
+    cells = _cells(finding.indices, columns)
+    known = np.unique(np.concatenate([_from_runs(e.get("cells", [])) for e in same]))
+    new = np.setdiff1d(cells, known, assume_unique=True)
+    if new.size:
+        _mark_new_points(finding, new, columns, int(cells.size), y)
+        return False
+    return True
