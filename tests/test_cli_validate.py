@@ -102,23 +102,31 @@ def test_select_ignore_and_thresholds_reach_the_checks(tmp_path):
     assert sound["stats"]["threshold"] == 3.0
 
 
-def test_bad_options_exit_2(tmp_path):
+def test_bad_options_exit_2_with_a_message_naming_the_option(tmp_path):
     path = write_sesame(tmp_path / "gas.txt")
-    for args in (
-        ["--select", "nonsense"],
-        ["--ignore", "finite,bogus"],
-        ["--threshold", "sound-speed"],
-        ["--threshold", "wobble=1"],
-        ["--threshold", "maxwell=abc"],
-        ["--material", "unobtainium"],
-        ["--format", "yaml"],
+    for args, message in (
+        (["--select", "nonsense"], "--select: unknown check 'nonsense'"),
+        (["--ignore", "finite,bogus"], "--ignore: unknown check 'bogus'"),
+        (["--threshold", "sound-speed"], "expected NAME=VALUE, got 'sound-speed'"),
+        (["--threshold", "wobble=1"], "--threshold: unknown threshold 'wobble'"),
+        (["--threshold", "maxwell=abc"], "maxwell: 'abc' is not a number"),
+        (["--material", "unobtainium"], "Invalid value for --material: unknown material 'unobtainium'"),
+        (["--format", "yaml"], "'yaml' is not one of 'text', 'json', 'junit', 'github', 'sarif'"),
+        (["--swift-version", "v2024.01"], "'v2024.01' is not one of 'v2025.04', 'v2025.10'"),
+        (["--baseline", str(tmp_path / "none.json")], "cannot read the baseline"),
     ):
         result = run(path, *args)
         assert result.exit_code == 2, (args, result.output)
-    assert run().exit_code == 2
+        assert message in " ".join(result.stderr.split()), (
+            args,
+            result.stderr,
+        )  # not click's "No such option"
+    result = run()
+    assert result.exit_code == 2
+    assert "give at least one table file" in result.stderr
 
 
-def test_junit_output_file_is_written_once_and_needs_force_to_replace(tmp_path):
+def test_a_report_file_is_regenerated_in_place_without_force(tmp_path):
     bad, _ = broken(tmp_path)
     out = tmp_path / "reports" / "validate.xml"
     result = run(bad, "-f", "junit", "-o", out)
@@ -127,10 +135,10 @@ def test_junit_output_file_is_written_once_and_needs_force_to_replace(tmp_path):
     suites = ET.parse(out).getroot().findall("testsuite")
     assert len(suites) == 1
     assert len(suites[0].findall("testcase")) == len(CHECKS)
+    out.write_text("stale")
     again = run(bad, "-f", "junit", "-o", out)
-    assert again.exit_code == 2  # could not run: not "a table has errors"
-    assert "--force" in again.output
-    assert run(bad, "-f", "junit", "-o", out, "--force").exit_code == 1
+    assert again.exit_code == 1, again.output  # the same verdict, the report replaced
+    assert len(ET.parse(out).getroot().findall("testsuite")) == 1
     assert not list(out.parent.glob(".*part"))
 
 
@@ -199,26 +207,29 @@ def test_the_report_format_follows_the_output_suffix_unless_given(tmp_path):
     assert suite.get("name") == str(path)
     result = run(path, "-o", tmp_path / "rep.log")
     assert "wrote the text report" in result.stderr
-    assert (tmp_path / "rep.log").read_text().startswith(f"{path}  (")
+    assert (tmp_path / "rep.log").read_text().startswith(f"{path}")
     assert run(path, "-o", tmp_path / "given.json", "--format", "text").exit_code == 0
-    assert (tmp_path / "given.json").read_text().startswith(f"{path}  (")
+    assert (tmp_path / "given.json").read_text().startswith(f"{path}")
 
 
-def test_an_existing_output_exits_2_before_anything_is_validated(tmp_path, monkeypatch):
+def test_a_report_never_replaces_an_input_and_a_table_only_with_force(tmp_path, monkeypatch):
     import eostool.cli.validate as command
 
     def refuse(*args, **kwargs):
         raise AssertionError("validated although the output cannot be written")
 
-    monkeypatch.setattr(command, "validate_files", refuse)
     path = write_sesame(tmp_path / "gas.txt")
-    out = tmp_path / "existing.xml"
-    out.write_text("old")
-    result = run(path, "-o", out)
-    assert result.exit_code == 2, result.output
-    assert "existing.xml exists" in result.stderr
-    assert "--force" in result.stderr
-    assert out.read_text() == "old"
+    other = write_sesame(tmp_path / "other_table.txt")
+    before = other.read_bytes()
+    monkeypatch.setattr(command, "run_validation", refuse)
+    for args in ((path, "-o", path, "--force"), (path, "-o", other)):
+        result = run(*args)
+        assert result.exit_code == 2, result.output
+        assert "Invalid value for '-o' / '--output'" in result.stderr
+    assert "is one of the files to validate" in run(path, "-o", path, "--force").stderr
+    assert "is a table; use --force" in run(path, "-o", other).stderr
+    assert other.read_bytes() == before
+    assert path.read_bytes() == before
 
 
 def test_a_selection_that_leaves_no_check_is_a_usage_error(tmp_path):

@@ -26,7 +26,18 @@ FILE_KEYS = {
     "checks",
     "findings",
 }
-FINDING_KEYS = {"check", "severity", "message", "line", "num_indices", "indices", "stats", "swift_fails", "changes_swift", "baseline"}
+FINDING_KEYS = {
+    "check",
+    "severity",
+    "message",
+    "line",
+    "num_indices",
+    "indices",
+    "stats",
+    "swift_fails",
+    "changes_swift",
+    "baseline",
+}
 ANNOTATION = re.compile(r"^::(error|warning|notice) file=([^,]*)(?:,line=(\d+))?,title=([^:]*)::(.*)$")
 
 

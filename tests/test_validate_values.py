@@ -170,9 +170,16 @@ def test_outliers_ignore_steps_that_are_not_isolated(tmp_path):
 
 @pytest.mark.parametrize(
     ("release", "severity", "changes_swift"),
-    [("v2025.04", "warning", True), ("v2025.10", "warning", True), ("v2026.01", "info", False), ("v2026.04", "info", False)],
+    [
+        ("v2025.04", "warning", True),
+        ("v2025.10", "warning", True),
+        ("v2026.01", "info", False),
+        ("v2026.04", "info", False),
+    ],
 )
-def test_non_zero_first_entries_matter_only_to_releases_that_drop_them(tmp_path, release, severity, changes_swift):
+def test_non_zero_first_entries_matter_only_to_releases_that_drop_them(
+    tmp_path, release, severity, changes_swift
+):
     table = ideal_gas()
     rho = table.rho.copy()
     rho[0] = 0.05
@@ -188,7 +195,7 @@ def test_non_zero_first_entries_matter_only_to_releases_that_drop_them(tmp_path,
 
 
 def test_unknown_swift_release_is_refused_before_reading(tmp_path):
-    with pytest.raises(EosToolError, match="v2025.04, v2025.10, v2026.01, v2026.04"):
+    with pytest.raises(EosToolError, match=r"v2025\.04, v2025\.10, v2026\.01, v2026\.04"):
         validate_file(tmp_path / "missing.txt", swift_version="v2024.01")
 
 

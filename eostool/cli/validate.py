@@ -5,108 +5,120 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 import click
 
-from eostool import materials
 from eostool.cli.options import data_dir_option, force_option, is_quiet, material_option, output_option
-from eostool.errors import EosToolError
-from eostool.fetch.datadir import find_table
+from eostool.errors import EosToolError, MaterialError
 from eostool.files import atomic_path
-from eostool.validate import (
-    CHECKS,
-    DEFAULT_THRESHOLDS,
-    FORMATS,
-    GROUPS,
-    chosen_checks,
-    exit_status,
-    expand_paths,
-    render,
-    validate_files,
-)
+from eostool.validate import CHECKS, DEFAULT_THRESHOLDS, FORMATS, GROUPS
+from eostool.validate.baseline import write_baseline
+from eostool.validate.config import Settings, load_settings
+from eostool.validate.releases import RELEASES
+from eostool.validate.report import JUNIT_WARNINGS, render
+from eostool.validate.run import run_validation
+
+#: The report format an output file's suffix implies when --format is not given.
+_FORMAT_OF_SUFFIX = {".json": "json", ".xml": "junit", ".sarif": "sarif"}
+#: The option that sets each configuration key, for messages.
+_FLAG_OF = {"select": "--select", "ignore": "--ignore", "thresholds": "--threshold", "baseline": "--baseline"}
 
 
-def _checks_option(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -> tuple:
-    try:
-        chosen_checks(value or None)
-    except EosToolError as err:
-        raise click.BadParameter(str(err)) from err
-    return value
-
-
-def _thresholds_option(
-    ctx: click.Context, param: click.Parameter, value: tuple[str, ...]
-) -> dict[str, float]:
+def _thresholds(values: tuple[str, ...]) -> dict[str, float] | None:
     result: dict[str, float] = {}
-    for item in value:
+    for item in values:
         name, sep, number = item.partition("=")
         if not sep:
-            msg = f"expected CHECK=VALUE, got {item!r}"
-            raise click.BadParameter(msg)
+            msg = f"expected NAME=VALUE, got {item!r}"
+            raise click.BadParameter(msg, param_hint="--threshold")
         try:
             result[name.strip()] = float(number)
         except ValueError as err:
             msg = f"{name.strip()}: {number!r} is not a number"
-            raise click.BadParameter(msg) from err
+            raise click.BadParameter(msg, param_hint="--threshold") from err
+    return result or None
+
+
+def _settings(options: dict[str, Any]) -> Settings:
+    """Defaults, the project's configuration, then the command line; a bad value is a usage error."""
+    overrides = {
+        "select": list(options["select"]) or None,
+        "ignore": list(options["ignore"]) or None,
+        "thresholds": _thresholds(options["thresholds"]),
+        "baseline": options["baseline"],
+        "swift-version": options["swift_version"],
+        "strict": options["strict"],
+    }
     try:
-        from eostool.validate.findings import resolve_thresholds
-
-        resolve_thresholds(result)
+        settings = load_settings(
+            overrides,
+            config=options["config"],
+            use_config=not options["no_config"],
+            override_source="command line",
+        )
     except EosToolError as err:
-        raise click.BadParameter(str(err)) from err
-    return result
+        given = [f"--select {s}" for s in options["select"]] + [f"--ignore {s}" for s in options["ignore"]]
+        if "leaves no check" in str(err) and given:
+            msg = f"{' '.join(given)} leaves no check to run"
+            raise click.UsageError(msg) from err
+        raise click.UsageError(_flag_message(str(err))) from err
+    if options["no_baseline"]:
+        settings.baseline, settings.sources["baseline"] = None, "command line"
+    return settings
 
 
-def _tables_of_materials(paths: tuple[Path, ...], data_dir: Path | None) -> list[Path]:
-    """Paths, with a name that is no file but a material replaced by its table in the data directory."""
-    resolved = []
-    for path in paths:
-        info = None
-        if not path.exists():
-            try:
-                info = materials.lookup(str(path))
-            except EosToolError:
-                info = None
-        if info is not None and info.table_file is None:
-            kind = "reads a file you provide" if info.user_file else "is analytic"
-            click.echo(
-                f"eostool: warning: {path}: no such file; {info.name} {kind} and has no "
-                "published table to validate",
-                err=True,
-            )
-            info = None
-        table = find_table(info, data_dir) if info is not None else None
-        if info is not None and table is None:
-            click.echo(
-                f"eostool: warning: {path}: no such file, and no {info.name} table in the data "
-                f"directory (eostool fetch {info.name})",
-                err=True,
-            )
-        resolved.append(table or path)
-    return resolved
+def _flag_message(message: str) -> str:
+    """A settings error from the command line, naming the option instead of the key."""
+    if not message.startswith("command line: "):
+        return message
+    rest = message.removeprefix("command line: ")
+    key = rest.split(":", 1)[0]
+    if key in _FLAG_OF:
+        return _FLAG_OF[key] + rest[len(key) :]
+    return f"--threshold: {rest}" if "threshold" in rest else rest
 
 
-#: How many files of a directory that are not tables the note names one by one.
-_MAX_LEFT_OUT = 10
-#: The report format an output file's suffix implies when --format is not given.
-_FORMAT_OF_SUFFIX = {".json": "json", ".xml": "junit"}
+def _check_output(output: Path | None, paths: tuple[Path, ...], force: bool) -> None:
+    """A report replaces an older report, but never an input nor, without --force, a table."""
+    if output is None or not output.exists():
+        return
+    if any(p.exists() and p.resolve() == output.resolve() for p in paths):
+        msg = f"{output} is one of the files to validate"
+        raise click.BadParameter(msg, param_hint="'-o' / '--output'")
+    from eostool.formats import registry
 
-
-def _report_format(given: str | None, output: Path | None) -> str:
-    """--format when given, else the one the -o suffix implies (.json, .xml), else text."""
-    if given is not None:
-        return given
-    return _FORMAT_OF_SUFFIX.get(output.suffix.lower(), "text") if output is not None else "text"
-
-
-def _check_selection(select: tuple[str, ...], ignore: tuple[str, ...]) -> None:
-    """A usage error, naming the options, when --select and --ignore leave no check."""
     try:
-        chosen_checks(select or None, ignore or None)
-    except EosToolError as err:
-        given = [f"--select {item}" for item in select] + [f"--ignore {item}" for item in ignore]
-        msg = f"{' '.join(given)} leaves no check to run"
-        raise click.UsageError(msg, ctx=click.get_current_context()) from err
+        registry.detect(output)
+    except (EosToolError, OSError):
+        return  # not a table: a report, regenerated in place
+    if not force:
+        msg = f"{output} exists and is a table; use --force to overwrite it with the report"
+        raise click.BadParameter(msg, param_hint="'-o' / '--output'")
+
+
+def _emit(ctx: click.Context, text: str, output: Path | None, fmt: str, count: int, color: bool) -> None:
+    if output is None:
+        click.echo(text, nl=False, color=color)
+        return
+    try:
+        with atomic_path(output, force=True) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+    except (EosToolError, OSError) as err:  # could not run, not "errors"
+        click.echo(f"eostool: error: cannot write the report: {err}", err=True)
+        ctx.exit(2)
+    click.echo(
+        f"eostool: wrote the {fmt} report on {count} file{'s' if count != 1 else ''} to {output}", err=True
+    )
+
+
+def _write_baseline(path: Path, run: Any) -> None:
+    try:
+        count = write_baseline(path, run.reports)
+    except (EosToolError, OSError) as err:
+        msg = f"cannot write the baseline: {err}"
+        raise click.ClickException(msg) from err
+    click.echo(f"eostool: recorded {count} findings of {len(run.reports)} files in {path}", err=True)
 
 
 def _list_checks() -> str:
@@ -121,7 +133,28 @@ def _list_checks() -> str:
         "thresholds (--threshold NAME=VALUE): "
         + ", ".join(f"{k}={v:g}" for k, v in DEFAULT_THRESHOLDS.items())
     )
+    lines.append(f"SWIFT versions (--swift-version): {', '.join(RELEASES)}")
     return "\n".join(lines) + "\n"
+
+
+def _report_format(given: str | None, output: Path | None) -> str:
+    """--format when given, else the one the -o suffix implies (.json, .xml, .sarif), else text."""
+    if given is not None:
+        return given
+    return _FORMAT_OF_SUFFIX.get(output.suffix.lower(), "text") if output is not None else "text"
+
+
+def _use_color(given: bool | None, output: Path | None, fmt: str) -> bool:
+    if given is None:
+        given = output is None and sys.stdout.isatty() and "NO_COLOR" not in os.environ
+    return bool(given) and fmt == "text"
+
+
+def _verbosity(ctx: click.Context) -> int:
+    return int((ctx.find_root().obj or {}).get("verbosity", 0))
+
+
+_checks = {"multiple": True, "metavar": "CHECKS"}
 
 
 @click.command("validate")
@@ -133,126 +166,94 @@ def _list_checks() -> str:
     "output_format",
     type=click.Choice(FORMATS),
     default=None,
-    help="Report format: text for people (the default), json, junit (XML for CI dashboards) or github "
-    "(workflow annotations). With -o and no --format: json for .json, junit for .xml, else text.",
+    help="Report format: text for people (the default), json, junit (XML for CI dashboards), github "
+    "(workflow annotations) or sarif (code scanning). With -o and no --format: json for .json, junit "
+    "for .xml, sarif for .sarif, else text.",
 )
-@click.option("--strict", is_flag=True, help="Warnings fail too (exit 1).")
+@click.option("--strict/--no-strict", default=None, help="Warnings fail too (exit 1).")
 @click.option(
-    "--select",
-    multiple=True,
-    callback=_checks_option,
-    metavar="CHECKS",
-    help="Only these checks (IDs or groups: structure, grids, values, physics; comma-separated or repeated).",
+    "--select", **_checks, help="Only these checks (IDs or groups: structure, grids, values, physics)."
 )
-@click.option(
-    "--ignore",
-    multiple=True,
-    callback=_checks_option,
-    metavar="CHECKS",
-    help="Leave out these checks (IDs or groups).",
-)
+@click.option("--ignore", **_checks, help="Leave out these checks (IDs or groups).")
 @click.option(
     "--threshold",
     "thresholds",
     multiple=True,
-    callback=_thresholds_option,
     metavar="NAME=VALUE",
-    help="Change a threshold, e.g. sound-speed=0.2 (relative "
-    "residual), max-fraction=0.1, outliers=8 (decades); see --list-checks.",
+    help="Change a threshold, e.g. sound-speed=0.2 (relative residual), max-fraction=0.1, outliers=8 "
+    "(decades); see --list-checks.",
 )
 @click.option(
-    "--color/--no-color",
+    "--swift-version",
+    type=click.Choice(list(RELEASES)),
     default=None,
-    help="Colour the text report (default: only on a terminal, and not when NO_COLOR is set).",
+    help=f"The SWIFT release to judge against (default {next(reversed(RELEASES))}).",
 )
+@click.option(
+    "--baseline", type=click.Path(dir_okay=False, path_type=Path), help="Findings it records are info."
+)
+@click.option("--no-baseline", is_flag=True, help="Ignore the configured baseline.")
+@click.option(
+    "--write-baseline",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Record today's warnings and errors in FILE (replaced); exit 0 unless a file cannot be read.",
+)
+@click.option("--config", type=click.Path(exists=True, dir_okay=False, path_type=Path), help="Settings file.")
+@click.option("--no-config", is_flag=True, help="Use no pyproject.toml / eostool.toml settings.")
+@click.option("--show-config", is_flag=True, help="Print the settings in force and where each comes from.")
+@click.option(
+    "--junit-warnings",
+    type=click.Choice(JUNIT_WARNINGS),
+    default=None,
+    help="Where JUnit puts warnings (default: failure with --strict, else output).",
+)
+@click.option("--color/--no-color", default=None, help="Colour the text report (default: on a terminal).")
 @click.option("--list-checks", is_flag=True, help="List the check IDs and thresholds, then exit.")
 @output_option
 @force_option
 @data_dir_option
 @click.pass_context
-def validate(
-    ctx: click.Context,
-    paths: tuple[Path, ...],
-    material_name: str | None,
-    output_format: str | None,
-    strict: bool,
-    select: tuple[str, ...],
-    ignore: tuple[str, ...],
-    thresholds: dict[str, float],
-    color: bool | None,
-    list_checks: bool,
-    output: Path | None,
-    force: bool,
-    data_dir: Path | None,
-) -> None:
+def validate(ctx: click.Context, paths: tuple[Path, ...], **options: Any) -> None:
     """Check EoS table files the way SWIFT will read them and the way a physicist would.
 
     For each file: whether SWIFT loads it, as which material ID, and every finding (structure,
     grids, values, thermodynamic consistency) with its check ID, severity and place. Directories
-    stand for the table files in them (READMEs and other files are named on stderr, not checked);
-    a material name (ANEOS_iron) stands for its table in the data directory, where `eostool fetch`
-    puts it. Quantities are SI (kg/m^3, K, J/kg, Pa, m/s, J/K/kg).
+    stand for the table files in them; a material name (ANEOS_iron) stands for its table in the
+    data directory. Settings come from [tool.eostool.validate] in pyproject.toml or eostool.toml
+    (see --show-config); options override them. -o FILE is a report, replaced on each run.
+    Quantities are SI (kg/m^3, K, J/kg, Pa, m/s, J/K/kg).
 
-    Exit status: 0 when no file has an error (with --strict: nor a warning), 1 when any has,
-    2 when it could not run (bad option, an output that exists without --force, unreadable file).
+    Exit status: 0 when no file has an error (with --strict: nor a warning; with a baseline: none
+    that is new), 1 when any has, 2 when it could not run (bad option, unreadable file).
 
     \b
     $ eostool validate tables/*.txt
-    $ eostool validate -o validate.xml tables/     # junit XML, from the suffix
-    $ eostool validate --select physics --threshold sound-speed=0.2 ANEOS_iron_S20.txt
+    $ eostool validate --write-baseline eostool-baseline.json tables/
+    $ eostool validate --baseline eostool-baseline.json -o validate.sarif tables/
     """
-    if list_checks:
-        click.echo(_list_checks(), nl=False)
+    settings = None if options["list_checks"] else _settings(options)
+    if settings is None or options["show_config"]:
+        click.echo(_list_checks() if settings is None else settings.describe(), nl=False)
         return
     if not paths:
-        raise click.UsageError("give at least one table file (or --list-checks)")
-    if material_name is not None:
-        try:
-            materials.lookup(material_name)
-        except EosToolError as err:
-            raise click.BadParameter(str(err), param_hint="--material") from err
-    _check_selection(select, ignore)
-    if output is not None and output.exists() and not force:
-        msg = f"{output} exists; use --force to overwrite it"
-        raise click.BadParameter(msg, param_hint="'-o' / '--output'")
-    output_format = _report_format(output_format, output)
-    if color is None:
-        color = output is None and sys.stdout.isatty() and "NO_COLOR" not in os.environ
-    left_out: list[Path] = []
-    files = expand_paths(_tables_of_materials(paths, data_dir), left_out)
-    if left_out and not is_quiet(ctx):
-        names = ", ".join(str(p) for p in left_out[:_MAX_LEFT_OUT])
-        more = f" and {len(left_out) - _MAX_LEFT_OUT} more" if len(left_out) > _MAX_LEFT_OUT else ""
-        click.echo(
-            f"eostool: note: not validated, not recognised as tables: {names}{more}",
-            err=True,
-        )
-    reports = validate_files(
-        files,
-        material=material_name,
-        select=select or None,
-        ignore=ignore or None,
-        **thresholds,
-    )
+        raise click.UsageError("give at least one table file (or --list-checks, --show-config)")
+    output, fmt = options["output"], _report_format(options["output_format"], options["output"])
+    _check_output(output, paths, options["force"])
+    try:
+        run = run_validation(paths, settings, material=options["material_name"], data_dir=options["data_dir"])
+    except MaterialError as err:
+        raise click.BadParameter(str(err), param_hint="--material") from err
+    except EosToolError as err:  # a bad baseline file: could not run
+        raise click.UsageError(str(err)) from err
+    for note in [] if is_quiet(ctx) else run.notes:
+        click.echo(f"eostool: note: {note}", err=True)
+    color = _use_color(options["color"], output, fmt)
     text = render(
-        reports,
-        output_format,
-        color=bool(color) and output_format == "text",
-        strict=strict,
-        quiet=is_quiet(ctx),
-    )
-    if output is None:
-        click.echo(text, nl=False, color=bool(color))
-    else:
-        try:
-            with atomic_path(output, force=force) as tmp:
-                tmp.write_text(text, encoding="utf-8")
-        except (EosToolError, OSError) as err:  # e.g. it appeared meanwhile: could not run, not "errors"
-            click.echo(f"eostool: error: cannot write the report: {err}", err=True)
-            ctx.exit(2)
-        click.echo(
-            f"eostool: wrote the {output_format} report on {len(reports)} file"
-            f"{'s' if len(reports) != 1 else ''} to {output}",
-            err=True,
-        )
-    ctx.exit(exit_status(reports, strict))
+        run.reports, fmt, color=color, strict=settings.strict, quiet=is_quiet(ctx),
+        verbose=_verbosity(ctx) > 0, junit_warnings=options["junit_warnings"],
+    )  # fmt: skip
+    _emit(ctx, text, output, fmt, len(run.reports), color)
+    if options["write_baseline"] is not None:
+        _write_baseline(options["write_baseline"], run)
+        ctx.exit(2 if run.exit_status == 2 else 0)
+    ctx.exit(run.exit_status)

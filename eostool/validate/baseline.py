@@ -88,8 +88,16 @@ def baseline_entries(report: FileReport) -> list[dict[str, Any]]:
         if finding.rank == 2 and finding.baseline != "known":
             continue
         severity = finding.stats.get("baseline_severity", finding.severity)
-        entry: dict[str, Any] = {"check": finding.check, "location": location_of(finding), "severity": severity}
-        if finding.indices.size and entry["location"] != "table" and not entry["location"].startswith(("line", "file")):
+        entry: dict[str, Any] = {
+            "check": finding.check,
+            "location": location_of(finding),
+            "severity": severity,
+        }
+        if (
+            finding.indices.size
+            and entry["location"] != "table"
+            and not entry["location"].startswith(("line", "file"))
+        ):
             cells = _cells(finding.indices, columns)
             entry["points"] = int(cells.size)
             entry["cells"] = _runs(cells)
@@ -144,7 +152,9 @@ def read_baseline(path: str | Path) -> dict[str, Any]:
     return document
 
 
-def _entries_for(document: dict[str, Any], report: FileReport, sha: str | None) -> list[dict[str, Any]] | None:
+def _entries_for(
+    document: dict[str, Any], report: FileReport, sha: str | None
+) -> list[dict[str, Any]] | None:
     files = document.get("files", [])
     if sha is not None:
         for item in files:
@@ -153,7 +163,9 @@ def _entries_for(document: dict[str, Any], report: FileReport, sha: str | None) 
     named = [item for item in files if item.get("name") == Path(report.path).name]
     if not named:
         return None
-    as_given = [item for item in named if Path(item.get("path", "")).as_posix().endswith(Path(report.path).as_posix())]
+    as_given = [
+        item for item in named if Path(item.get("path", "")).as_posix().endswith(Path(report.path).as_posix())
+    ]
     return (as_given or named)[0].get("findings", [])
 
 

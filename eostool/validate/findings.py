@@ -132,7 +132,9 @@ _CHANGES_SWIFT = frozenset(
     {"grid-monotonic", "finite", "float32-range", "u-monotonic-T", "P-nonpositive", "c-nonpositive", "s-zero"}
 )
 #: Checks whose findings describe the whole table rather than a place in the file.
-FILE_WIDE = frozenset({"s-zero", "energy-consistency", "maxwell", "sound-speed", "cv-positive", "s-monotonic-T"})
+FILE_WIDE = frozenset(
+    {"s-zero", "energy-consistency", "maxwell", "sound-speed", "cv-positive", "s-monotonic-T"}
+)
 
 
 def changes_swift(finding: Finding, release: SwiftRelease | str | None = None) -> bool:
@@ -144,6 +146,7 @@ def changes_swift(finding: Finding, release: SwiftRelease | str | None = None) -
     if finding.check == "grid-first-entry":
         return swift_release(release).skips_first_nodes
     return finding.check in _CHANGES_SWIFT
+
 
 #: Default thresholds; keys are what ``validate_file(**thresholds)`` and ``--threshold`` accept.
 DEFAULT_THRESHOLDS: dict[str, float] = {
@@ -359,7 +362,11 @@ class FileReport:
         if self.material_id is not None:
             return f"as material ID {self.material_id} ({self.material})"
         if self.format == HM80:
-            return "as an HM80 material (IDs 200-202) once the material is named" if loads else "as an HM80 material"
+            return (
+                "as an HM80 material (IDs 200-202) once the material is named"
+                if loads
+                else "as an HM80 material"
+            )
         return (
             "as a custom table (material IDs 900-909, version_date not checked)"
             if loads

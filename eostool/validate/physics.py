@@ -302,9 +302,7 @@ def check_sound_speed(ctx: Context) -> list[Finding]:
     return [_report(ctx, "sound-speed", what, residual, domain, d["two_phase"], d["offset"])]
 
 
-def _violation(
-    derivative: FloatArray, axis_values: FloatArray, f: FloatArray, rtol: float
-) -> FloatArray:
+def _violation(derivative: FloatArray, axis_values: FloatArray, f: FloatArray, rtol: float) -> FloatArray:
     """Relative size -(df/dy) y / |f| where df/dy < 0 beyond its round-off (see
     :func:`derivative_noise`), NaN elsewhere: f flat to ``rtol`` of its neighbours is no violation."""
     noise = derivative_noise(f, axis_values, 1, rtol)

@@ -164,7 +164,8 @@ def render_text(
     if len(reports) != 1:
         verdict = f"{failed} failed" if failed else "all passed"
         lines.append(
-            f"{len(reports)} files checked: {words}; {verdict}" + (" (strict: warnings fail)" if strict else "")
+            f"{len(reports)} files checked: {words}; {verdict}"
+            + (" (strict: warnings fail)" if strict else "")
         )
     return "\n".join(lines) + "\n"
 
@@ -180,9 +181,7 @@ def _finding_text(finding: Finding) -> str:
     return f"{finding.severity}: {where}{finding.message}{known}"
 
 
-def render_junit(
-    reports: Sequence[FileReport], *, strict: bool = False, warnings: str | None = None
-) -> str:
+def render_junit(reports: Sequence[FileReport], *, strict: bool = False, warnings: str | None = None) -> str:
     """JUnit XML: a test suite per file, a test case per check. Errors are failures; warnings are
     failures, skipped test cases or system-out as ``warnings`` says (default: failures when
     ``strict``, else system-out); checks that did not run are skipped; info goes to system-out."""

@@ -207,7 +207,7 @@ def check_grid_first_entry(ctx: Context) -> list[Finding]:
             value = f"{name}[0] = {grid[0]:.6g} {UNITS[name]}"
             if release.skips_first_nodes:
                 severity = "warning"
-                summary = f"{value} is not zero: SWIFT {release.name} drops it and the data at it"
+                summary = f"{value} != 0: SWIFT {release.name} drops it and the data at it"
                 message = (
                     f"{value} is not zero: SWIFT {release.name} skips the first {what} as a zero "
                     f"placeholder and silently drops the {int(mask.sum())} points at it; releases "
@@ -215,7 +215,7 @@ def check_grid_first_entry(ctx: Context) -> list[Finding]:
                 )
             else:
                 severity = "info"
-                summary = f"{value} is not zero: kept by {release.name}, dropped before {KEEPS_FIRST_NODES_SINCE}"
+                summary = f"{value} != 0: dropped by SWIFT before {KEEPS_FIRST_NODES_SINCE}"
                 message = (
                     f"{value} is not zero: SWIFT {release.name} keeps it; releases before "
                     f"{KEEPS_FIRST_NODES_SINCE} skip the first {what} as a zero placeholder and drop "
@@ -364,8 +364,8 @@ def check_u_monotonic(ctx: Context) -> list[Finding]:
             f"{relative[worst]:.3g} at {where}); span {ctx.ranges(idx)}",
             line=line,
             indices=idx,
-            summary=f"u falls with T at {rows.size} of {u.shape[0]} rho; SWIFT overwrites "
-            f"{_pct(idx.shape[0], u.size)}",
+            summary=f"u falls with T at {rows.size} of {u.shape[0]} rho: SWIFT lowers {idx.shape[0]} "
+            f"points ({100.0 * idx.shape[0] / u.size:.3g}%)",
             stats={
                 "points": int(idx.shape[0]),
                 "rows": int(rows.size),
@@ -481,8 +481,10 @@ def check_s_zero(ctx: Context) -> list[Finding]:
             "the file holds no entropy (neither an entropy table nor a free energy A to derive it "
             f"from), so the SESAME-style table made from it has s = 0 at all {count} points"
         )
+        short = f"the file holds no entropy: s = 0 at all {count} points"
     else:
         what = f"the entropy column is all zero ({count} values)"
+        short = f"{what}: no u(rho, s) look-ups"
     return [
         Finding(
             "s-zero",
@@ -491,7 +493,7 @@ def check_s_zero(ctx: Context) -> list[Finding]:
             "work with this table",
             line=ctx.line("s", 0, 0),
             indices=_points(parsed),
-            summary=f"the entropy column is all zero ({count} values): no u(rho, s) look-ups",
+            summary=short,
             stats={"points": int(parsed.sum())},
         )
     ]
