@@ -43,7 +43,9 @@ def test_the_hook_is_declared_for_swift_and_hm80_table_files():
 def test_pre_commit_runs_the_hook_on_a_commit_of_tables(real_table, tmp_path):
     water = real_table("swift/SESAME_water_7154.txt")
     iron = real_table("swift/SESAME_iron_2140.txt")
-    pre_commit = shutil.which("pre-commit", path=str(Path(sys.executable).parent)) or shutil.which("pre-commit")
+    pre_commit = shutil.which("pre-commit", path=str(Path(sys.executable).parent)) or shutil.which(
+        "pre-commit"
+    )
     head = _git(REPO, "rev-parse", "HEAD")
     if pre_commit is None or head.returncode != 0:
         pytest.skip("pre-commit is not installed, or this checkout is not a git repository")

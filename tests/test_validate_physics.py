@@ -202,3 +202,48 @@ def test_hm80_temperature_falling_with_u_fires_cv_positive(tmp_path):
     finding = hm80_physics(tmp_path, broken)["cv-positive"]
     assert finding.severity == "warning"
     assert finding.stats["fraction_beyond"] == 1.0
+
+
+def _plateau(table, rows, relative_step):
+    """u constant in T over the upper half of the given rows, but for alternating steps of
+    ``relative_step`` of u: flat to round-off when the step is ~1e-12, truly falling when large."""
+    u = table.u.copy()
+    half = table.num_T // 2
+    for i in rows:
+        level = u[i, half]
+        wiggle = np.where(np.arange(table.num_T - half) % 2 == 0, 1.0, 1.0 - relative_step)
+        u[i, half:] = level * wiggle
+    return copy_table(table, u=u)
+
+
+def test_values_equal_to_round_off_of_their_neighbours_are_no_violation(tmp_path):
+    table = ideal_gas()
+    rows = range(1, table.num_rho)
+    flat = physics(tmp_path, _plateau(table, rows, 1e-12), sound_speed=1e9)
+    assert flat["cv-positive"].stats["beyond"] == 0
+    assert "holds at all" in flat["cv-positive"].message
+    # the file holds the plateau exactly flat (9 digits); only the derivative's rounding remains,
+    # which without a tolerance counts as violations of relative size ~1e-16
+    strict = physics(tmp_path, _plateau(table, rows, 1e-12), sound_speed=1e9, round_off=0)["cv-positive"]
+    assert strict.stats["beyond"] > 0
+    assert strict.stats["max"] < 1e-12
+    falling = physics(tmp_path, _plateau(table, rows, 1e-6), sound_speed=1e9)
+    steps = len(rows) * ((table.num_T - table.num_T // 2) // 2)
+    assert falling["cv-positive"].stats["beyond"] >= steps  # each step down is counted
+    assert falling["cv-positive"].severity == "warning"
+    # a larger round-off tolerance absorbs the 1e-6 steps as well
+    assert physics(tmp_path, _plateau(table, rows, 1e-6), round_off=1e-4)["cv-positive"].stats["beyond"] == 0
+
+
+def test_u_monotonic_counts_only_what_swift_s_float32_sees(tmp_path):
+    from test_validate_values import check
+
+    table = ideal_gas()
+    u = table.u.copy()
+    u[5, 10] = u[5, 11] * (1 + 1e-12)  # above its successor only in float64
+    _, found = check(tmp_path, copy_table(table, u=u), "u-monotonic-T")
+    assert found == []
+    u[5, 10] = u[5, 11] * (1 + 1e-3)
+    _, found = check(tmp_path, copy_table(table, u=u), "u-monotonic-T")
+    (finding,) = found
+    assert finding.indices.tolist() == [[5, 10]]
