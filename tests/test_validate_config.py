@@ -57,7 +57,8 @@ def test_pyproject_settings_apply_and_the_command_line_overrides_them(project):
 def test_eostool_toml_wins_over_pyproject_and_per_file_ignores_match_globs(project):
     (project / "pyproject.toml").write_text('[tool.eostool.validate]\nignore = ["values"]\n')
     (project / "eostool.toml").write_text(
-        '[validate]\nselect = ["physics", "format"]\n[validate.per-file-ignores]\n"tables/fast*.txt" = ["sound-speed"]\n'
+        '[validate]\nselect = ["physics", "format"]\n'
+        '[validate.per-file-ignores]\n"tables/fast*.txt" = ["sound-speed"]\n'
     )
     found = checks_of(run("tables", "-f", "json"))
     assert "sound-speed" not in found["fast.txt"]
@@ -104,7 +105,7 @@ def test_a_bad_configuration_is_a_usage_error_naming_the_file_and_key(project, t
     assert result.exit_code == 2, result.output
     assert message in result.stderr
     assert "pyproject.toml" in result.stderr
-    with pytest.raises(EosToolError, match="pyproject.toml"):
+    with pytest.raises(EosToolError, match=r"pyproject\.toml"):
         load_settings(start=project)
 
 
