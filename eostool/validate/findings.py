@@ -319,7 +319,7 @@ class FileReport:
 
     @property
     def swift_loads(self) -> bool:
-        """Whether SWIFT v2026.04 would load the table the file holds (see docs/validation.md)."""
+        """Whether SWIFT (``swift_version``) would load the table the file holds (docs/validation.md)."""
         return self.format in (SESAME, HM80) and not self.swift_blockers
 
     @property
@@ -341,7 +341,7 @@ class FileReport:
         return f"{self.swift_sentence()}; {self.status_sentence()}"
 
     def swift_sentence(self) -> str:
-        """Whether SWIFT v2026.04 would load the file, as which material."""
+        """Whether SWIFT (``swift_version``) would load the file, as which material."""
         swift = f"SWIFT {self.swift_version}"
         if self.format is None:
             return f"{swift} cannot read it"
