@@ -83,7 +83,8 @@ def test_show_config_names_each_setting_and_where_it_comes_from(project):
     assert lines["swift-version"].split()[1] == "v2026.01"
     assert lines["swift-version"].endswith("[command line]")
     assert lines["select"].endswith("[default]")
-    assert "round-off=1e-10" in lines["thresholds"]
+    assert "round-off=1e-10" in result.stdout
+    assert max(len(line) for line in result.stdout.splitlines()) <= 100
     isolated = run("--show-config", "--no-config")
     assert "(none found)" in isolated.stdout
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import fnmatch
 import sys
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path, PurePath
 from typing import Any
@@ -87,7 +88,12 @@ class Settings:
             else "configuration file: (none found)"
         )
         lines = [where]
-        lines += [f"{key:<17} {values[key]}  [{self.sources[key]}]" for key in KEYS]
+        for key in KEYS:
+            source = self.sources[key]
+            if self.config_file is not None:  # the first line gives its whole path
+                source = source.replace(str(self.config_file), self.config_file.name)
+            text = f"{key:<17} {values[key]}  [{source}]"
+            lines += textwrap.wrap(text, 100, subsequent_indent=" " * 18, break_on_hyphens=False)
         return "\n".join(lines) + "\n"
 
 
