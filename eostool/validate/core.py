@@ -360,6 +360,7 @@ class _Validation:
     def _read_other(self, name: str, what: str) -> SesameTable | HM80Table | None:
         """The table of a file in another format (a LANL or Stewart file converted, quietly),
         or None after a ``format`` error saying why there is none."""
+        from eostool.convert.lanl import to_sesame_table
         from eostool.formats import registry
 
         step = "read"
@@ -369,7 +370,7 @@ class _Validation:
                 return loaded
             step = "convert"
             # what the converter warns about the table it would write is reported by the checks
-            return loaded.to_sesame_table(warnings=self.report.conversion_warnings)
+            return to_sesame_table(loaded, warnings=self.report.conversion_warnings)
         except Exception as err:  # any reader failure is a finding
             log.debug("could not %s %s", step, self.path, exc_info=True)
             if isinstance(err, EosToolError):
