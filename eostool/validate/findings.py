@@ -401,3 +401,11 @@ class FileReport:
             "checks": dict(self.checks),
             "findings": [f.to_dict(max_indices) for f in self.findings],
         }
+
+
+def annotation_line(report: FileReport, finding: Finding) -> int | None:
+    """The line an annotation can point at: none in a gzip file (GitHub shows no lines of it) or
+    for a finding about the whole table."""
+    if report.gzipped or str(report.path).endswith(".gz") or finding.file_wide:
+        return None
+    return finding.line

@@ -14,7 +14,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
 from eostool.model import HM80Table, SesameTable
-from eostool.validate.findings import CHECKS, FORMAT_NAMES, FileReport, Finding
+from eostool.validate.findings import CHECKS, FORMAT_NAMES, FileReport, Finding, annotation_line
 
 FORMATS = ("text", "json", "junit", "github", "sarif")
 #: Where JUnit puts warnings: a failure, a skipped test case, or the test case's system-out.
@@ -257,14 +257,6 @@ def _annotation(level: str, path: str, title: str, message: str, line: int | Non
         props.append(f"line={line}")
     props.append(f"title={_escape_property(title)}")
     return f"::{level} {','.join(props)}::{_escape_data(message)}"
-
-
-def annotation_line(report: FileReport, finding: Finding) -> int | None:
-    """The line an annotation can point at: none in a gzip file (GitHub shows no lines of it) or
-    for a finding about the whole table."""
-    if report.gzipped or str(report.path).endswith(".gz") or finding.file_wide:
-        return None
-    return finding.line
 
 
 def render_github(reports: Sequence[FileReport], *, quiet: bool = False) -> str:

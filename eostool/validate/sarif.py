@@ -18,10 +18,9 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import quote
 
-from eostool import __version__
+from eostool._version import __version__
 from eostool.validate.baseline import file_sha256, location_of
-from eostool.validate.findings import CHECKS, FileReport, Finding, jsonable
-from eostool.validate.report import annotation_line
+from eostool.validate.findings import CHECKS, FileReport, Finding, annotation_line, jsonable
 
 SARIF_SCHEMA = "https://json.schemastore.org/sarif-2.1.0.json"
 SARIF_VERSION = "2.1.0"
