@@ -190,7 +190,9 @@ _checks = {"multiple": True, "metavar": "CHECKS"}
     help=f"The SWIFT release to judge against (default {next(reversed(RELEASES))}).",
 )
 @click.option(
-    "--baseline", type=click.Path(dir_okay=False, path_type=Path), help="Findings it records are info."
+    "--baseline",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="A baseline from --write-baseline: the findings it records are info, only new ones fail.",
 )
 @click.option("--no-baseline", is_flag=True, help="Ignore the configured baseline.")
 @click.option(
