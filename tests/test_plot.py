@@ -178,14 +178,14 @@ def test_evaluated_map_of_a_table_outlines_the_table_grid_in_rho_u():
     ax = plot.map_figure(LinearGas(table), "T", resolution=12).axes[0]
     outline = by_gid(ax.lines, "extent")
     rho = RHO[1:]
-    np.testing.assert_array_equal(outline.get_xdata(), np.r_[rho, rho[::-1], rho[:1]])
-    np.testing.assert_array_equal(
-        outline.get_ydata(), np.r_[table.u[1:, 0], table.u[1:, -1][::-1], table.u[1, 0]]
-    )
-    assert "table grid extent" in [t.get_text() for t in ax.get_legend().get_texts()]
-    # the default window is the table's positive extent in (rho, u)
+    # the default window is the u the table holds at its physical nodes (rho > 0, T > 0)
+    u_low = table.u[1:, 1:].min()
     assert ax.get_xlim() == pytest.approx((10, 1e4))
-    assert ax.get_ylim() == pytest.approx((table.u[1:].min(), table.u.max()))
+    assert ax.get_ylim() == pytest.approx((u_low, table.u.max()))
+    np.testing.assert_array_equal(outline.get_xdata(), np.r_[rho, rho[::-1], rho[:1]])
+    lower = np.maximum(table.u[1:, 0], u_low * 1e-3)  # the T = 0 isotherm, held just under the window
+    np.testing.assert_array_equal(outline.get_ydata(), np.r_[lower, table.u[1:, -1][::-1], lower[0]])
+    assert "table grid extent" in [t.get_text() for t in ax.get_legend().get_texts()]
 
 
 def test_log_colour_scale_spans_the_values_but_not_a_few_far_stragglers():
@@ -249,18 +249,42 @@ def curve_lines(ax, prefix="curve:0:"):
     return [line for line in ax.lines if str(line.get_gid()).startswith(prefix)]
 
 
-def test_isotherms_default_to_table_columns_with_nodes_marked():
+def test_isotherms_default_to_round_temperatures_spanning_the_table():
     table = sesame_table()
     ax = plot.isotherms_figure(table, "P").axes[0]
     lines = curve_lines(ax)
-    assert [line.get_gid() for line in lines] == [f"curve:0:T={float(t)!r}" for t in TEMPS[1:]]
-    for j, line in enumerate(lines, start=1):
+    # T nodes 100 .. 1e5 K: 1 and 3 times powers of ten up to 1e4, then decades
+    expected = [100.0, 300.0, 1000.0, 3000.0, 1e4, 1e5]
+    assert [line.get_gid() for line in lines] == [f"curve:0:T={t!r}" for t in expected]
+    for T, line in zip(expected, lines, strict=True):
         np.testing.assert_array_equal(line.get_xdata(), RHO[1:])
-        np.testing.assert_array_equal(line.get_ydata(), table.P[1:, j])
-        assert line.get_marker() == "o"
+        if T in TEMPS:  # a node: the table's own column, marked; P <= 0 is left to the band
+            column = table.P[1:, list(TEMPS).index(T)]
+            np.testing.assert_array_equal(line.get_ydata(), np.where(column > 0, column, np.nan))
+            assert line.get_marker() == "o"
+        else:
+            assert line.get_marker() in ("", "None")
     assert ax.get_xscale() == "log"
-    assert ax.get_yscale() == "symlog"  # P goes negative
+    assert ax.get_yscale() == "log"  # P <= 0 goes to the shaded band, not a symlog axis
     assert ax.get_ylabel() == "pressure $P$ (Pa)"
+
+
+def test_curves_put_floors_and_nonpositive_values_in_a_band_below_the_physical_ones():
+    table = sesame_table()
+    ax = plot.isotherms_figure(table, "P", T=[100.0]).axes[0]
+    (line,) = curve_lines(ax)
+    column = table.P[1:, 1]  # -9e5, -1e5, 9e6, 9.9e7 Pa
+    band = by_gid(ax.patches, "floor-band")
+    band_top = band.get_y() + band.get_height()
+    assert ax.get_ylim()[0] == pytest.approx(band.get_y())
+    assert band_top < column[column > 0].min()  # the band sits under every physical value
+    (faint,) = [x for x in ax.lines if x.get_gid() == "band:curve:0:T=100.0"]
+    inside = ~np.isnan(faint.get_ydata())
+    np.testing.assert_array_equal(inside, column <= 0)
+    assert np.all((faint.get_ydata()[inside] > band.get_y()) & (faint.get_ydata()[inside] < band_top))
+    ax = plot.isotherms_figure(table, "P", T=[100.0], yscale="symlog").axes[0]
+    np.testing.assert_array_equal(curve_lines(ax)[0].get_ydata(), column)  # symlog: the values as they are
+    assert ax.get_yscale() == "symlog"
 
 
 def test_isotherms_of_positive_values_use_a_log_axis():
@@ -276,7 +300,7 @@ def test_isotherm_between_nodes_is_evaluated_at_the_table_rho_nodes_and_unmarked
     (line,) = curve_lines(ax)
     np.testing.assert_allclose(line.get_ydata(), 2 / 3 * RHO[1:] * 1000 * 500.0)
     assert line.get_marker() in ("", "None")
-    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["$T$ = 500 K (interpolated)"]
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["$T$ = 500 K"]
 
 
 def test_isotherm_outside_the_table_is_an_error():
@@ -300,7 +324,7 @@ def test_curves_at_constant_u_for_a_model_and_for_hm80_nodes():
 # --- compare -------------------------------------------------------------------------------------
 def test_relative_difference_of_two_tables_on_the_same_grid():
     a, b = sesame_table(), sesame_table(scale=1.1)
-    fig = plot.compare_figure(a, b, "P", mode="difference")
+    fig = plot.compare_figure(a, b, var="P", mode="difference")
     ax = fig.axes[0]
     diff = mesh_values(ax)
     P = a.P[1:, 1:]
@@ -313,7 +337,7 @@ def test_relative_difference_of_two_tables_on_the_same_grid():
 
 def test_relative_difference_against_a_model_evaluates_it_at_the_table_nodes():
     table = sesame_table()
-    fig = plot.compare_figure(table, LinearGas(), "P", mode="difference", plane="rho-T")
+    fig = plot.compare_figure(table, LinearGas(), var="P", mode="difference", plane="rho-T")
     R, TT = np.meshgrid(RHO[1:], TEMPS[1:], indexing="ij")
     model = 2 / 3 * R * 1000 * TT
     P = table.P[1:, 1:]
@@ -329,7 +353,7 @@ def test_relative_difference_against_a_model_evaluates_it_at_the_table_nodes():
 def test_difference_over_rho_u_outlines_the_grid_of_an_evaluated_table():
     table = sesame_table()
     same_model = PlotSource("t", table, _eos=LinearGas(table))
-    ax = plot.compare_figure(LinearGas(), same_model, "P", mode="difference", resolution=10).axes[0]
+    ax = plot.compare_figure(LinearGas(), same_model, var="P", mode="difference", resolution=10).axes[0]
     np.testing.assert_array_equal(mesh_values(ax), np.zeros((10, 10)))
     outline = by_gid(ax.lines, "extent")
     np.testing.assert_array_equal(outline.get_xdata()[:4], RHO[1:])
@@ -342,7 +366,7 @@ def test_difference_over_rho_u_outlines_the_grid_of_an_evaluated_table():
 
 def test_compare_overlay_draws_both_at_the_same_temperatures():
     a, b = sesame_table(), sesame_table(scale=2.0)
-    ax = plot.compare_figure(a, b, "P", T=[100.0, 1e4]).axes[0]
+    ax = plot.compare_figure(a, b, var="P", T=[100.0, 1e4]).axes[0]
     first, second = curve_lines(ax, "curve:0:"), curve_lines(ax, "curve:1:")
     assert [line.get_gid()[8:] for line in first] == [line.get_gid()[8:] for line in second]
     np.testing.assert_array_equal(second[1].get_ydata(), b.P[1:, 3])
@@ -354,7 +378,7 @@ def test_compare_without_common_region_is_an_error():
     far = sesame_table()
     far.rho = far.rho * 1e6
     with pytest.raises(plot.PlotError, match="no grid nodes in common"):
-        plot.compare_figure(sesame_table(), far, "P", mode="difference")
+        plot.compare_figure(sesame_table(), far, var="P", mode="difference")
 
 
 # --- findings ------------------------------------------------------------------------------------
@@ -379,7 +403,9 @@ def test_findings_marks_each_flagged_node_at_its_rho_and_T():
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     off = len(flagged) - len(visible)
     assert f"P-nonpositive (warning): {len(flagged)} points" in texts
-    assert "without grid points: s-zero (error)" in texts
+    (file_wide,) = [t for t in ax.figure.texts if t.get_gid() == "file-wide"]
+    assert file_wide.get_text().splitlines() == ["About the whole file:", "s-zero (error)"]
+    assert not [c for c in ax.collections if c.get_gid() == "finding:s-zero"]
     assert f"{off} flagged points at ρ = 0 or T = 0 (off the axes)" in texts
     np.testing.assert_array_equal(mesh_values(ax).compressed(), table.P[1:, 1:].T[table.P[1:, 1:].T > 0])
 
@@ -424,7 +450,13 @@ def test_coverage_shows_the_grid_and_where_it_maps_to():
     R, TT = np.meshgrid(RHO[1:], TEMPS[1:], indexing="ij")
     assert {tuple(p) for p in grid} == set(zip(R.ravel(), TT.ravel(), strict=True))
     mapped = np.asarray(by_gid(right.collections, "nodes:0:rho-u").get_offsets())
-    assert {tuple(p) for p in mapped} == {(RHO[i], table.u[i, j]) for i in range(1, 5) for j in range(5)}
+    assert {tuple(p) for p in mapped} == {(RHO[i], table.u[i, j]) for i in range(1, 5) for j in range(1, 5)}
+    # the T = 0 isotherm's nodes are set apart, in a band under the others
+    apart = np.asarray(by_gid(right.collections, "placeholders:0:rho-u").get_offsets())
+    np.testing.assert_array_equal(apart[:, 0], RHO[1:])
+    band = by_gid(right.patches, "placeholder-band:rho-u")
+    assert np.all((apart[:, 1] > band.get_y()) & (apart[:, 1] < band.get_y() + band.get_height()))
+    assert band.get_y() + band.get_height() < mapped[:, 1].min()
     assert [ax.get_yscale() for ax in fig.axes] == ["log", "log"]
     assert "custom_0: 16 of 25 nodes" in [t.get_text() for t in left.get_legend().get_texts()]
 
@@ -528,7 +560,7 @@ def test_map_of_hm80_ice_shows_the_file_values(real_table):
 @pytest.mark.skipif(not has_module("eostool.eos.sesame"), reason="the SESAME core is not in place")
 def test_sesame_iron_against_itself_resampled_is_small_at_nodes(real_table):
     path = real_table("swift/SESAME_iron_2140.txt")
-    fig = plot.compare_figure(path, path, "P", mode="difference")
+    fig = plot.compare_figure(path, path, var="P", mode="difference")
     diff = mesh_values(fig.axes[0])
     assert np.nanmax(np.abs(diff)) == 0.0
 

@@ -84,3 +84,128 @@ precision_option = click.option(
     help="Tables: float32 computes as SWIFT does (the default, its numbers to the last digit); "
     "float64 runs the same algorithm in double precision.",
 )
+
+
+# --- figures (eostool plot and its subcommands) ------------------------------------------------------
+FIGURE_TYPES = ("png", "svg", "pdf")
+
+
+def _parse_range(ctx: click.Context, param: click.Parameter, text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    try:
+        lo, hi = (float(p) for p in text.split(":"))
+    except ValueError:
+        msg = f"expected MIN:MAX (two numbers, SI units), got {text!r}"
+        raise click.BadParameter(msg, ctx=ctx, param=param) from None
+    if not (0 < lo < hi < float("inf")):
+        msg = f"expected 0 < MIN < MAX (the axes are logarithmic), got {text!r}"
+        raise click.BadParameter(msg, ctx=ctx, param=param)
+    return lo, hi
+
+
+def _parse_values(ctx: click.Context, param: click.Parameter, text: str | None) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        msg = f"expected numbers separated by commas, got {text!r}"
+        raise click.BadParameter(msg, ctx=ctx, param=param) from None
+    if not values or any(not (0 <= v < float("inf")) for v in values):
+        msg = f"expected one or more finite, non-negative numbers, got {text!r}"
+        raise click.BadParameter(msg, ctx=ctx, param=param)
+    return values
+
+
+def _parse_size(ctx: click.Context, param: click.Parameter, text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    try:
+        width, height = (float(v) for v in text.lower().split("x"))
+    except ValueError:
+        msg = f"expected WIDTHxHEIGHT in inches, e.g. 6.4x4.8, got {text!r}"
+        raise click.BadParameter(msg, ctx=ctx, param=param) from None
+    if not (0.5 <= width <= 100 and 0.5 <= height <= 100):
+        msg = f"width and height must be between 0.5 and 100 inches, got {text!r}"
+        raise click.BadParameter(msg, ctx=ctx, param=param)
+    return width, height
+
+
+figure_output_option = click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="The figure file; its suffix (.png, .svg, .pdf) sets the type.",
+)
+figure_format_option = click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(FIGURE_TYPES),
+    default=None,
+    help="Figure type with --out-dir (default png).",
+)
+dpi_option = click.option(
+    "--dpi",
+    type=click.IntRange(10, 1200),
+    default=200,
+    show_default=True,
+    help="Resolution of PNG figures and of the rasterised layers of SVG and PDF.",
+)
+figsize_option = click.option(
+    "--figsize", callback=_parse_size, metavar="WxH", help="Figure size in inches, e.g. 6.4x4.8."
+)
+style_option = click.option(
+    "--style",
+    default=None,
+    metavar="NAME|FILE",
+    help="A matplotlib style name (e.g. ggplot) or .mplstyle file.",
+)
+title_option = click.option(
+    "--title", default=None, help="Figure title (default: says what is drawn, naming the file)."
+)
+rho_range_option = click.option(
+    "--rho-range", "rho_range", callback=_parse_range, metavar="MIN:MAX", help="Density range, kg/m^3."
+)
+T_range_option = click.option(
+    "--T-range",
+    "T_range",
+    callback=_parse_range,
+    metavar="MIN:MAX",
+    help="Temperature range, K (the (rho, T) plane).",
+)
+u_range_option = click.option(
+    "--u-range",
+    "u_range",
+    callback=_parse_range,
+    metavar="MIN:MAX",
+    help="Specific internal energy range, J/kg (the (rho, u) plane).",
+)
+T_values_option = click.option(
+    "--T",
+    "T_values",
+    callback=_parse_values,
+    metavar="T[,T...]",
+    help="Isotherm temperatures, K (default: round ones).",
+)
+u_values_option = click.option(
+    "--u",
+    "u_values",
+    callback=_parse_values,
+    metavar="U[,U...]",
+    help="Curves at these internal energies, J/kg.",
+)
+resolution_option = click.option(
+    "--resolution",
+    type=click.IntRange(8, 2000),
+    default=None,
+    help="Points per axis where values are evaluated (default 160 for maps, 200 for curves).",
+)
+yscale_option = click.option(
+    "--yscale",
+    type=click.Choice(("log", "symlog", "linear")),
+    default="log",
+    show_default=True,
+    help="Value axis; on log, floors and values <= 0 sit in a shaded band.",
+)

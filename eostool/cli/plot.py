@@ -1,67 +1,99 @@
-"""``eostool plot``: maps, isotherms, comparisons, validation findings and grid coverage as figures."""
+"""``eostool plot KIND``: maps, isotherms, comparisons, validation findings and grid coverage as figures.
+
+``plot`` is a group; each kind is a subcommand imported lazily from :data:`PLOT_COMMANDS` (a module
+that adds a kind, such as ``eostool.cli.plot_hugoniot``, is listed there when it exists).
+"""
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import click
 
 from eostool.cli.options import (
+    FIGURE_TYPES,
+    T_range_option,
+    T_values_option,
     data_dir_option,
+    dpi_option,
+    figsize_option,
+    figure_format_option,
+    figure_output_option,
     force_option,
     is_quiet,
     material_option,
     out_dir_option,
+    resolution_option,
+    rho_range_option,
+    style_option,
     table_option,
+    title_option,
+    u_range_option,
+    u_values_option,
+    yscale_option,
 )
 from eostool.errors import OutputExistsError
 from eostool.formats.registry import table_files_in
 
-KINDS = ("map", "isotherms", "compare", "findings", "coverage")
-VARIABLES = ("P", "u", "c", "s", "T")
-FIGURE_TYPES = ("png", "svg", "pdf")
-
-#: The options each kind uses (beyond inputs, outputs and material look-up).
-APPLIES = {
-    "map": {"var", "plane", "rho_range", "T_range", "u_range", "levels", "resolution"},
-    "isotherms": {"var", "T_values", "u_values", "rho_range", "resolution"},
-    "compare-overlay": {"var", "mode", "T_values", "u_values", "rho_range", "resolution"},
-    "compare-difference": {"var", "mode", "plane", "rho_range", "T_range", "u_range", "levels", "resolution"},
-    "findings": {"var", "rho_range", "T_range", "u_range"},
-    "coverage": {"rho_range", "T_range", "u_range"},
+#: Subcommand name -> "module:attribute", imported only when the kind is drawn.
+PLOT_COMMANDS = {
+    "map": "eostool.cli.plot:map_command",
+    "isotherms": "eostool.cli.plot:isotherms_command",
+    "compare": "eostool.cli.plot:compare_command",
+    "findings": "eostool.cli.plot:findings_command",
+    "coverage": "eostool.cli.plot:coverage_command",
 }
+if importlib.util.find_spec("eostool.cli.plot_hugoniot") is not None:
+    PLOT_COMMANDS["hugoniot"] = "eostool.cli.plot_hugoniot:hugoniot"
+
+VARIABLES = ("P", "u", "c", "s", "T")
+INPUTS = "MATERIAL_OR_FILE"
 
 
-def _range(ctx: click.Context, param: click.Parameter, text: str | None) -> tuple[float, float] | None:
-    if text is None:
-        return None
-    parts = text.split(":")
-    try:
-        lo, hi = (float(p) for p in parts)
-    except ValueError:
-        msg = f"expected MIN:MAX (two numbers, SI units), got {text!r}"
-        raise click.BadParameter(msg, ctx=ctx, param=param) from None
-    if not (lo > 0 and hi > lo):
-        msg = f"expected 0 < MIN < MAX (the axes are logarithmic), got {text!r}"
-        raise click.BadParameter(msg, ctx=ctx, param=param)
-    return lo, hi
+class PlotGroup(click.Group):
+    """The kinds of figure, imported lazily."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(PLOT_COMMANDS)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        target = PLOT_COMMANDS.get(cmd_name)
+        if target is None:
+            return None
+        module_name, attribute = target.split(":")
+        return getattr(importlib.import_module(module_name), attribute)
 
 
-def _values(ctx: click.Context, param: click.Parameter, text: str | None) -> list[float] | None:
-    if text is None:
-        return None
-    try:
-        values = [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        msg = f"expected numbers separated by commas, got {text!r}"
-        raise click.BadParameter(msg, ctx=ctx, param=param) from None
-    if not values or any(v < 0 for v in values):
-        msg = f"expected one or more non-negative numbers, got {text!r}"
-        raise click.BadParameter(msg, ctx=ctx, param=param)
-    return values
+@click.group(cls=PlotGroup)
+def plot() -> None:
+    """Draw figures of materials or table files, to PNG, SVG or PDF (type from the suffix).
+
+    \b
+    KIND is one of:
+      map        VAR as colours over (rho, T) (SESAME-style tables) or (rho, u) (any material)
+      isotherms  VAR against rho at chosen T (--T), or at chosen u (--u)
+      compare    inputs on shared axes, or --mode difference for (B - A)/|A|
+      findings   the points `eostool validate` flags, marked by check, on the table
+      coverage   the grid nodes in the (rho, T) and (rho, u) planes
+
+    Inputs are SWIFT material names or IDs (--table FILE gives a material's table), or table
+    files. Units are SI: rho kg/m^3, T K, u J/kg, P Pa, c m/s, s J/K/kg; ranges are MIN:MAX.
+    Without ranges a figure shows where the table holds physical values; floors and
+    placeholders are grey patches (maps) or a shaded band (curves).
+
+    \b
+    $ eostool plot map ANEOS_iron --var P --phase --flags -o iron_P.png
+    $ eostool plot isotherms HM80_ice.txt --material HM80_ice --u 1e5,1e6,1e7 -o ice.pdf
+    $ eostool plot compare Til_iron ANEOS_iron SESAME_iron --T 300,3000 -o irons.png
+    $ eostool plot findings tables/*.txt --out-dir figures/
+    """
 
 
+# --- shared parsing and output -----------------------------------------------------------------------
 def _levels(ctx: click.Context, param: click.Parameter, text: str | None) -> Any:
     if text is None:
         return None
@@ -75,23 +107,10 @@ def _levels(ctx: click.Context, param: click.Parameter, text: str | None) -> Any
     except ValueError:
         msg = f"expected a number of levels (N) or level values (V1,V2,...), got {text!r}"
         raise click.BadParameter(msg, ctx=ctx, param=param) from None
+    if not values or len(set(values)) != len(values) or not all(abs(v) < float("inf") for v in values):
+        msg = f"expected distinct, finite level values, got {text!r}"
+        raise click.BadParameter(msg, ctx=ctx, param=param)
     return values
-
-
-def _expand_directories(inputs: tuple[str, ...]) -> tuple[str, ...]:
-    """Inputs with each directory replaced by the table files in it (as validate and convert do)."""
-    expanded: list[str] = []
-    for name in inputs:
-        path = Path(name)
-        if path.is_dir():
-            found = table_files_in(path)
-            if not found:
-                msg = f"{name}: no table files in this directory"
-                raise click.BadParameter(msg, param_hint="MATERIAL_OR_FILE")
-            expanded += [str(p) for p in found]
-        else:
-            expanded.append(name)
-    return tuple(expanded)
 
 
 def _stem(name: str) -> str:
@@ -101,241 +120,324 @@ def _stem(name: str) -> str:
     return base
 
 
-def _outputs(
-    kind: str, inputs: tuple[str, ...], output: Path | None, out_dir: Path | None, fmt: str | None
+def _expand_directories(inputs: Sequence[str]) -> tuple[str, ...]:
+    """Inputs with each directory replaced by the table files in it (as validate and convert do)."""
+    expanded: list[str] = []
+    for name in inputs:
+        path = Path(name)
+        if path.is_dir():
+            found = table_files_in(path)
+            if not found:
+                msg = f"{name}: no table files in this directory"
+                raise click.BadParameter(msg, param_hint=INPUTS)
+            expanded += [str(p) for p in found]
+        else:
+            expanded.append(name)
+    return tuple(expanded)
+
+
+def jobs(
+    kind: str,
+    inputs: Sequence[str],
+    output: Path | None,
+    out_dir: Path | None,
+    fmt: str | None,
+    *,
+    together: bool,
 ) -> list[tuple[tuple[str, ...], Path]]:
-    """Pairs (inputs of one figure, its file)."""
+    """Pairs (inputs of one figure, its file): all inputs in one figure when ``together``, else one
+    figure per input (--out-dir). Existing files without --force are an error before any is drawn."""
+    inputs = _expand_directories(inputs)
     if (output is None) == (out_dir is None):
         raise click.UsageError("give -o FILE for one figure or --out-dir DIR for one per input")
-    if kind == "compare" and len(inputs) != 2:
-        msg = f"compare draws two inputs against each other; got {len(inputs)}"
-        raise click.UsageError(msg)
     if output is not None:
         if fmt is not None:
             raise click.BadParameter("with -o the suffix sets the type", param_hint="--format")
         if output.suffix.lower().lstrip(".") not in FIGURE_TYPES:
             msg = f"{output}: the suffix must be .png, .svg or .pdf"
             raise click.BadParameter(msg, param_hint="-o/--output")
-        if len(inputs) > 1 and kind not in ("compare", "coverage"):
+        if len(inputs) > 1 and not together:
             msg = f"{kind} draws one input per figure; give --out-dir DIR for {len(inputs)} inputs"
             raise click.UsageError(msg)
         return [(inputs, output)]
     fmt = fmt or "png"
     if kind == "compare":
-        groups = [inputs]
-        names = [f"{_stem(inputs[0])}_vs_{_stem(inputs[1])}_compare.{fmt}"]
-    else:
-        groups = [(name,) for name in inputs]
-        names = [f"{_stem(name)}_{kind}.{fmt}" for name in inputs]
+        return [(inputs, out_dir / f"{'_vs_'.join(_stem(n) for n in inputs)}_compare.{fmt}")]  # type: ignore[operator]
+    names = [f"{_stem(name)}_{kind}.{fmt}" for name in inputs]
     if len(set(names)) != len(names):
         raise click.UsageError("two inputs have the same name, so their figures would collide")
-    return [(group, out_dir / name) for group, name in zip(groups, names, strict=True)]
+    return [((name,), out_dir / file) for name, file in zip(inputs, names, strict=True)]  # type: ignore[operator]
 
 
-@click.command()
-@click.argument("kind", type=click.Choice(KINDS), metavar="KIND")
-@click.argument("inputs", nargs=-1, required=True, metavar="MATERIAL_OR_FILE...")
-@click.option(
-    "-o",
-    "--output",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    help="The figure file; its suffix (.png, .svg, .pdf) sets the type.",
-)
-@out_dir_option
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(FIGURE_TYPES),
-    default=None,
-    help="Figure type with --out-dir (default png).",
-)
-@click.option(
+def write_figures(
+    ctx: click.Context, planned: list[tuple[tuple[str, ...], Path]], draw: Callable[..., Any]
+) -> None:
+    """Draw ``draw(inputs)`` for each planned figure and save it (never overwriting without --force)."""
+    from eostool.plot import figures
+
+    params = ctx.params
+    existing = [str(path) for _, path in planned if path.exists()]
+    if existing and not params["force"]:
+        msg = f"{', '.join(existing)} {'exists' if len(existing) == 1 else 'exist'}; use --force to overwrite"
+        raise OutputExistsError(msg)
+    for group, path in planned:
+        fig = draw(group)
+        with figures.draw.styled(params.get("style")):
+            figures.save_figure(fig, path, dpi=params["dpi"], force=params["force"])
+        if not is_quiet(ctx):
+            click.echo(f"wrote {path}", err=True)
+
+
+def _source(ctx: click.Context, name: str) -> Any:
+    from eostool.plot import figures
+
+    params = ctx.params
+    return figures.resolve(
+        name, table=params.get("table"), material=params.get("material_name"), data_dir=params.get("data_dir")
+    )
+
+
+def _one_table(ctx: click.Context, inputs: Sequence[str]) -> None:
+    if ctx.params.get("table") is not None and len(inputs) != 1:
+        raise click.UsageError("--table gives the table of a single material input")
+
+
+def figure_options(func: Callable[..., Any]) -> Callable[..., Any]:
+    """The options every kind shares: outputs, size, style, title and how inputs are found."""
+    for option in reversed(
+        (
+            figure_output_option,
+            out_dir_option,
+            figure_format_option,
+            dpi_option,
+            figsize_option,
+            style_option,
+            title_option,
+            table_option,
+            material_option,
+            data_dir_option,
+            force_option,
+        )
+    ):
+        func = option(func)
+    return func
+
+
+var_option = click.option(
     "--var",
     type=click.Choice(VARIABLES),
-    default=None,
-    help="P (Pa, the default), u (J/kg), c (m/s), s (J/K/kg) or T (K).",
+    default="P",
+    show_default=True,
+    help="P (Pa), u (J/kg), c (m/s), s (J/K/kg) or T (K).",
 )
-@click.option(
+plane_option = click.option(
     "--plane",
     type=click.Choice(("rho-T", "rho-u")),
     default=None,
     help="Map over (rho, T) or (rho, u); default: (rho, T) for SESAME-style tables.",
 )
-@click.option("--rho-range", "rho_range", callback=_range, metavar="MIN:MAX", help="Density range, kg/m^3.")
-@click.option(
-    "--T-range",
-    "T_range",
-    callback=_range,
-    metavar="MIN:MAX",
-    help="Temperature range, K (the (rho, T) plane).",
-)
-@click.option(
-    "--u-range",
-    "u_range",
-    callback=_range,
-    metavar="MIN:MAX",
-    help="Specific internal energy range, J/kg (the (rho, u) plane).",
-)
-@click.option(
-    "--T",
-    "T_values",
-    callback=_values,
-    metavar="T[,T...]",
-    help="Isotherm temperatures, K (default: five of the table's).",
-)
-@click.option(
-    "--u",
-    "u_values",
-    callback=_values,
-    metavar="U[,U...]",
-    help="Curves at these specific internal energies, J/kg.",
-)
-@click.option(
+levels_option = click.option(
     "--levels",
     callback=_levels,
     metavar="N|V1,V2,...",
-    help="Contours: a number of levels, or their values (SI units).",
+    help="Contours: a number of levels, or values (SI units).",
 )
+inputs_argument = click.argument("inputs", nargs=-1, required=True, metavar=f"{INPUTS}...")
+
+
+# --- the kinds -----------------------------------------------------------------------------------------
+@plot.command("map")
+@inputs_argument
+@var_option
+@plane_option
+@rho_range_option
+@T_range_option
+@u_range_option
+@levels_option
+@resolution_option
+@click.option(
+    "--flags", is_flag=True, help="Hatch where SWIFT extrapolates, falls back to the lowest T, or floors."
+)
+@click.option("--phase", is_flag=True, help="Outline the two-phase region (flat or falling isotherms).")
+@click.option(
+    "--cold-curve/--no-cold-curve", default=True, show_default=True, help="The cold curve on (rho, u) maps."
+)
+@figure_options
+@click.pass_context
+def map_command(ctx: click.Context, inputs: tuple[str, ...], **o: Any) -> None:
+    """VAR as colours over (rho, T) or (rho, u), log axes and colours.
+
+    \b
+    $ eostool plot map ANEOS_iron --var P --phase --flags -o iron_P.png
+    $ eostool plot map Til_iron --var T --u-range 1e4:1e8 --levels 5 -o til_iron_T.svg
+    """
+    from eostool.plot import figures
+
+    _one_table(ctx, inputs)
+    if isinstance(o["levels"], list) and any(v <= 0 for v in o["levels"]):
+        raise click.BadParameter("level values must be positive on a log colour scale", param_hint="--levels")
+    keys = (
+        "plane",
+        "rho_range",
+        "T_range",
+        "u_range",
+        "levels",
+        "flags",
+        "phase",
+        "title",
+        "figsize",
+        "style",
+    )
+    options = {k: o[k] for k in keys} | ({} if o["resolution"] is None else {"resolution": o["resolution"]})
+    planned = jobs("map", inputs, o["output"], o["out_dir"], o["fmt"], together=False)
+    write_figures(
+        ctx,
+        planned,
+        lambda group: figures.map_figure(
+            _source(ctx, group[0]), o["var"], cold_curve=o["cold_curve"], **options
+        ),
+    )
+
+
+@plot.command("isotherms")
+@inputs_argument
+@var_option
+@T_values_option
+@u_values_option
+@rho_range_option
+@yscale_option
+@resolution_option
+@figure_options
+@click.pass_context
+def isotherms_command(ctx: click.Context, inputs: tuple[str, ...], **o: Any) -> None:
+    """VAR against rho at temperatures T (K) or internal energies u (J/kg).
+
+    \b
+    $ eostool plot isotherms SESAME_water --var P -o water.png
+    $ eostool plot isotherms HM80_ice.txt --material HM80_ice --u 1e5,1e6,1e7 -o ice.pdf
+    """
+    from eostool.plot import figures
+
+    _one_table(ctx, inputs)
+    if o["T_values"] is not None and o["u_values"] is not None:
+        raise click.UsageError("give temperatures (--T) or internal energies (--u), not both")
+    options = _curve_options(o)
+    planned = jobs("isotherms", inputs, o["output"], o["out_dir"], o["fmt"], together=False)
+    write_figures(ctx, planned, lambda group: figures.isotherms_figure(_source(ctx, group[0]), **options))
+
+
+def _curve_options(o: dict[str, Any]) -> dict[str, Any]:
+    keys = ("var", "rho_range", "yscale", "title", "figsize", "style")
+    options = {k: o[k] for k in keys} | {"T": o["T_values"], "u": o["u_values"]}
+    return options | ({} if o["resolution"] is None else {"resolution": o["resolution"]})
+
+
+@plot.command("compare")
+@inputs_argument
+@var_option
 @click.option(
     "--mode",
     type=click.Choice(("overlay", "difference")),
-    default=None,
-    help="compare: curves of both on one axes, or the map of (B - A)/|A|.",
-)
-@click.option(
-    "--resolution",
-    type=click.IntRange(8, 2000),
-    default=None,
-    help="Points per axis where values are evaluated (default 160 for maps).",
-)
-@click.option("--title", default=None, help="Figure title (default: says what is drawn).")
-@click.option(
-    "--dpi",
-    type=click.IntRange(10, 1200),
-    default=100,
+    default="overlay",
     show_default=True,
-    help="Resolution of PNG figures (and of the rasterised maps in SVG and PDF).",
+    help="Curves of every input on shared axes, or the map of (B - A)/|A| of two.",
 )
-@table_option
-@material_option
-@data_dir_option
-@force_option
+@T_values_option
+@u_values_option
+@rho_range_option
+@yscale_option
+@plane_option
+@T_range_option
+@u_range_option
+@levels_option
+@resolution_option
+@figure_options
 @click.pass_context
-def plot(
-    ctx: click.Context,
-    kind: str,
-    inputs: tuple[str, ...],
-    output: Path | None,
-    out_dir: Path | None,
-    fmt: str | None,
-    table: Path | None,
-    material_name: str | None,
-    data_dir: Path | None,
-    force: bool,
-    title: str | None,
-    dpi: int,
-    **options: Any,
-) -> None:
-    """Draw a KIND figure of materials or table files, to PNG, SVG or PDF (from the suffix).
+def compare_command(ctx: click.Context, inputs: tuple[str, ...], **o: Any) -> None:
+    """Any number of inputs on shared axes (overlay), or B against A (--mode difference).
 
     \b
-    KIND is one of:
-      map        VAR as colours over (rho, T) (SESAME-style tables) or (rho, u) (any material)
-      isotherms  VAR against rho at chosen T (--T), or at chosen u (--u)
-      compare    two inputs: curves on one axes, or --mode difference for (B - A)/|A|
-      findings   the points `eostool validate` flags, marked by check, on the table
-      coverage   the grid nodes in the (rho, T) and (rho, u) planes
+    $ eostool plot compare Til_iron ANEOS_iron SESAME_iron --T 300,3000,1e4 -o irons.png
+    $ eostool plot compare Til_water water.txt --mode difference --var P -o diff.png
+    """
+    from eostool.plot import figures
 
-    Inputs are SWIFT material names or IDs (--table FILE gives a material's table), or table
-    files. Units are SI: rho kg/m^3, T K, u J/kg, P Pa, c m/s, s J/K/kg; ranges are MIN:MAX.
+    overlay, difference = ("T_values", "u_values", "yscale"), ("plane", "T_range", "u_range", "levels")
+    wrong = [k for k in (difference if o["mode"] == "overlay" else overlay) if o[k] not in (None, "log")]
+    if wrong:
+        flags = ", ".join("--" + k.replace("_values", "").replace("_", "-") for k in wrong)
+        msg = f"{flags}: not used by plot compare --mode {o['mode']}"
+        raise click.UsageError(msg)
+    if o["mode"] == "overlay":
+        options = _curve_options(o) | {"mode": "overlay"}
+    else:
+        keys = (
+            "var",
+            "mode",
+            "plane",
+            "rho_range",
+            "T_range",
+            "u_range",
+            "levels",
+            "title",
+            "figsize",
+            "style",
+        )
+        options = {k: o[k] for k in keys} | (
+            {} if o["resolution"] is None else {"resolution": o["resolution"]}
+        )
+    if o["mode"] == "difference" and len(inputs) != 2:
+        msg = f"--mode difference draws B against A: give two inputs, not {len(inputs)}"
+        raise click.UsageError(msg)
+    planned = jobs("compare", inputs, o["output"], o["out_dir"], o["fmt"], together=True)
+    write_figures(
+        ctx, planned, lambda group: figures.compare_figure(*(_source(ctx, n) for n in group), **options)
+    )
+
+
+@plot.command("findings")
+@inputs_argument
+@var_option
+@rho_range_option
+@T_range_option
+@u_range_option
+@figure_options
+@click.pass_context
+def findings_command(ctx: click.Context, inputs: tuple[str, ...], **o: Any) -> None:
+    """The points `eostool validate` flags, marked by check on the table; file-wide findings as text.
 
     \b
-    $ eostool plot map SESAME_iron_2140.txt --var P --levels 6 -o iron_P.png
-    $ eostool plot map Til_iron --var T --u-range 1e4:1e8 -o til_iron_T.svg
-    $ eostool plot isotherms HM80_ice.txt --material HM80_ice --u 1e5,1e6,1e7 -o ice.pdf
-    $ eostool plot compare Til_iron Til_granite --u 1e6 -o iron_granite.png
+    $ eostool plot findings CD21_HHe.txt -o cd21.png
     $ eostool plot findings tables/*.txt --out-dir figures/
     """
     from eostool.plot import figures
 
-    given = {name for name, value in options.items() if value is not None}
-    if kind == "compare":
-        options["mode"] = options["mode"] or "overlay"
-    elif options["mode"] is not None:
-        raise click.UsageError("--mode applies to plot compare")
-    key = f"compare-{options['mode']}" if kind == "compare" else kind
-    misplaced = sorted(given - APPLIES[key] - {"mode"})
-    options["var"] = options["var"] or "P"
-    if misplaced:
-        flags = ", ".join("--" + m.replace("_values", "").replace("_", "-") for m in misplaced)
-        what = f"compare --mode {options['mode']}" if kind == "compare" else kind
-        msg = f"{flags}: not used by plot {what}"
-        raise click.UsageError(msg)
-    if table is not None and len(inputs) != 1:
-        raise click.UsageError("--table gives the table of a single material input")
-    levels = options.get("levels")
-    if isinstance(levels, list) and any(v <= 0 for v in levels) and options["mode"] != "difference":
-        msg = "level values must be positive on a log colour scale"
-        raise click.BadParameter(msg, param_hint="--levels")
-    if options.get("T_values") is not None and options.get("u_values") is not None:
-        raise click.UsageError("give temperatures (--T) or internal energies (--u), not both")
-    inputs = _expand_directories(inputs)
-    jobs = _outputs(kind, inputs, output, out_dir, fmt)
-    existing = [str(path) for _, path in jobs if path.exists()]
-    if existing and not force:
-        msg = f"{', '.join(existing)} {'exists' if len(existing) == 1 else 'exist'}; use --force to overwrite"
-        raise OutputExistsError(msg)
-    for group, path in jobs:
-        if kind == "findings":
-            fig = figures.findings_figure(
-                group[0],
-                var=options["var"],
-                material=material_name,
-                table=table,
-                data_dir=data_dir,
-                title=title,
-                **_ranges(options),
-            )
-        else:
-            sources = [
-                figures.resolve(name, table=table, material=material_name, data_dir=data_dir)
-                for name in group
-            ]
-            fig = _draw(figures, kind, sources, title, options)
-        figures.save_figure(fig, path, dpi=dpi, force=force)
-        if not is_quiet(ctx):
-            click.echo(f"wrote {path}", err=True)
+    _one_table(ctx, inputs)
+    keys = ("var", "rho_range", "T_range", "u_range", "title", "figsize", "style", "table", "data_dir")
+    options = {k: o[k] for k in keys} | {"material": o["material_name"]}
+    planned = jobs("findings", inputs, o["output"], o["out_dir"], o["fmt"], together=False)
+    write_figures(ctx, planned, lambda group: figures.findings_figure(group[0], **options))
 
 
-def _ranges(options: dict[str, Any]) -> dict[str, Any]:
-    return {k: options[k] for k in ("rho_range", "T_range", "u_range")}
+@plot.command("coverage")
+@inputs_argument
+@rho_range_option
+@T_range_option
+@u_range_option
+@figure_options
+@click.pass_context
+def coverage_command(ctx: click.Context, inputs: tuple[str, ...], **o: Any) -> None:
+    """Where the grid nodes of one or more tables lie in (rho, T) and (rho, u); placeholders set apart.
 
+    \b
+    $ eostool plot coverage ANEOS_iron_S20.txt.gz ANEOS_forsterite_S19.txt.gz -o aneos.png
+    $ eostool plot coverage tables/ --out-dir figures/ --format svg
+    """
+    from eostool.plot import figures
 
-def _draw(figures: Any, kind: str, sources: list[Any], title: str | None, options: dict[str, Any]) -> Any:
-    ranges = _ranges(options)
-    curves = {"T": options["T_values"], "u": options["u_values"], "rho_range": ranges["rho_range"]}
-    evaluated = {} if options["resolution"] is None else {"resolution": options["resolution"]}
-    if kind == "map":
-        return figures.map_figure(
-            sources[0],
-            options["var"],
-            plane=options["plane"],
-            levels=options["levels"],
-            title=title,
-            **ranges,
-            **evaluated,
-        )
-    if kind == "isotherms":
-        return figures.isotherms_figure(sources[0], options["var"], title=title, **curves, **evaluated)
-    if kind == "compare":
-        mode = options["mode"]
-        extra = (
-            {"plane": options["plane"], "levels": options["levels"], **ranges}
-            if mode == "difference"
-            else curves
-        )
-        return figures.compare_figure(
-            sources[0], sources[1], options["var"], mode=mode, title=title, **extra, **evaluated
-        )
-    return figures.coverage_figure(*sources, title=title, **ranges)
+    _one_table(ctx, inputs)
+    options = {k: o[k] for k in ("rho_range", "T_range", "u_range", "title", "figsize", "style")}
+    planned = jobs("coverage", inputs, o["output"], o["out_dir"], o["fmt"], together=True)
+    write_figures(
+        ctx, planned, lambda group: figures.coverage_figure(*(_source(ctx, n) for n in group), **options)
+    )

@@ -8,20 +8,20 @@ c m/s, s J/K/kg). Planes are ``"rho-T"`` and ``"rho-u"``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from pathlib import Path
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from eostool import api, materials
-from eostool.api import DEFAULT_PRECISION
 from eostool.eos.base import EoS
-from eostool.errors import EosToolError, MaterialError, TableNotFoundError, UnsupportedError
-from eostool.fetch.datadir import find_table
+from eostool.errors import UnsupportedError
 from eostool.model import FloatArray, HM80Table, SesameTable
+from eostool.plot import regions
+from eostool.plot.sources import PlotError, PlotSource, resolve, table_file
+
+__all__ = ["PlotError", "PlotSource", "resolve", "table_file"]  # re-exported: the figures use them
 
 Range = tuple[float, float] | None
 Window = tuple[float, float, float, float]  # rho_min, rho_max, y_min, y_max
@@ -31,6 +31,8 @@ RHO_U = "rho-u"
 PLANES = (RHO_T, RHO_U)
 VARIABLES = ("P", "u", "c", "s", "T")
 DEFAULT_RESOLUTION = 160
+MAX_DECADES = 60  #: the widest range a log axis is asked to show
+MAX_LEVELS = 50  #: more contour lines than this are unreadable: refused
 
 #: Windows for models without a table: wide enough for planetary conditions.
 ANALYTIC_RHO = (1e1, 3e4)
@@ -43,122 +45,6 @@ RHO_T_METHODS = {
     "u": "internal_energy_from_temperature",
     "s": "entropy_from_temperature",
 }
-
-
-class PlotError(EosToolError):
-    """A figure that cannot be drawn as asked: a range outside the table, a variable it lacks, ..."""
-
-
-# --- sources -----------------------------------------------------------------------------------
-@dataclass(eq=False)
-class PlotSource:
-    """What a figure draws: a label, the table (if any) and the EoS that evaluates it (built lazily)."""
-
-    label: str
-    table: SesameTable | HM80Table | None = None
-    material: str | None = None
-    _eos: EoS | None = None
-    _build: Callable[[], EoS] | None = field(default=None, repr=False)
-
-    @property
-    def eos(self) -> EoS:
-        """The evaluation core for this source (built on first use)."""
-        if self._eos is None:
-            self._eos = self._build() if self._build is not None else _eos_of_table(self)
-        return self._eos
-
-
-def _eos_of_table(src: PlotSource) -> EoS:
-    if isinstance(src.table, SesameTable):
-        from eostool.eos.sesame import Sesame
-
-        return Sesame(src.table, precision=DEFAULT_PRECISION)
-    if isinstance(src.table, HM80Table):
-        from eostool.eos.hm80 import HM80
-
-        if src.material is None:
-            msg = (
-                f"{src.label}: cannot tell which HM80 material this is (its sound speed depends "
-                "on it); give the material, e.g. --material HM80_ice"
-            )
-            raise MaterialError(msg)
-        return HM80(src.table, src.material, precision=DEFAULT_PRECISION)
-    msg = f"{src.label}: nothing to evaluate"
-    raise PlotError(msg)
-
-
-def _table_of_eos(eos: EoS) -> SesameTable | HM80Table | None:
-    for name in ("table", "_table"):
-        found = getattr(eos, name, None)
-        if isinstance(found, SesameTable | HM80Table):
-            return found
-    return None
-
-
-def _as_table(loaded: Any, path: Path) -> SesameTable | HM80Table:
-    if isinstance(loaded, SesameTable | HM80Table):
-        return loaded
-    to_sesame = getattr(loaded, "to_sesame_table", None)
-    if callable(to_sesame):
-        return to_sesame()
-    msg = f"{path}: eostool cannot plot a table of type {type(loaded).__name__}"
-    raise PlotError(msg)
-
-
-def resolve(
-    source: Any,
-    *,
-    table: str | Path | None = None,
-    material: str | None = None,
-    data_dir: str | Path | None = None,
-) -> PlotSource:
-    """A :class:`PlotSource` from an EoS, a table, a file path or a material name (or ID).
-
-    ``table`` is the table (or Tillotson parameter) file for a material name; ``material`` names the
-    material an existing file holds when its name and header do not say (HM80 sound speeds need it).
-    """
-    if isinstance(source, PlotSource):
-        return source
-    if isinstance(source, SesameTable | HM80Table):
-        return PlotSource(source.material or type(source).__name__, source, source.material)
-    if isinstance(source, EoS):
-        return PlotSource(source.name, _table_of_eos(source), source.name, _eos=source)
-    if table is None and Path(str(source)).is_file():
-        path = Path(source)
-        loaded = _as_table(api.load_table(path), path)
-
-        def build() -> EoS:
-            if material is not None:
-                return api.material(material, table=path, data_dir=data_dir)
-            return api.material(path)
-
-        return PlotSource(path.name, loaded, material or loaded.material, _build=build)
-    eos = api.material(source, table=table, data_dir=data_dir)
-    return PlotSource(eos.name, _table_of_eos(eos), eos.name, _eos=eos)
-
-
-def table_file(source: Any, table: str | Path | None = None, data_dir: str | Path | None = None) -> Path:
-    """The file behind a table source: ``table`` if given, the path itself, or the table of a
-    material name in the data directory (else TableNotFoundError, saying how to get it)."""
-    if table is not None:
-        return Path(table)
-    if isinstance(source, str | Path) and Path(source).is_file():
-        return Path(source)
-    if not isinstance(source, str | int | Path):
-        msg = "findings needs a table file to validate, or a report"
-        raise PlotError(msg)
-    info = materials.lookup(str(source))
-    found = find_table(info, data_dir)
-    if found is None:
-        if not info.needs_file:
-            msg = f"{info.name} is a model without a table: there is no file to validate"
-            raise UnsupportedError(msg)
-        msg = (
-            f"no table for {info.name} in the data directory; run `eostool fetch {info.name}` "
-            "or give --table FILE"
-        )
-        raise TableNotFoundError(msg)
-    return found
 
 
 # --- checks ------------------------------------------------------------------------------------
@@ -176,6 +62,10 @@ def check_range(name: str, value: Range) -> Range:
     lo, hi = float(value[0]), float(value[1])
     if not (np.isfinite(lo) and np.isfinite(hi)) or lo <= 0 or hi <= lo:
         msg = f"{name} range {lo:g}:{hi:g} must be two positive numbers, min < max (log axes)"
+        raise PlotError(msg)
+    if np.log10(hi / lo) > MAX_DECADES or lo < 1e-150 or hi > 1e150:
+        decades = np.log10(hi / lo)
+        msg = f"{name} range {lo:g}:{hi:g} spans {decades:.0f} decades; a figure shows at most {MAX_DECADES}"
         raise PlotError(msg)
     return lo, hi
 
@@ -295,6 +185,11 @@ def node_window(x: FloatArray, y: FloatArray, rho_range: Range, y_range: Range) 
 def evaluate(eos: EoS, var: str, plane: str, rho: ArrayLike, y: ArrayLike) -> FloatArray:
     """``var`` from the evaluation core at (rho, T) or (rho, u) points (broadcast together)."""
     methods = RHO_T_METHODS if plane == RHO_T else RHO_U_METHODS
+    if plane == RHO_T and var == "c" and "u" in getattr(eos, "quantities_rho_T", ()):
+        # c over (rho, T): SWIFT's c(rho, u) at u(rho, T), as a particle at that state would get it
+        with np.errstate(all="ignore"):
+            u = np.asarray(eos.internal_energy_from_temperature(rho, y), dtype=np.float64)
+            return np.asarray(eos.sound_speed(np.broadcast_to(rho, u.shape), u), dtype=np.float64)
     if var not in methods:
         pair = "(rho, T)" if plane == RHO_T else "(rho, u)"
         msg = f"{eos.name}: {var} is not evaluated from {pair}; choose one of {', '.join(methods)}"
@@ -363,12 +258,18 @@ def contour_levels(
     """Contour values: given ones as they are, or ``levels`` of them inside (vmin, vmax), at powers of
     ten when the range holds enough decades (else evenly spaced, in log when ``log``)."""
     if not isinstance(levels, int | np.integer):
-        chosen = np.sort(np.asarray(levels, dtype=np.float64))
+        chosen = np.unique(np.asarray(levels, dtype=np.float64))
+        if chosen.size > MAX_LEVELS or not np.all(np.isfinite(chosen)):
+            msg = f"contour levels must be finite and at most {MAX_LEVELS}"
+            raise PlotError(msg)
         if log and np.any(chosen <= 0):
             raise PlotError("contour levels on a log colour scale must be positive")
         return chosen
     if levels < 1:
         raise PlotError("the number of contour levels must be at least 1")
+    if levels > MAX_LEVELS:
+        msg = f"{levels} contour levels are more than {MAX_LEVELS}; give fewer"
+        raise PlotError(msg)
     if not log:
         return np.linspace(vmin, vmax, int(levels) + 2)[1:-1]
     decades = 10.0 ** np.arange(np.ceil(np.log10(vmin)), np.floor(np.log10(vmax)) + 1)
@@ -404,6 +305,16 @@ def curve_kind(src: PlotSource, T: Sequence[float] | None, u: Sequence[float] | 
     if u is not None:
         return "u"
     return "T" if isinstance(src.table, SesameTable) else "u"
+
+
+def default_curve_values(src: PlotSource, kind: str, nodes: FloatArray) -> list[float]:
+    """Round temperatures (or energies) spanning the table's default window (see
+    :func:`eostool.plot.regions.round_values`), each moved onto a node within 0.5 %."""
+    values = table_values(src.table, RHO_T if kind == "T" else RHO_U, "P")
+    x_nodes = table_nodes(src.table, RHO_T if kind == "T" else RHO_U)[0]  # type: ignore[index]
+    cols = regions.default_node_window(x_nodes, nodes, values)[1] if values is not None else nodes > 0
+    span = nodes[cols & (nodes > 0)]
+    return regions.snap_to_nodes(regions.round_values(float(span.min()), float(span.max())), nodes)
 
 
 def pick_nodes(values: FloatArray, count: int = 5) -> list[float]:
@@ -447,7 +358,10 @@ def curves(
         if not keep.any():
             msg = f"{src.label}: no table nodes in the rho range {rho_range}"
             raise PlotError(msg)
-        chosen = pick_nodes(y_nodes) if chosen is None else chosen
+        if rho_range is None and tabulated is not None:
+            keep &= regions.default_node_window(rho_nodes, y_nodes, tabulated)[0]
+        if chosen is None:
+            chosen = default_curve_values(src, kind, y_nodes)
         rho = rho_nodes[keep]
     else:
         if chosen is None:

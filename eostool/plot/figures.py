@@ -3,8 +3,13 @@
 Every function returns a :class:`matplotlib.figure.Figure` (no pyplot, no global state, headless) and
 takes its inputs as EoS objects (``eostool.material(...)``), tables (``SesameTable``, ``HM80Table``),
 file paths or material names; :func:`save_figure` writes one to PNG, SVG or PDF. What is drawn is
-computed in :mod:`eostool.plot.data`; this is the only module of eostool that imports matplotlib.
-Units are SI: rho in kg/m^3, T in K, u in J/kg, P in Pa, c in m/s, s in J/K/kg.
+computed in :mod:`eostool.plot.data` and :mod:`eostool.plot.regions`; only this package imports
+matplotlib. Units are SI: rho in kg/m^3, T in K, u in J/kg, P in Pa, c in m/s, s in J/K/kg.
+
+By default a map shows the region where the table holds physical values (see
+:func:`eostool.plot.regions.default_node_window`); floors, placeholders, values <= 0 and NaN are
+patches of their own outside the colour scale. ``flags`` hatches the regions SWIFT treats specially,
+``phase`` outlines the two-phase region, and (rho, u) maps draw the cold curve.
 
 >>> from eostool import plot
 >>> fig = plot.map_figure("Til_iron", "P", u_range=(1e4, 1e8))  # doctest: +SKIP
@@ -13,21 +18,18 @@ Units are SI: rho in kg/m^3, T in K, u in J/kg, P in Pa, c in m/s, s in J/K/kg.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib import colormaps, patheffects
-from matplotlib.colors import ListedColormap, LogNorm, Normalize, SymLogNorm
+from matplotlib.colors import SymLogNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import SymmetricalLogLocator
 
-from eostool.files import atomic_path
 from eostool.model import SesameTable
-from eostool.plot import data
+from eostool.plot import data, draw, regions
 from eostool.plot.data import (
     DEFAULT_RESOLUTION,
     PLANES,
@@ -39,17 +41,20 @@ from eostool.plot.data import (
     PlotError,
     PlotSource,
     Range,
-    Window,
     coverage_points,
     curves,
     resolve,
 )
+from eostool.plot.diagnostics import coverage_figure, findings_figure
+from eostool.plot.draw import DEFAULT_DPI, FIGURE_TYPES, LABELS, NAMES, figure_type, log_norm, save_figure
 
 __all__ = [
+    "DEFAULT_DPI",
     "FIGURE_TYPES",
     "LABELS",
     "PLANES",
     "VARIABLES",
+    "YSCALES",
     "Curve",
     "PlotError",
     "PlotSource",
@@ -60,189 +65,27 @@ __all__ = [
     "figure_type",
     "findings_figure",
     "isotherms_figure",
+    "log_norm",
     "map_figure",
     "resolve",
     "save_figure",
 ]
 
-FIGURE_TYPES = ("png", "svg", "pdf")
-DEFAULT_DPI = 100
-
-#: Axis and colour-bar labels, with SI units (matplotlib mathtext).
-LABELS = {
-    "rho": r"density $\rho$ (kg m$^{-3}$)",
-    "T": r"temperature $T$ (K)",
-    "u": r"specific internal energy $u$ (J kg$^{-1}$)",
-    "P": r"pressure $P$ (Pa)",
-    "c": r"sound speed $c$ (m s$^{-1}$)",
-    "s": r"specific entropy $s$ (J K$^{-1}$ kg$^{-1}$)",
-}
-NAMES = {
-    "P": "pressure",
-    "u": "specific internal energy",
-    "c": "sound speed",
-    "s": "specific entropy",
-    "T": "temperature",
-}
-UNITS = {"T": "K", "u": r"J kg$^{-1}$"}
-
-NONPOSITIVE_COLOUR = "0.62"  # grey: in none of the colour maps used for values
-NONFINITE_COLOUR = "tab:red"
-FINDINGS_NONPOSITIVE_COLOUR = "#c6dbef"  # pale blue under the grey findings map
-MARKERS = ("o", "s", "^", "v", "D", "P", "X", "*", "<", ">")
+logger = logging.getLogger("eostool")
+YSCALES = ("log", "symlog", "linear")
+LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
+MARKERS = ("o", "s", "^", "D", "v")
+BAND_COLOUR = "0.88"
 
 
-# --- shared drawing --------------------------------------------------------------------------------
-def _num(value: float) -> str:
-    """A number for a label: plain when short, else mantissa x 10^exponent (mathtext)."""
-    if value == 0 or not np.isfinite(value):
-        return f"{value:g}"
-    if 1e-2 <= abs(value) < 1e4:
-        return f"{value:.4g}"
-    mantissa, exponent = f"{value:.2e}".split("e")
-    mantissa = mantissa.rstrip("0").rstrip(".")
-    power = rf"10^{{{int(exponent)}}}"
-    return f"${power}$" if mantissa == "1" else rf"${mantissa}\times{power}$"
-
-
-def _new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
-    return Figure(figsize=(width, height), layout="constrained")
-
-
-def log_norm(positive: FloatArray) -> tuple[LogNorm, str]:
-    """The log colour scale of positive values (see :func:`eostool.plot.data.colour_range`), and
-    which ends the colour bar extends past."""
-    lo, hi, extend = data.colour_range(positive)
-    return LogNorm(lo, hi), extend
-
-
-def _symlog_ticks(linthresh: float, top: float) -> list[float]:
-    """Colour-bar ticks of a symmetric log scale: 0 and the decades above the linear band."""
-    decades = 10.0 ** np.arange(np.floor(np.log10(linthresh)) + 1, np.floor(np.log10(top)) + 1)
-    return [*(-decades[::-1]), 0.0, *decades]
-
-
-def _draw_mesh(
-    fig: Figure,
-    ax: Any,
-    x: FloatArray,
-    y: FloatArray,
-    values: FloatArray,
-    *,
-    label: str,
-    var: str = "values",
-    cmap: Any = "viridis",
-    norm: Normalize | None = None,
-    levels: int | Sequence[float] | None = None,
-    nonpositive_colour: str = NONPOSITIVE_COLOUR,
-    nonfinite_label: str = "NaN or inf",
-    nonfinite_colour: str = NONFINITE_COLOUR,
-    extend: str = "neither",
-) -> list[Any]:
-    """Draw ``values`` (shape (len(x), len(y))) as cells around the nodes, with a colour bar.
-
-    With the default log colour scale non-positive values get a colour and legend entry of their own;
-    non-finite values always do. Returns the legend handles. Gids: "values", "nonpositive",
-    "nonfinite", "contours".
-    """
-    finite = np.isfinite(values)
-    shown = finite & (values > 0) if norm is None else finite
-    if norm is None:
-        norm, extend = log_norm(values[shown])
-    ex, ey = data.edges(x), data.edges(y)
-    mesh = ax.pcolormesh(ex, ey, np.ma.masked_where(~shown, values).T, cmap=cmap, norm=norm, rasterized=True)
-    mesh.set_gid("values")
-    bar = fig.colorbar(mesh, ax=ax, label=label, extend=extend)
-    if isinstance(norm, SymLogNorm):
-        bar.set_ticks(_symlog_ticks(norm.linthresh, norm.vmax))
-    handles = []
-    layers = [
-        (finite & ~shown, nonpositive_colour, "nonpositive", f"${var}$ ≤ 0"),
-        (~finite, nonfinite_colour, "nonfinite", nonfinite_label),
-    ]
-    for mask, colour, gid, text in layers:
-        if mask.any():
-            layer = ax.pcolormesh(
-                ex,
-                ey,
-                np.ma.masked_where(~mask, np.zeros(values.shape)).T,
-                cmap=ListedColormap([colour]),
-                rasterized=True,
-            )
-            layer.set_gid(gid)
-            handles.append(Patch(facecolor=colour, label=f"{text} ({int(mask.sum())} points)"))
-    if levels is not None:
-        _draw_contours(ax, x, y, np.ma.masked_where(~shown, values), norm, levels)
-    return handles
-
-
-def _draw_contours(
-    ax: Any,
-    x: FloatArray,
-    y: FloatArray,
-    masked: np.ma.MaskedArray,
-    norm: Normalize,
-    levels: int | Sequence[float],
-) -> None:
-    # white lines with a dark edge read on every colour of the map
-    halo = [patheffects.withStroke(linewidth=2.0, foreground="0.15")]
-    chosen = data.contour_levels(norm.vmin, norm.vmax, levels, log=isinstance(norm, LogNorm))
-    contours = ax.contour(x, y, masked.T, levels=chosen, colors="white", linewidths=0.8)
-    contours.set(path_effects=halo)
-    contours.set_gid("contours")
-    for label in ax.clabel(contours, fontsize=8, fmt=_num, colors="black"):
-        label.set_path_effects([patheffects.withStroke(linewidth=2.0, foreground="white")])
-
-
-def _draw_extent(
-    ax: Any, table: Any, plane: str, y_floor: float, ls: str = "--", label: str = "table grid extent"
-) -> list[Any]:
-    """Outline the table's grid on an evaluated figure (gid "extent"); returns the legend handle.
-
-    In (rho, u) a SESAME-style grid covers the band between its lowest and highest isotherms."""
-    if isinstance(table, SesameTable) and plane == RHO_U:
-        rho = np.asarray(table.rho)
-        keep = rho > 0
-        lower = np.maximum(np.asarray(table.u)[keep, 0], y_floor)
-        upper = np.maximum(np.asarray(table.u)[keep, -1], y_floor)
-        xs = np.concatenate([rho[keep], rho[keep][::-1], rho[keep][:1]])
-        ys = np.concatenate([lower, upper[::-1], lower[:1]])
-    else:
-        ext = data.extent(table, plane)
-        if ext is None:
-            return []
-        xs = np.array([ext[0], ext[1], ext[1], ext[0], ext[0]])
-        ys = np.array([ext[2], ext[2], ext[3], ext[3], ext[2]])
-    ax.plot(xs, ys, color="white", lw=2.4, gid="extent-halo")
-    ax.plot(xs, ys, color="black", lw=1.2, ls=ls, gid="extent")
-    return [Line2D([], [], color="black", ls=ls, lw=1.2, label=label)]
-
-
-def _log_axes(ax: Any, plane: str, win: Window | None = None) -> None:
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(LABELS["rho"])
-    ax.set_ylabel(LABELS[data.y_name(plane)])
-    if win is not None:
-        ax.set_xlim(win[0], win[1])
-        ax.set_ylim(win[2], win[3])
-
-
-def _legend_below(ax: Any, handles: list[Any], ncols: int = 2) -> None:
-    if handles:
-        ax.legend(
-            handles=handles,
-            loc="upper center",
-            bbox_to_anchor=(0.5, -0.13),
-            ncols=ncols,
-            fontsize="small",
-            frameon=False,
-        )
-
-
-def _text_entry(text: str) -> Patch:
-    """A legend line with no symbol, for notes."""
-    return Patch(facecolor="none", edgecolor="none", label=text)
+def floor_of(src: PlotSource, var: str) -> float | None:
+    """The floor a source's ``var`` is held at: Tillotson's P_min, or a table's repeated minimum."""
+    params = getattr(src._eos, "params", None) if src._eos is not None else None
+    if var == "P" and params is not None and hasattr(params, "P_min") and params.P_min > 0:
+        return float(params.P_min)
+    if src.table is not None and var in ("P", "u", "c", "s", "T") and hasattr(src.table, var):
+        return regions.floor_value(np.asarray(getattr(src.table, var), dtype=np.float64))
+    return None
 
 
 # --- map -------------------------------------------------------------------------------------------
@@ -257,99 +100,265 @@ def map_figure(
     levels: int | Sequence[float] | None = None,
     title: str | None = None,
     resolution: int = DEFAULT_RESOLUTION,
+    flags: bool = False,
+    phase: bool = False,
+    cold_curve: bool = True,
+    figsize: Sequence[float] | None = None,
+    style: str | None = None,
 ) -> Figure:
     """A colour map of ``var`` (P, u, c, s or T) over (rho, T) or (rho, u): log axes, log colours.
 
     SESAME-style tables are drawn from their own nodes in (rho, T) (their default plane), HM80 tables
-    from theirs in (rho, u) for P and T. Anything else is evaluated by the core on a ``resolution`` x
-    ``resolution`` log grid, with the table's grid extent outlined. Non-positive values are grey,
-    NaN/inf red, each with a legend entry. ``levels`` (a count, or values) adds contours.
+    from theirs in (rho, u) for P and T; anything else is evaluated by the core on a ``resolution``
+    x ``resolution`` log grid, with the table's grid extent outlined. Without ranges the window is
+    where the table holds physical values. ``levels`` (a count, or values) adds labelled contours;
+    ``flags`` hatches SWIFT's special regions; ``phase`` outlines the two-phase region; ``cold_curve``
+    draws the cold curve on (rho, u) maps.
     """
-    src = resolve(source)
-    data.check_var(var)
-    plane = data.choose_plane(src, var, plane, T_range, u_range)
-    y_range = T_range if plane == RHO_T else u_range
-    fig = _new_figure()
-    ax = fig.add_subplot()
-    tabulated = data.table_values(src.table, plane, var)
-    if tabulated is not None:
-        nodes_x, nodes_y = data.table_nodes(src.table, plane)  # type: ignore[misc]
-        x, y, values = data.select_nodes(
-            src.label, nodes_x, nodes_y, tabulated, rho_range, y_range, data.y_name(plane)
+    title = draw.check_title(title)
+    with draw.styled(style):
+        src = resolve(source)
+        data.check_var(var)
+        plane = data.choose_plane(src, var, plane, T_range, u_range)
+        y_range = T_range if plane == RHO_T else u_range
+        fig = draw.new_figure(figsize)
+        fig.eostool_style = style  # type: ignore[attr-defined]
+        ax = fig.add_subplot()
+        grid = _map_grid(src, var, plane, rho_range, y_range, resolution)
+        handles, masked = draw.draw_mesh(
+            fig, ax, grid.x, grid.y, grid.values, label=LABELS[var], var=var, floor=floor_of(src, var)
         )
-        win = data.node_window(x, y, rho_range, y_range)
-        how = "table nodes"
-    else:
-        win = data.window(src, plane, rho_range, y_range)
-        x = np.geomspace(win[0], win[1], resolution)
-        y = np.geomspace(win[2], win[3], resolution)
-        values = data.evaluate(src.eos, var, plane, x[:, None], y[None, :])
-        how = "evaluated"
-    handles = _draw_mesh(fig, ax, x, y, values, label=LABELS[var], var=var, levels=levels)
-    if tabulated is None and src.table is not None:
-        handles += _draw_extent(ax, src.table, plane, win[2] * 1e-3)
-    _log_axes(ax, plane, win)
-    _legend_below(ax, handles)
-    ax.set_title(title or f"{src.label}: {NAMES[var]} ({how})", fontsize="medium")
+        draw.log_axes(ax, plane, grid.window)
+        if levels is not None:
+            norm = data_norm(ax)
+            draw.draw_contours(ax, grid.x, grid.y, masked, norm, levels)
+        if grid.how == "evaluated" and src.table is not None:
+            handles += draw.draw_extent(ax, src.table, plane, grid.window[2] * 1e-3)
+        handles += _overlays(ax, src, plane, grid, flags=flags, phase=phase, cold=cold_curve)
+        ax.set_xlim(grid.window[0], grid.window[1])
+        ax.set_ylim(grid.window[2], grid.window[3])
+        draw.legend_below(ax, handles)
+        ax.set_title(title or f"{src.label}: {NAMES[var]} ({grid.how})", fontsize="medium")
     return fig
 
 
-# --- isotherms -------------------------------------------------------------------------------------
-def _set_value_scale(ax: Any, ys: list[FloatArray]) -> None:
-    """Log y when every value is positive, else symmetric log with a line at zero: linear below the
-    smallest non-zero magnitude (a power of ten, at most 12 decades under the largest)."""
-    finite = [y[np.isfinite(y)] for y in ys]
-    values = np.concatenate(finite) if finite else np.array([])
-    if values.size == 0 or np.all(values > 0):
-        ax.set_yscale("log")
-        return
-    magnitudes = np.abs(values[values != 0])
-    big = float(magnitudes.max()) if magnitudes.size else 1.0
-    small = float(magnitudes.min()) if magnitudes.size else 1.0
-    linthresh = float(10 ** np.floor(np.log10(max(small, big * 1e-12))))
-    ax.set_yscale("symlog", linthresh=linthresh, linscale=0.5)
-    locator = SymmetricalLogLocator(linthresh=linthresh, base=10)
-    locator.set_params(numticks=9)
-    ax.yaxis.set_major_locator(locator)
-
-    low, high = float(values.min()), float(values.max())
-    # a factor of two beyond the data (in log terms), or the linear band when the data sit in it
-    low = low * 2 if low < -linthresh else low / 2 if low > linthresh else -linthresh
-    high = high * 2 if high > linthresh else high / 2 if high < -linthresh else linthresh
-    ax.set_ylim(low, high)
-    ax.axhline(0.0, color="0.5", lw=0.6, gid="zero")
+def data_norm(ax: Any) -> Any:
+    return next(c for c in ax.collections if c.get_gid() == "values").norm
 
 
-def _draw_curves(ax: Any, found: list[Curve], colours: list[Any], ls: str, marker: str, prefix: str) -> None:
-    for curve, colour in zip(found, colours, strict=True):
+class _Grid:
+    """What a map draws: node axes x, y, the values [i_x, i_y], the window, "table nodes" or
+    "evaluated", and (nodes only) the rows and columns of the table it holds."""
+
+    def __init__(
+        self, x: FloatArray, y: FloatArray, values: FloatArray, window: Any, how: str, index: Any = None
+    ):
+        self.x, self.y, self.values, self.window, self.how, self.index = x, y, values, window, how, index
+
+
+def _map_grid(
+    src: PlotSource, var: str, plane: str, rho_range: Range, y_range: Range, resolution: int
+) -> _Grid:
+    tabulated = data.table_values(src.table, plane, var)
+    y_name = data.y_name(plane)
+    if tabulated is not None:
+        nodes_x, nodes_y = data.table_nodes(src.table, plane)  # type: ignore[misc]
+        rows, cols = regions.default_node_window(nodes_x, nodes_y, tabulated)
+        chosen_rho = rho_range or (float(nodes_x[rows].min()), float(nodes_x[rows].max()))
+        chosen_y = y_range or (float(nodes_y[cols].min()), float(nodes_y[cols].max()))
+        x, y, values = data.select_nodes(src.label, nodes_x, nodes_y, tabulated, chosen_rho, chosen_y, y_name)
+        win = data.node_window(x, y, rho_range, y_range)
+        index = (np.flatnonzero(np.isin(nodes_x, x)), np.flatnonzero(np.isin(nodes_y, y)))
+        return _Grid(x, y, values, win, "table nodes", index)
+    if rho_range is None or y_range is None:
+        default = _table_window(src, plane)
+        rho_range = rho_range or (default[:2] if default else None)
+        y_range = y_range or (default[2:] if default else None)
+    win = data.window(src, plane, rho_range, y_range)
+    x = np.geomspace(win[0], win[1], resolution)
+    y = np.geomspace(win[2], win[3], resolution)
+    values = data.evaluate(src.eos, var, plane, x[:, None], y[None, :])
+    return _Grid(x, y, values, win, "evaluated")
+
+
+def _table_window(src: PlotSource, plane: str) -> tuple[float, float, float, float] | None:
+    """The default window of an evaluated map of a SESAME-style table: its physical nodes' rho and
+    T, or the u they hold; None for other sources."""
+    table = src.table
+    if not isinstance(table, SesameTable):
+        return None
+    rho, T = np.asarray(table.rho, float), np.asarray(table.T, float)
+    rows, cols = regions.default_node_window(rho, T, np.asarray(table.P, float))
+    if plane == RHO_T:
+        return float(rho[rows].min()), float(rho[rows].max()), float(T[cols].min()), float(T[cols].max())
+    u = np.asarray(table.u, float)[np.ix_(rows, cols)]
+    good = regions.special(u).physical
+    if not good.any():
+        return None
+    return float(rho[rows].min()), float(rho[rows].max()), float(u[good].min()), float(u[good].max())
+
+
+def _overlays(
+    ax: Any, src: PlotSource, plane: str, grid: _Grid, *, flags: bool, phase: bool, cold: bool
+) -> list:
+    handles: list[Any] = []
+    table = src.table
+    if flags:
+        handles += draw.draw_flags(ax, grid.x, grid.y, _flags_on(src, plane, grid))
+    if phase:
+        if isinstance(table, SesameTable):
+            mask = regions.two_phase(np.asarray(table.rho), np.asarray(table.T), np.asarray(table.P))
+            if plane == RHO_T and grid.index is not None:
+                found = draw.draw_outline(
+                    ax, grid.x, grid.y, mask[np.ix_(*grid.index)], "two-phase region", "phase"
+                )
+            elif plane == RHO_T:
+                found = draw.draw_outline(
+                    ax, np.asarray(table.rho), np.asarray(table.T), mask, "two-phase region", "phase"
+                )
+            else:
+                rows = np.asarray(table.rho) > 0
+                rho2 = np.broadcast_to(np.asarray(table.rho)[rows, None], table.u[rows].shape)
+                u2 = np.maximum(np.asarray(table.u)[rows], grid.window[2] * 1e-3)
+                found = draw.draw_outline(ax, rho2, u2, mask[rows], "two-phase region", "phase")
+        elif plane == RHO_T and grid.how == "evaluated":
+            P = data.evaluate(src.eos, "P", RHO_T, grid.x[:, None], grid.y[None, :])
+            found = draw.draw_outline(
+                ax, grid.x, grid.y, regions.two_phase(grid.x, grid.y, P), "(dP/dρ)_T ≤ 0", "phase"
+            )
+        else:
+            found = []
+        if not found:
+            found = [draw.text_entry("no two-phase region: no flat or falling isotherms here")]
+        handles += found
+    if cold and plane == RHO_U:
+        rho = np.geomspace(grid.window[0], grid.window[1], 400)
+        curve = regions.cold_curve(
+            src.eos if table is None or isinstance(table, SesameTable) else None, table, rho
+        )
+        if curve is not None:
+            handles += draw.draw_curve(ax, curve[0], curve[1], curve[2], "cold-curve")
+    return handles
+
+
+def _flags_on(src: PlotSource, plane: str, grid: _Grid) -> Any:
+    """SWIFT's flags at each point of the map: at a (rho, T) table's nodes those of the (rho, u)
+    look-up at the node's own u; elsewhere the look-up's flags for the plane's inputs."""
+    if grid.index is not None and isinstance(src.table, SesameTable):
+        return regions.node_flags(src.eos, src.table)[np.ix_(*grid.index)]
+    X, Y = np.broadcast_arrays(grid.x[:, None], grid.y[None, :])
+    with np.errstate(all="ignore"):
+        return np.asarray(src.eos.flags(X, Y) if plane == RHO_U else src.eos.flags_rho_T(X, Y))
+
+
+# --- curves ----------------------------------------------------------------------------------------
+def _value_text(curve: Curve) -> str:
+    return f"${curve.kind}$ = {draw.num(curve.value)} {draw.UNITS[curve.kind]}"
+
+
+def _plot_curves(
+    ax: Any, found: list[Curve], cols: list[Any], k: int, floor: float | None, band: Any
+) -> None:
+    """Draw one source's curves: physical values as lines (node markers on short tables); floors,
+    placeholders and values <= 0 as a thick faint line in the band when there is one."""
+    for curve, colour in zip(found, cols, strict=True):
+        sp = regions.special(curve.y, floor, detect=False)
+        y = np.where(sp.physical, curve.y, np.nan) if band is not None else curve.y
+        marker = MARKERS[k % len(MARKERS)] if curve.at_nodes and curve.rho.size <= 80 else ""
+        gid = f"curve:{k}:{curve.kind}={curve.value!r}"
         ax.plot(
             curve.rho,
-            curve.y,
+            y,
             color=colour,
-            ls=ls,
+            ls=LINESTYLES[k % len(LINESTYLES)],
             lw=1.3,
-            marker=marker if curve.at_nodes else "",
+            marker=marker,
             ms=3,
             mew=0.7,
             mfc="none",
-            gid=f"{prefix}{curve.kind}={curve.value!r}",
+            gid=gid,
         )
+        if band is not None and not sp.physical.all():
+            at_band = np.where(sp.physical, np.nan, band[2])
+            ax.plot(
+                curve.rho, at_band, color=colour, lw=3.0, alpha=0.55, solid_capstyle="butt", gid=f"band:{gid}"
+            )
 
 
-def _value_text(curve: Curve) -> str:
-    return f"${curve.kind}$ = {_num(curve.value)} {UNITS[curve.kind]}"
+def _value_band(found: list[Curve], floors: list[float | None]) -> tuple[float, float, float, float] | None:
+    """(y_min, band_top, band_middle, y_max) of a log value axis whose non-physical values sit in a
+    band below the physical ones; None when there is nothing physical to scale to."""
+    physical = [
+        c.y[regions.special(c.y, f, detect=False).physical] for c, f in zip(found, floors, strict=True)
+    ]
+    values = np.concatenate(physical) if physical else np.array([])
+    if values.size == 0:
+        return None
+    lo, hi = float(values.min()), float(values.max())
+    lo_log, hi_log = np.log10(lo), np.log10(max(hi, lo * 10))
+    span = hi_log - lo_log
+    top = lo_log - 0.04 * span
+    bottom = top - 0.08 * span
+    return 10**bottom, 10**top, 10 ** ((top + bottom) / 2), 10 ** (hi_log + 0.04 * span)
 
 
-def _colours(count: int) -> list[Any]:
-    """Colours rising with the curve's T or u (dark = cold)."""
-    return list(colormaps["plasma"](np.linspace(0.0, 0.85, max(count, 1))))[:count]
-
-
-def _curve_axes(ax: Any, var: str, found: list[Curve]) -> None:
+def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None], yscale: str) -> Any:
+    """Set the value axis; returns the band (see :func:`_value_band`) for log axes, else None."""
+    if yscale not in YSCALES:
+        msg = f"unknown y scale {yscale!r}; choose {', '.join(YSCALES)}"
+        raise PlotError(msg)
     ax.set_xscale("log")
-    _set_value_scale(ax, [c.y for c in found])
     ax.set_xlabel(LABELS["rho"])
     ax.set_ylabel(LABELS[var])
+    if yscale == "log":
+        band = _value_band(found, floors)
+        if band is None:
+            msg = (
+                f"no positive, physical {var} to draw on a log axis (only floors, <= 0 or NaN); "
+                "try a linear y scale"
+            )
+            raise PlotError(msg)
+        ax.set_yscale("log")
+        ax.set_ylim(band[0], band[3])
+        if any(
+            not regions.special(c.y, f, detect=False).physical.all()
+            for c, f in zip(found, floors, strict=True)
+        ):
+            ax.axhspan(band[0], band[1], color=BAND_COLOUR, zorder=0, gid="floor-band")
+        return band
+    values = np.concatenate([c.y[np.isfinite(c.y)] for c in found])
+    if values.size == 0:
+        msg = f"no finite {var} to draw"
+        raise PlotError(msg)
+    if yscale == "symlog":
+        magnitudes = np.abs(values[values != 0])
+        big = float(magnitudes.max()) if magnitudes.size else 1.0
+        small = float(magnitudes.min()) if magnitudes.size else 1.0
+        ax.set_yscale(
+            "symlog", linthresh=float(10 ** np.floor(np.log10(max(small, big * 1e-12)))), linscale=0.5
+        )
+        ax.axhline(0.0, color="0.5", lw=0.6, gid="zero")
+    for floor in {f for f in floors if f is not None}:
+        ax.axhspan(min(0.0, floor), floor, color=BAND_COLOUR, zorder=0, gid="floor-band")
+    return None
+
+
+def _curve_legend(
+    ax: Any, found: list[Curve], cols: list[Any], sources: list[PlotSource], band: bool
+) -> None:
+    handles: list[Any] = [
+        Line2D([], [], color=col, lw=1.6, label=_value_text(c)) for c, col in zip(found, cols, strict=True)
+    ]
+    if len(sources) > 1:
+        handles += [
+            Line2D([], [], color="k", ls=LINESTYLES[k % len(LINESTYLES)], lw=1.3, label=src.label)
+            for k, src in enumerate(sources)
+        ]
+    if band:
+        handles.append(Patch(facecolor=BAND_COLOUR, label="band: floor, placeholder or ≤ 0"))
+    if any(c.at_nodes and c.rho.size <= 80 for c in found):
+        handles.append(Line2D([], [], color="k", marker="o", mfc="none", ms=3, lw=0, label="table nodes"))
+    draw.legend_below(ax, handles, ncols=3 if len(handles) > 4 else 2)
 
 
 def isotherms_figure(
@@ -361,42 +370,32 @@ def isotherms_figure(
     rho_range: Range = None,
     title: str | None = None,
     resolution: int = 200,
+    yscale: str = "log",
+    figsize: Sequence[float] | None = None,
+    style: str | None = None,
 ) -> Figure:
     """``var`` (default P) against rho at chosen T (tables) or u (any material); see
-    :func:`eostool.plot.data.curves`. Table nodes are marked; colour rises with T or u. The value
-    axis is logarithmic, or symmetric-logarithmic when a curve reaches zero or below.
-    Lines have gids ``curve:0:T=<value>`` (or ``u=``)."""
-    src = resolve(source)
-    found = curves(src, var, T=T, u=u, rho_range=rho_range, resolution=resolution)
-    fig = _new_figure()
-    ax = fig.add_subplot()
-    colours = _colours(len(found))
-    _draw_curves(ax, found, colours, "-", "o", "curve:0:")
-    _curve_axes(ax, var, found)
-    handles = [
-        Line2D(
-            [],
-            [],
-            color=col,
-            marker="o" if c.at_nodes else "",
-            mfc="none",
-            ms=3,
-            label=_value_text(c) + (" (interpolated)" if c.interpolated else ""),
-        )
-        for c, col in zip(found, colours, strict=True)
-    ]
-    ax.legend(handles=handles, fontsize="small")
-    what = "isotherms" if found[0].kind == "T" else "at constant u"
-    ax.set_title(title or f"{src.label}: {NAMES[var]} {what}", fontsize="medium")
-    return fig
+    :func:`eostool.plot.data.curves` (default: round temperatures spanning the table). Colour rises
+    with T or u. On the default log value axis, floors, placeholders and values <= 0 are drawn in a
+    shaded band below the physical values. Lines have gids ``curve:0:T=<value>`` (or ``u=``)."""
+    return compare_figure(
+        source,
+        var=var,
+        T=T,
+        u=u,
+        rho_range=rho_range,
+        title=title,
+        resolution=resolution,
+        yscale=yscale,
+        figsize=figsize,
+        style=style,
+    )
 
 
 # --- compare ---------------------------------------------------------------------------------------
 def compare_figure(
-    first: Any,
-    second: Any,
+    *sources: Any,
     var: str = "P",
-    *,
     mode: str = "overlay",
     T: Sequence[float] | None = None,
     u: Sequence[float] | None = None,
@@ -407,19 +406,107 @@ def compare_figure(
     levels: int | Sequence[float] | None = None,
     title: str | None = None,
     resolution: int = DEFAULT_RESOLUTION,
+    yscale: str = "log",
+    figsize: Sequence[float] | None = None,
+    style: str | None = None,
 ) -> Figure:
-    """Two materials or tables compared, ``mode`` "overlay" or "difference".
+    """Materials or tables compared, ``mode`` "overlay" (any number) or "difference" (two).
 
-    Overlay draws both sets of curves on one axes at the same T or u, the first (A) solid, the second
-    (B) dashed. Difference maps (B - A) / |A| of ``var`` on a common grid (see
-    :func:`eostool.plot.data.common_grid`): red where B is larger, blue where smaller, white equal.
+    Overlay draws every source's curves on shared axes at the same T or u (default: round values
+    inside every table), one line style per source, colour rising with T or u. Difference maps
+    (B - A) / |A| of ``var`` on a common grid (see :func:`eostool.plot.data.common_grid`): red where
+    B is larger, blue where smaller, white equal.
     """
-    a, b = resolve(first), resolve(second)
-    if mode == "overlay":
-        return _overlay(a, b, var, T, u, rho_range, title, resolution)
-    if mode != "difference":
-        msg = f"unknown compare mode {mode!r}; choose overlay or difference"
+    title = draw.check_title(title)
+    if not sources:
+        raise PlotError("compare needs at least one input")
+    with draw.styled(style):
+        resolved = [resolve(s) for s in sources]
+        if mode == "difference":
+            if len(resolved) != 2:
+                msg = f"the difference map compares two inputs (B against A); got {len(resolved)}"
+                raise PlotError(msg)
+            fig = _difference(
+                *resolved, var, plane, rho_range, T_range, u_range, levels, title, resolution, figsize
+            )
+        elif mode == "overlay":
+            fig = _overlay(resolved, var, T, u, rho_range, title, resolution, yscale, figsize)
+        else:
+            msg = f"unknown compare mode {mode!r}; choose overlay or difference"
+            raise PlotError(msg)
+        fig.eostool_style = style  # type: ignore[attr-defined]
+    return fig
+
+
+def _common_values(sources: list[PlotSource], kind: str, chosen: Any) -> Any:
+    """Default curve values for several sources: round values inside every table's range."""
+    if chosen is not None:
+        return chosen
+    plane = RHO_T if kind == "T" else RHO_U
+    nodes = [data.table_nodes(s.table, plane) for s in sources]
+    tables = [(s, n) for s, n in zip(sources, nodes, strict=True) if n is not None]
+    if not tables:
+        return None
+    first, (_, y_first) = tables[0]
+    values = data.default_curve_values(first, kind, y_first)
+    for _, (_, y) in tables[1:]:
+        positive = y[y > 0]
+        values = [v for v in values if positive.min() * (1 - 1e-9) <= v <= positive.max() * (1 + 1e-9)]
+    if not values:
+        msg = f"the inputs share no {kind} range; give --{kind} values inside every table"
         raise PlotError(msg)
+    return values
+
+
+def _overlay(
+    sources: list[PlotSource],
+    var: str,
+    T: Any,
+    u: Any,
+    rho_range: Range,
+    title: str | None,
+    resolution: int,
+    yscale: str,
+    figsize: Any,
+) -> Figure:
+    kind = data.curve_kind(sources[0], T, u)
+    chosen = _common_values(sources, kind, T if kind == "T" else u)
+    found = [
+        curves(s, var, rho_range=rho_range, resolution=resolution, **{kind: chosen}) for s in sources[:1]
+    ]
+    values = [c.value for c in found[0]]
+    found += [
+        curves(s, var, rho_range=rho_range, resolution=resolution, **{kind: values}) for s in sources[1:]
+    ]
+    floors = [floor_of(s, var) for s in sources]
+    fig = draw.new_figure(figsize)
+    ax = fig.add_subplot()
+    cols = draw.colours(len(values))
+    every = [c for group in found for c in group]
+    band = _value_axis(ax, var, every, [f for f, g in zip(floors, found, strict=True) for _ in g], yscale)
+    for k, (group, floor) in enumerate(zip(found, floors, strict=True)):
+        _plot_curves(ax, group, cols, k, floor, band)
+    has_band = any(g.get_gid() == "floor-band" for g in ax.patches)
+    _curve_legend(ax, found[0], cols, sources, has_band)
+    what = "isotherms" if kind == "T" else "at constant u"
+    names = ", ".join(s.label for s in sources)
+    ax.set_title(title or f"{names}: {NAMES[var]} {what}", fontsize="medium")
+    return fig
+
+
+def _difference(
+    a: PlotSource,
+    b: PlotSource,
+    var: str,
+    plane: Any,
+    rho_range: Range,
+    T_range: Range,
+    u_range: Range,
+    levels: Any,
+    title: str | None,
+    resolution: int,
+    figsize: Any,
+) -> Figure:
     data.check_var(var)
     both_rho_T = isinstance(a.table, SesameTable) and isinstance(b.table, SesameTable)
     if plane is None and T_range is None and u_range is None and var != "u":
@@ -433,235 +520,38 @@ def compare_figure(
     norm = SymLogNorm(linthresh=max(top * 1e-4, 1e-15), linscale=0.5, vmin=-top, vmax=top)
     beyond = (bool(np.nanmin(diff) < -top), bool(np.nanmax(diff) > top)) if finite.size else (0, 0)
     extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get(beyond, "neither")
-    fig = _new_figure()
+    fig = draw.new_figure(figsize)
     ax = fig.add_subplot()
-    label = f"relative difference of ${var}$: (B − A)/|A|"
-    handles = _draw_mesh(
+    handles, masked = draw.draw_mesh(
         fig,
         ax,
         x,
         y,
         diff,
-        label=label,
+        label=f"relative difference of ${var}$: (B − A)/|A|",
         cmap="RdBu_r",
         norm=norm,
-        levels=levels,
         nonfinite_label="undefined (A = 0, or NaN)",
-        nonfinite_colour=NONPOSITIVE_COLOUR,  # red and blue mean larger and smaller here
+        nonfinite_colour=draw.NONPOSITIVE_COLOUR,
         extend=extend,
     )
     on_nodes = [data.node_indices(src, plane, var, x, y) is not None for src in (a, b)]
     # a grid of table nodes shows its cells whole; an evaluated log grid ends at its window
     win = data.node_window(x, y, rho_range, y_range) if any(on_nodes) else (x[0], x[-1], y[0], y[-1])
-    handles = [_text_entry(f"A: {a.label}"), _text_entry(f"B: {b.label}"), *handles]
+    draw.log_axes(ax, plane, win)
+    if levels is not None:
+        draw.draw_contours(ax, x, y, masked, norm, levels)
+    handles = [draw.text_entry(f"A: {a.label}"), draw.text_entry(f"B: {b.label}"), *handles]
     for name, src, ls, own in zip("AB", (a, b), ("--", ":"), on_nodes, strict=True):
         if src.table is not None and not own:
-            handles += _draw_extent(ax, src.table, plane, win[2] * 1e-3, ls, f"grid of {name}")
-    _log_axes(ax, plane, win)
-    _legend_below(ax, handles)
+            handles += draw.draw_extent(ax, src.table, plane, win[2] * 1e-3, ls, f"grid of {name}")
+    ax.set_xlim(win[0], win[1])
+    ax.set_ylim(win[2], win[3])
+    draw.legend_below(ax, handles)
     stats = (
-        f"|B − A|/|A|: median {_num(float(np.median(finite)))}, max {_num(float(finite.max()))}"
+        f"|B − A|/|A|: median {draw.num(float(np.median(finite)))}, max {draw.num(float(finite.max()))}"
         if finite.size
         else "no comparable points"
     )
     ax.set_title(title or f"{NAMES[var]}: B against A\n{stats}", fontsize="medium")
     return fig
-
-
-def _overlay(
-    a: PlotSource,
-    b: PlotSource,
-    var: str,
-    T: Any,
-    u: Any,
-    rho_range: Range,
-    title: str | None,
-    resolution: int,
-) -> Figure:
-    kind = data.curve_kind(a, T, u)
-    chosen = T if kind == "T" else u
-    if chosen is None and isinstance(a.table, SesameTable) and kind == "T":
-        chosen = data.pick_nodes(np.asarray(a.table.T))
-        ext_b = data.extent(b.table, RHO_T)
-        if ext_b is not None:
-            chosen = [v for v in chosen if ext_b[2] <= v <= ext_b[3]] or chosen
-    first = curves(a, var, rho_range=rho_range, resolution=resolution, **{kind: chosen})
-    second = curves(b, var, rho_range=rho_range, resolution=resolution, **{kind: [c.value for c in first]})
-    fig = _new_figure()
-    ax = fig.add_subplot()
-    colours = _colours(len(first))
-    _draw_curves(ax, first, colours, "-", "o", "curve:0:")
-    _draw_curves(ax, second, colours, "--", "s", "curve:1:")
-    _curve_axes(ax, var, first + second)
-    values = [Line2D([], [], color=col, label=_value_text(c)) for c, col in zip(first, colours, strict=True)]
-    sources = [
-        Line2D([], [], color="k", ls="-", marker="o", mfc="none", ms=3, label=a.label),
-        Line2D([], [], color="k", ls="--", marker="s", mfc="none", ms=3, label=b.label),
-    ]
-    ax.add_artist(ax.legend(handles=values, fontsize="small", loc="upper left"))
-    ax.legend(handles=sources, fontsize="small", loc="lower right")
-    ax.set_title(title or f"{NAMES[var]}: {a.label} (solid), {b.label} (dashed)", fontsize="medium")
-    return fig
-
-
-# --- findings --------------------------------------------------------------------------------------
-def findings_figure(
-    source: Any,
-    report: Any = None,
-    *,
-    var: str = "P",
-    material: str | None = None,
-    table: str | Path | None = None,
-    data_dir: str | Path | None = None,
-    rho_range: Range = None,
-    T_range: Range = None,
-    u_range: Range = None,
-    title: str | None = None,
-) -> Figure:
-    """The table's ``var`` in grey, with the grid points ``eostool validate`` flags marked by check.
-
-    ``source`` is a table file or a material name (its table from ``table`` or the data directory),
-    validated here by ``validate_file(path, material=...)``; or, when a ``report`` (a ``FileReport``)
-    is given, any table. SESAME-style tables are drawn in (rho, T), HM80 ones in (rho, u). The
-    legend lists each check with its severity and point count, the findings without grid points,
-    and how many flagged points sit at rho = 0 or T = 0 (off the log axes). Markers have gids
-    ``finding:<check>``.
-    """
-    if report is None:
-        path = data.table_file(source, table, data_dir)
-        from eostool.validate import validate_file
-
-        if material is None and path != Path(str(source)):
-            material = str(source)  # a material name whose table this is
-        report = validate_file(path, material=material)
-        source, table = path, None
-    src = resolve(source, table=table, material=material, data_dir=data_dir)
-    plane = RHO_T if isinstance(src.table, SesameTable) else RHO_U
-    data.choose_plane(src, var, plane, T_range, u_range)
-    tabulated = data.table_values(src.table, plane, var)
-    if tabulated is None:
-        held = "P, u, c or s" if plane == RHO_T else "P or T"
-        msg = f"{src.label}: findings are drawn on the table's own {held}, not {var}"
-        raise PlotError(msg)
-    y_range = T_range if plane == RHO_T else u_range
-    nodes_x, nodes_y = data.table_nodes(src.table, plane)  # type: ignore[misc]
-    x, y, values = data.select_nodes(
-        src.label, nodes_x, nodes_y, tabulated, rho_range, y_range, data.y_name(plane)
-    )
-    fig = _new_figure(6.4, 5.6)
-    ax = fig.add_subplot()
-    greys = ListedColormap(colormaps["Greys"](np.linspace(0.12, 0.75, 256)))
-    handles = _draw_mesh(
-        fig,
-        ax,
-        x,
-        y,
-        values,
-        label=LABELS[var],
-        var=var,
-        cmap=greys,
-        nonpositive_colour=FINDINGS_NONPOSITIVE_COLOUR,
-    )
-    groups, pointless = data.group_findings(report)
-    off_axes: set[tuple[int, int]] = set()
-    visible_nodes = max(x.size * y.size, 1)
-    # the commonest checks go underneath, in small markers; the rarest on top, in large ones
-    ranked = sorted(enumerate(groups.items()), key=lambda item: -len(item[1][1]))
-    marks = {}
-    for rank, (k, ((check, severity), indices)) in enumerate(ranked):
-        px, py = nodes_x[indices[:, 0]], nodes_y[indices[:, 1]]
-        visible = (px > 0) & (py > 0)
-        off_axes |= {(int(i), int(j)) for i, j in indices[~visible]}
-        share = visible.sum() / visible_nodes
-        marks[k] = ax.scatter(
-            px[visible],
-            py[visible],
-            s=6 if share > 0.3 else 14 if share > 0.05 else 28,
-            marker=MARKERS[k % len(MARKERS)],
-            color=f"C{k % 10}",
-            edgecolors="black",
-            linewidths=0.3 if share > 0.3 else 0.5,
-            zorder=3 + rank,
-            gid=f"finding:{check}",
-            label=f"{check} ({severity}): {len(indices)} points",
-        )
-    handles += [marks[k] for k in sorted(marks)]  # the legend in the report's order
-    _log_axes(ax, plane, data.node_window(x, y, rho_range, y_range))
-    if pointless:
-        handles.append(_text_entry("without grid points: " + ", ".join(pointless)))
-    if off_axes:
-        handles.append(_text_entry(f"{len(off_axes)} flagged points at ρ = 0 or T = 0 (off the axes)"))
-    if not groups:
-        handles.append(_text_entry("no finding concerns grid points"))
-    _legend_below(ax, handles, ncols=1)
-    status = getattr(report, "status", "?")
-    ax.set_title(title or f"{src.label}: validate says {status}", fontsize="medium")
-    return fig
-
-
-# --- coverage --------------------------------------------------------------------------------------
-def coverage_figure(
-    *sources: Any,
-    rho_range: Range = None,
-    T_range: Range = None,
-    u_range: Range = None,
-    title: str | None = None,
-) -> Figure:
-    """Where the grid nodes of one or more tables lie, in the (rho, T) and (rho, u) planes
-    (see :func:`eostool.plot.data.coverage_points`). Point sets have gids ``nodes:<k>:<plane>``."""
-    if not sources:
-        raise PlotError("coverage needs at least one table")
-    resolved = [resolve(s) for s in sources]
-    ranges = {RHO_T: data.check_range("T", T_range), RHO_U: data.check_range("u", u_range)}
-    rho_range = data.check_range("rho", rho_range)
-    fig = _new_figure(10.0, 4.6 + 0.25 * len(resolved))
-    axes = fig.subplots(1, 2)
-    # filled dots for the first table, crosses over them for the next: overlapping grids stay legible
-    styles = [{"marker": "o", "lw": 0, "alpha": 0.8}, {"marker": "+", "lw": 0.9}, {"marker": "x", "lw": 0.9}]
-    for k, src in enumerate(resolved):
-        points = coverage_points(src)
-        for ax, plane in zip(axes, PLANES, strict=True):
-            px, py = points[plane]
-            size = 14 if px.size < 2000 else 5 if px.size < 20000 else 0.5
-            ax.scatter(
-                px,
-                py,
-                s=size * (2 if k else 1),
-                color=f"C{k % 10}",
-                gid=f"nodes:{k}:{plane}",
-                label=f"{src.label}: {px.size} of {data.num_nodes(src.table)} nodes",
-                **styles[k % len(styles)],
-            )
-    for ax, plane in zip(axes, PLANES, strict=True):
-        _log_axes(ax, plane)
-        if rho_range:
-            ax.set_xlim(*rho_range)
-        if ranges[plane]:
-            ax.set_ylim(*ranges[plane])
-        ax.legend(
-            fontsize="small", markerscale=2, loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False
-        )
-        ax.set_title("nodes in (ρ, T)" if plane == RHO_T else "nodes in (ρ, u)", fontsize="medium")
-    fig.suptitle(title or "grid coverage: " + ", ".join(s.label for s in resolved), fontsize="medium")
-    return fig
-
-
-# --- output ----------------------------------------------------------------------------------------
-def figure_type(path: str | Path) -> str:
-    """The figure type (png, svg or pdf) a file name asks for; another suffix is a PlotError."""
-    suffix = Path(path).suffix.lower().lstrip(".")
-    if suffix not in FIGURE_TYPES:
-        msg = f"{path}: cannot tell the figure type from the suffix; use .png, .svg or .pdf"
-        raise PlotError(msg)
-    return suffix
-
-
-def save_figure(fig: Figure, path: str | Path, *, dpi: int = DEFAULT_DPI, force: bool = False) -> Path:
-    """Write ``fig`` to ``path`` (type from the suffix) via a temporary name renamed into place;
-    an existing file is replaced only with ``force``. SVG and PDF carry no date, so that drawing the
-    same figure again gives the same file."""
-    kind = figure_type(path)
-    metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(kind)
-    with atomic_path(path, force=force) as tmp:
-        fig.savefig(tmp, format=kind, dpi=dpi, metadata=metadata)
-    return Path(path)

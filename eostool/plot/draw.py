@@ -1,0 +1,358 @@
+"""Shared drawing for eostool's figures: figures with a size and style, colour meshes with their floor,
+non-positive and non-finite patches, contours labelled on their lines, overlays, bands, legends, output.
+
+Only :mod:`eostool.plot` imports matplotlib. Units are SI.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import warnings
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib import colormaps, patheffects, style
+from matplotlib.colors import ListedColormap, LogNorm, Normalize, SymLogNorm
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+from eostool.files import atomic_path
+from eostool.model import SesameTable
+from eostool.plot import data, regions
+from eostool.plot.data import RHO_U, FloatArray, PlotError, Window
+
+logger = logging.getLogger("eostool")
+
+FIGURE_TYPES = ("png", "svg", "pdf")
+DEFAULT_DPI = 200
+DEFAULT_SIZE = (6.4, 4.8)
+MAX_LEVELS = 50  #: more contour lines than this are unreadable (and slow): refused
+
+#: Axis and colour-bar labels, with SI units (matplotlib mathtext).
+LABELS = {
+    "rho": r"density $\rho$ (kg m$^{-3}$)",
+    "T": r"temperature $T$ (K)",
+    "u": r"specific internal energy $u$ (J kg$^{-1}$)",
+    "P": r"pressure $P$ (Pa)",
+    "c": r"sound speed $c$ (m s$^{-1}$)",
+    "s": r"specific entropy $s$ (J K$^{-1}$ kg$^{-1}$)",
+}
+NAMES = {
+    "P": "pressure",
+    "u": "specific internal energy",
+    "c": "sound speed",
+    "s": "specific entropy",
+    "T": "temperature",
+}
+UNITS = {"T": "K", "u": r"J kg$^{-1}$", "P": "Pa", "c": r"m s$^{-1}$", "s": r"J K$^{-1}$ kg$^{-1}$"}
+
+FLOOR_COLOUR = "0.80"  # light grey: the table's floor or placeholder
+NONPOSITIVE_COLOUR = "0.55"  # darker grey: <= 0; neither grey is in the value colour maps
+NONFINITE_COLOUR = "tab:red"
+HATCHES = ("////", "\\\\\\\\", "xx", "..")
+HATCH_COLOURS = ("black", "tab:red", "tab:blue", "tab:orange")
+PHASE_COLOUR = "white"
+
+
+# --- numbers, figures, styles ----------------------------------------------------------------------
+def num(value: float) -> str:
+    """A number for a label: plain when short, else mantissa x 10^exponent (mathtext)."""
+    if value == 0 or not np.isfinite(value):
+        return f"{value:g}"
+    if 1e-2 <= abs(value) < 1e4:
+        return f"{value:.4g}"
+    mantissa, exponent = f"{value:.2e}".split("e")
+    mantissa = mantissa.rstrip("0").rstrip(".")
+    power = rf"10^{{{int(exponent)}}}"
+    return f"${power}$" if mantissa == "1" else rf"${mantissa}\times{power}$"
+
+
+@contextlib.contextmanager
+def styled(name: str | Path | None) -> Iterator[None]:
+    """Draw (and save) under a matplotlib style name or style file; an unknown one is a PlotError.
+    Matplotlib's own warnings become one eostool warning each (or nothing)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if name is None:
+            yield
+        else:
+            try:
+                context = style.context(str(name))
+                context.__enter__()
+            except (OSError, ValueError) as err:
+                known = ", ".join(sorted(s for s in style.available if not s.startswith("_")))
+                msg = f"unknown style {name!r}: give a matplotlib style ({known}) or a .mplstyle file"
+                raise PlotError(msg) from err
+            try:
+                yield
+            finally:
+                context.__exit__(None, None, None)
+    for message in {str(w.message) for w in caught if issubclass(w.category, UserWarning)}:
+        logger.warning("matplotlib: %s", message.splitlines()[0])
+
+
+def new_figure(size: Sequence[float] | None = None, default: Sequence[float] = DEFAULT_SIZE) -> Figure:
+    """A headless Figure of ``size`` inches (width, height), laid out so nothing overlaps."""
+    width, height = (float(v) for v in (size or default))
+    if not (0.5 <= width <= 100 and 0.5 <= height <= 100):
+        msg = f"figure size {width:g}x{height:g} inches must be between 0.5 and 100"
+        raise PlotError(msg)
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def check_title(title: str | None) -> str | None:
+    """A title matplotlib can typeset; bad mathtext is a PlotError naming it."""
+    if title is None:
+        return None
+    from matplotlib.mathtext import MathTextParser
+
+    if title.count("$") - title.count(r"\$") >= 2:
+        try:
+            MathTextParser("path").parse(title)
+        except ValueError as err:
+            first = str(err).strip().splitlines()[0] if str(err).strip() else "cannot parse it"
+            msg = f"title {title!r} is not valid matplotlib mathtext ({first}); escape $ as \\$"
+            raise PlotError(msg) from None
+    return title
+
+
+# --- colour meshes -----------------------------------------------------------------------------------
+def log_norm(positive: FloatArray) -> tuple[LogNorm, str]:
+    """The log colour scale of positive values (see :func:`eostool.plot.data.colour_range`), and
+    which ends the colour bar extends past."""
+    lo, hi, extend = data.colour_range(positive)
+    return LogNorm(lo, hi), extend
+
+
+def symlog_ticks(linthresh: float, top: float) -> list[float]:
+    """Colour-bar ticks of a symmetric log scale: 0 and the decades above the linear band."""
+    decades = 10.0 ** np.arange(np.floor(np.log10(linthresh)) + 1, np.floor(np.log10(top)) + 1)
+    return [*(-decades[::-1]), 0.0, *decades]
+
+
+def _patch_layer(ax: Any, ex: FloatArray, ey: FloatArray, mask: Any, colour: str, gid: str) -> None:
+    layer = ax.pcolormesh(
+        ex,
+        ey,
+        np.ma.masked_where(~mask, np.zeros(mask.shape)).T,
+        cmap=ListedColormap([colour]),
+        rasterized=True,
+    )
+    layer.set_gid(gid)
+
+
+def draw_mesh(
+    fig: Figure,
+    ax: Any,
+    x: FloatArray,
+    y: FloatArray,
+    values: FloatArray,
+    *,
+    label: str,
+    var: str = "values",
+    cmap: Any = "viridis",
+    norm: Normalize | None = None,
+    floor: float | None = None,
+    nonfinite_label: str = "NaN or inf",
+    nonfinite_colour: str = NONFINITE_COLOUR,
+    extend: str = "neither",
+) -> tuple[list[Any], Any]:
+    """Draw ``values`` (shape (len(x), len(y))) as cells around the nodes, with a colour bar.
+
+    With the default log colour scale, the floor or placeholder (``floor``, else the repeated smallest
+    value), values <= 0 and non-finite ones are grey or red patches with legend entries, outside the
+    colour range. Returns (legend handles, masked values shown). Gids: "values", "floor",
+    "nonpositive", "nonfinite".
+    """
+    if norm is None:
+        found = regions.special(values, floor)
+        shown = found.physical
+        norm, extend = log_norm(values[shown])
+        layers = [
+            (found.floor, FLOOR_COLOUR, "floor", _floor_text(var, found)),
+            (found.nonpositive, NONPOSITIVE_COLOUR, "nonpositive", f"${var}$ ≤ 0"),
+            (found.nonfinite, nonfinite_colour, "nonfinite", nonfinite_label),
+        ]
+    else:
+        shown = np.isfinite(values)
+        layers = [(~shown, nonfinite_colour, "nonfinite", nonfinite_label)]
+    ex, ey = data.edges(x), data.edges(y)
+    masked = np.ma.masked_where(~shown, values)
+    mesh = ax.pcolormesh(ex, ey, masked.T, cmap=cmap, norm=norm, rasterized=True)
+    mesh.set_gid("values")
+    bar = fig.colorbar(mesh, ax=ax, label=label, extend=extend)
+    if isinstance(norm, SymLogNorm):
+        bar.set_ticks(symlog_ticks(norm.linthresh, norm.vmax))
+    handles = []
+    for mask, colour, gid, text in layers:
+        if mask.any():
+            _patch_layer(ax, ex, ey, mask, colour, gid)
+            handles.append(
+                Patch(facecolor=colour, edgecolor="0.3", lw=0.5, label=f"{text} ({int(mask.sum())} points)")
+            )
+    return handles, masked
+
+
+def _floor_text(var: str, found: regions.Special) -> str:
+    value = found.floor_value
+    unit = UNITS.get(var, "")
+    return f"${var}$ = {num(value) if value is not None else '?'} {unit}: floor or placeholder"
+
+
+def draw_contours(ax: Any, x: FloatArray, y: FloatArray, masked: Any, norm: Normalize, levels: Any) -> None:
+    """Contours with their values written on them (call after the axes' scales and limits are set,
+    so the labels sit on the lines as drawn)."""
+    chosen = data.contour_levels(norm.vmin, norm.vmax, levels, log=isinstance(norm, LogNorm))
+    if chosen.size > MAX_LEVELS:
+        msg = f"{chosen.size} contour levels are more than {MAX_LEVELS}; give fewer"
+        raise PlotError(msg)
+    halo = [patheffects.withStroke(linewidth=2.0, foreground="0.15")]
+    contours = ax.contour(x, y, masked.T, levels=chosen, colors="white", linewidths=0.8)
+    contours.set(path_effects=halo)
+    contours.set_gid("contours")
+    labels = ax.clabel(contours, fontsize=7, fmt=num, colors="white", inline=True, inline_spacing=4)
+    for text in labels:
+        text.set_path_effects([patheffects.withStroke(linewidth=1.8, foreground="0.15")])
+
+
+# --- overlays ------------------------------------------------------------------------------------------
+def draw_flags(ax: Any, X: FloatArray, Y: FloatArray, flags: Any) -> list[Any]:
+    """Hatch each group of SWIFT's special rules (regions.FLAG_GROUPS) on the grid (X, Y) (1-D node
+    axes or 2-D node coordinates); gids "flags:<label>". Returns the legend handles."""
+    handles = []
+    for k, (label, mask) in enumerate(regions.flag_masks(flags)):
+        hatch, colour = HATCHES[k % len(HATCHES)], HATCH_COLOURS[k % len(HATCH_COLOURS)]
+        with _hatch_colour(colour):
+            filled = ax.contourf(
+                *_grid(X, Y, mask.astype(float)), levels=[0.5, 1.5], colors="none", hatches=[hatch]
+            )
+        filled.set_edgecolor(colour)
+        filled.set_linewidth(0)
+        filled.set_gid(f"flags:{label}")
+        count = int(mask.sum())
+        handles.append(
+            Patch(facecolor="none", edgecolor=colour, hatch=hatch, label=f"{label} ({count} points)")
+        )
+    return handles
+
+
+@contextlib.contextmanager
+def _hatch_colour(colour: str) -> Iterator[None]:
+    import matplotlib
+
+    with matplotlib.rc_context({"hatch.color": colour, "hatch.linewidth": 0.6}):
+        yield
+
+
+def _grid(X: FloatArray, Y: FloatArray, Z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Arguments for contour/contourf from node axes (1-D) or node coordinates (2-D), Z [i_x, i_y]."""
+    if np.ndim(X) == 1 and np.ndim(Y) == 1:
+        return X, Y, Z.T
+    X2, Y2 = np.broadcast_to(X, Z.shape), np.broadcast_to(Y, Z.shape)
+    return X2.T, Y2.T, Z.T
+
+
+def draw_outline(ax: Any, X: FloatArray, Y: FloatArray, mask: Any, label: str, gid: str) -> list[Any]:
+    """Outline the region ``mask`` of the grid (X, Y) with a white line on a dark edge."""
+    if not np.any(mask):
+        return []
+    lines = ax.contour(
+        *_grid(X, Y, np.asarray(mask, float)), levels=[0.5], colors=PHASE_COLOUR, linewidths=1.4
+    )
+    lines.set(path_effects=[patheffects.withStroke(linewidth=2.8, foreground="0.1")])
+    lines.set_gid(gid)
+    return [Line2D([], [], color=PHASE_COLOUR, lw=1.4, label=label, path_effects=lines.get_path_effects())]
+
+
+def draw_curve(ax: Any, rho: FloatArray, u: FloatArray, label: str, gid: str) -> list[Any]:
+    """A line over the map (the cold curve), dashed white on a dark edge."""
+    keep = (rho > 0) & (u > 0) & np.isfinite(u)
+    halo = [patheffects.withStroke(linewidth=2.6, foreground="0.1")]
+    ax.plot(rho[keep], u[keep], color="white", ls=(0, (4, 2)), lw=1.3, gid=gid, path_effects=halo)
+    return [Line2D([], [], color="white", ls=(0, (4, 2)), lw=1.3, label=label, path_effects=halo)]
+
+
+def draw_extent(
+    ax: Any, table: Any, plane: str, y_floor: float, ls: str = "--", label: str = "table grid extent"
+) -> list[Any]:
+    """Outline the table's grid on an evaluated figure (gid "extent"); returns the legend handle.
+
+    In (rho, u) a SESAME-style grid covers the band between its lowest and highest isotherms."""
+    if isinstance(table, SesameTable) and plane == RHO_U:
+        rho = np.asarray(table.rho)
+        keep = rho > 0
+        lower = np.maximum(np.asarray(table.u)[keep, 0], y_floor)
+        upper = np.maximum(np.asarray(table.u)[keep, -1], y_floor)
+        xs = np.concatenate([rho[keep], rho[keep][::-1], rho[keep][:1]])
+        ys = np.concatenate([lower, upper[::-1], lower[:1]])
+    else:
+        ext = data.extent(table, plane)
+        if ext is None:
+            return []
+        xs = np.array([ext[0], ext[1], ext[1], ext[0], ext[0]])
+        ys = np.array([ext[2], ext[2], ext[3], ext[3], ext[2]])
+    ax.plot(xs, ys, color="white", lw=2.4, gid="extent-halo")
+    ax.plot(xs, ys, color="black", lw=1.2, ls=ls, gid="extent")
+    return [Line2D([], [], color="black", ls=ls, lw=1.2, label=label)]
+
+
+# --- axes and legends ----------------------------------------------------------------------------------
+def log_axes(ax: Any, plane: str, win: Window | None = None) -> None:
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(LABELS["rho"])
+    ax.set_ylabel(LABELS[data.y_name(plane)])
+    if win is not None:
+        ax.set_xlim(win[0], win[1])
+        ax.set_ylim(win[2], win[3])
+
+
+def legend_below(ax: Any, handles: list[Any], ncols: int = 2) -> None:
+    """A legend under the axes, outside the data."""
+    if handles:
+        ax.legend(
+            handles=handles,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.14),
+            ncols=ncols,
+            fontsize="small",
+            frameon=False,
+        )
+
+
+def text_entry(text: str) -> Patch:
+    """A legend line with no symbol, for notes."""
+    return Patch(facecolor="none", edgecolor="none", label=text)
+
+
+def colours(count: int) -> list[Any]:
+    """Colours rising with the curve's T or u (dark = cold)."""
+    return list(colormaps["plasma"](np.linspace(0.0, 0.85, max(count, 1))))[:count]
+
+
+# --- output --------------------------------------------------------------------------------------------
+def figure_type(path: str | Path) -> str:
+    """The figure type (png, svg or pdf) a file name asks for; another suffix is a PlotError."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in FIGURE_TYPES:
+        msg = f"{path}: cannot tell the figure type from the suffix; use .png, .svg or .pdf"
+        raise PlotError(msg)
+    return suffix
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: int = DEFAULT_DPI, force: bool = False) -> Path:
+    """Write ``fig`` to ``path`` (type from the suffix) at ``dpi`` (PNG, and the rasterised layers of
+    SVG and PDF) via a temporary name renamed into place; an existing file is replaced only with
+    ``force``. SVG and PDF carry no date, so that drawing the same figure again gives the same file."""
+    kind = figure_type(path)
+    if not 10 <= dpi <= 1200:
+        msg = f"dpi {dpi} must be between 10 and 1200"
+        raise PlotError(msg)
+    metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}, "png": {"Software": None}}[kind]
+    with styled(getattr(fig, "eostool_style", None)), atomic_path(path, force=force) as tmp:
+        fig.savefig(tmp, format=kind, dpi=dpi, metadata=metadata)
+    return Path(path)

@@ -1,0 +1,248 @@
+"""The regions a figure sets apart, computed without matplotlib: floors and placeholders, the default
+window where a table holds physical values, the two-phase region, the points SWIFT treats specially,
+the cold curve, round isotherm temperatures.
+
+Units are SI (rho kg/m^3, T K, u J/kg, P Pa, c m/s, s J/K/kg).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from eostool.eos.base import EoS, Flag
+from eostool.model import FloatArray, SesameTable
+
+BoolArray = NDArray[np.bool_]
+
+#: A table's smallest positive value is a floor or placeholder when at least this share of the
+#: nodes hold it (ANEOS's 1e-21 Pa, Tillotson's P_min = 0.01 Pa, a c or u stand-in value).
+FLOOR_SHARE = 0.001
+FLOOR_MIN_COUNT = 5  #: fewer repeats than this are a coincidence, not a floor
+#: Relative tolerance within which a value counts as the floor (the files round to 9 digits).
+FLOOR_RTOL = 1e-6
+#: A repeated minimum along a single grid line is a placeholder only this far below the rest.
+FLOOR_GAP = 1e4
+#: The default window keeps the shortest stretch of each log axis holding this share of the nodes
+#: that carry physical values, widened by FOCUS_MARGIN decades on both sides (so a grid spaced
+#: evenly in log keeps its whole span, and a sparse log tail -- ANEOS's 1e-17 kg/m^3 vapour -- is cut).
+FOCUS_SHARE = 0.8
+FOCUS_MARGIN = 2.5
+
+#: Groups of SWIFT's special rules (eostool.eos.base.Flag bits), as the --flags overlay draws them.
+FLAG_GROUPS = (
+    ("outside the table (extrapolated)", Flag.RHO_BELOW | Flag.RHO_ABOVE | Flag.Y_BELOW | Flag.Y_ABOVE),
+    ("lowest-T fall-back", Flag.LOWEST_T_FALLBACK),
+    ("floor or cut-off", Flag.FLOOR),
+)
+
+
+@dataclass(frozen=True)
+class Special:
+    """Where ``values`` are not physical: ``floor`` (the repeated smallest positive value, whose
+    value is ``floor_value``, or None), ``nonpositive`` (<= 0) and ``nonfinite`` masks."""
+
+    floor: BoolArray
+    floor_value: float | None
+    nonpositive: BoolArray
+    nonfinite: BoolArray
+
+    @property
+    def physical(self) -> BoolArray:
+        """Finite, positive values that are not the floor."""
+        return ~(self.floor | self.nonpositive | self.nonfinite)
+
+
+def floor_value(values: FloatArray, floor: float | None = None) -> float | None:
+    """The floor or placeholder of ``values``: ``floor`` if given (a model's P_min), else the smallest
+    positive value when at least FLOOR_SHARE of the entries (and FLOOR_MIN_COUNT) hold it, spread over
+    two rows and two columns or at least FLOOR_GAP times below the next value (a plateau along one
+    isotherm is physics: the two-phase region); else None."""
+    if floor is not None:
+        return float(floor)
+    values = np.asarray(values, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        positive = np.isfinite(values) & (values > 0)
+    if np.count_nonzero(positive) < 2:
+        return None
+    low = float(values[positive].min())
+    at = positive & (values <= low * (1 + FLOOR_RTOL))
+    count = int(np.count_nonzero(at))
+    if count < max(FLOOR_MIN_COUNT, FLOOR_SHARE * values.size):
+        return None
+    if at.ndim == 2 and (at.any(axis=1).sum() >= 2 and at.any(axis=0).sum() >= 2):
+        return low
+    above = values[positive & ~at]
+    return low if above.size == 0 or above.min() >= FLOOR_GAP * low else None
+
+
+def special(values: FloatArray, floor: float | None = None, *, detect: bool = True) -> Special:
+    """The non-physical entries of ``values`` (see :class:`Special`); the floor is ``floor``, else
+    (with ``detect``) the repeated smallest value (:func:`floor_value`)."""
+    values = np.asarray(values, dtype=np.float64)
+    nonfinite = ~np.isfinite(values)
+    with np.errstate(invalid="ignore"):
+        nonpositive = ~nonfinite & (values <= 0)
+        low = floor_value(values, floor) if detect or floor is not None else None
+        at_floor = np.zeros(values.shape, bool) if low is None else ~nonfinite & (values > 0)
+        if low is not None:
+            at_floor &= values <= low * (1 + FLOOR_RTOL)
+    return Special(at_floor, low, nonpositive, nonfinite)
+
+
+def focus(axis: FloatArray, keep: BoolArray) -> tuple[float, float]:
+    """The default span of one log axis: the shortest stretch holding FOCUS_SHARE of the kept
+    nodes, widened by FOCUS_MARGIN decades each side and clipped to the kept nodes' extent."""
+    logs = np.log10(np.sort(axis[keep & (axis > 0)]))
+    if logs.size == 0:
+        return float(axis[axis > 0].min()), float(axis.max())
+    count = max(int(np.ceil(FOCUS_SHARE * logs.size)), 1)
+    widths = logs[count - 1 :] - logs[: logs.size - count + 1]
+    start = int(np.argmin(widths))
+    lo = max(logs[start] - FOCUS_MARGIN, logs[0])
+    hi = min(logs[start + count - 1] + FOCUS_MARGIN, logs[-1])
+    return float(10**lo), float(10**hi)
+
+
+def default_node_window(x: FloatArray, y: FloatArray, values: FloatArray) -> tuple[BoolArray, BoolArray]:
+    """Which rows (x nodes) and columns (y nodes) a map of ``values`` shows by default.
+
+    Rows and columns that hold only floors, placeholders or non-finite values are dropped; of the
+    rest, each axis keeps its :func:`focus`. The masks select a contiguous block.
+    """
+    physical = special(values).physical & (x[:, None] > 0) & (y[None, :] > 0)
+    rows, cols = physical.any(axis=1), physical.any(axis=0)
+    if not rows.any():
+        return x > 0, y > 0
+    out = []
+    for axis, keep in ((x, rows), (y, cols)):
+        lo, hi = focus(axis, keep)
+        inside = (axis >= lo * (1 - 1e-12)) & (axis <= hi * (1 + 1e-12))
+        index = np.flatnonzero(keep & inside)
+        block = np.zeros(axis.shape, bool)
+        block[index.min() : index.max() + 1] = True
+        out.append(block)
+    return out[0], out[1]
+
+
+# --- two-phase region -----------------------------------------------------------------------------
+def two_phase(rho: FloatArray, T: FloatArray, P: FloatArray) -> BoolArray:
+    """Nodes on flat or falling isotherms, (dP/drho)_T <= 0: the two-phase region (vapour dome) of a
+    (rho, T) table, or where its isotherms are unstable. Floors and non-physical values are left out.
+
+    A node counts when an isotherm segment on either side of it is flat (equal within 1e-6) or falls.
+    """
+    good = special(P).physical
+    with np.errstate(invalid="ignore"):
+        step = np.diff(P, axis=0)
+        flat = np.abs(step) <= 1e-6 * np.maximum(np.abs(P[1:]), np.abs(P[:-1]))
+        segment = (flat | (step < 0)) & good[1:] & good[:-1]
+    segment &= (rho[1:] > 0)[:, None] & (rho[:-1] > 0)[:, None]
+    # a plateau on one isotherm alone is a stand-in column (ANEOS's 50 K one above 1.1e4 kg/m^3),
+    # not a phase boundary: a two-phase region holds flat segments on neighbouring isotherms too
+    neighbour = np.zeros(segment.shape, bool)
+    neighbour[:, 1:] |= segment[:, :-1]
+    neighbour[:, :-1] |= segment[:, 1:]
+    segment &= neighbour
+    node = np.zeros(P.shape, bool)
+    node[1:] |= segment
+    node[:-1] |= segment
+    return node & (T[None, :] > 0)
+
+
+# --- SWIFT's special rules -------------------------------------------------------------------------
+def flag_masks(flags: NDArray[np.int64]) -> list[tuple[str, BoolArray]]:
+    """``(label, mask)`` for each group of FLAG_GROUPS that some point has."""
+    out = []
+    for label, bits in FLAG_GROUPS:
+        mask = (np.asarray(flags) & int(bits)) != 0
+        if mask.any():
+            out.append((label, mask))
+    return out
+
+
+def node_flags(eos: EoS, table: SesameTable) -> NDArray[np.int64]:
+    """The flags SWIFT's (rho, u) look-ups raise at each node (rho_i, u_ij) of a (rho, T) table, or
+    in the cell just below it (at the geometric middle of u_i,j-1 and u_ij): where a particle in
+    that state gets the lowest-T fall-back, a floor, or an extrapolation."""
+    rho = np.broadcast_to(np.asarray(table.rho, float)[:, None], table.u.shape)
+    u = np.asarray(table.u, float)
+    below = u.copy()  # the geometric middle of the cell under each node (toward the next lower T)
+    with np.errstate(invalid="ignore"):
+        below[:, 1:] = np.sqrt(np.abs(u[:, 1:] * u[:, :-1]))
+    with np.errstate(all="ignore"):
+        return np.asarray(eos.flags(rho, u), dtype=np.int64) | np.asarray(
+            eos.flags(rho, below), dtype=np.int64
+        )
+
+
+# --- cold curve --------------------------------------------------------------------------------------
+def cold_curve(eos: EoS, table: Any, rho: FloatArray) -> tuple[FloatArray, FloatArray, str] | None:
+    """``(rho, u, label)`` of the cold curve: Tillotson's u_cold(rho) (SWIFT's tabulated one), or a
+    (rho, T) table's coldest isotherm that holds physical u; None for other models."""
+    params = getattr(eos, "params", None)
+    if params is not None and hasattr(params, "P_min"):
+        from eostool.eos.tillotson import tillotson_cold_internal_energy
+
+        with np.errstate(all="ignore"):
+            u = np.asarray(tillotson_cold_internal_energy(rho, params), dtype=np.float64)
+        return rho, u, "cold curve $u_{cold}(\\rho)$"
+    if isinstance(table, SesameTable):
+        u_table, T = np.asarray(table.u, float), np.asarray(table.T, float)
+        good = special(u_table).physical & (T[None, :] > 0)
+        columns = np.flatnonzero(good.mean(axis=0) > 0.5)
+        if columns.size == 0:
+            return None
+        j = int(columns[0])
+        keep = good[:, j] & (np.asarray(table.rho) > 0)
+        return np.asarray(table.rho, float)[keep], u_table[keep, j], f"coldest isotherm, T = {T[j]:g} K"
+    return None
+
+
+# --- isotherm temperatures -------------------------------------------------------------------------
+def round_values(lo: float, hi: float, most: int = 7) -> list[float]:
+    """Round values spanning [lo, hi]: 1 and 3 times powers of ten up to 3e4 (so that 300 to 3000 K
+    are there), then powers of ten, at most ``most`` in all, thinned evenly above 1e4."""
+    if not (lo > 0 and hi >= lo):
+        return []
+    start, stop = int(np.floor(np.log10(lo))), int(np.ceil(np.log10(hi)))
+    candidates = sorted({m * 10.0**k for k in range(start, stop + 1) for m in (1, 3)})
+    inside = [v for v in candidates if lo * (1 - 1e-9) <= v <= hi * (1 + 1e-9)]
+    low = [v for v in inside if v <= 1e4 or float(np.log10(v)).is_integer()]
+    cold = [v for v in low if v <= 1e4]
+    hot = [v for v in low if v > 1e4]
+    room = max(most - len(cold), 1)
+    if len(cold) > most - 1:
+        cold = cold[-(most - 1) :]
+        room = 1
+    if len(hot) > room:
+        hot = [hot[int(i)] for i in np.unique(np.linspace(0, len(hot) - 1, room).round())]
+    return cold + hot or [lo]
+
+
+def snap_to_nodes(values: list[float], nodes: FloatArray, rtol: float = 5e-3) -> list[float]:
+    """Each value replaced by a node within ``rtol`` of it (so the curve is the table's own column)."""
+    out = []
+    for v in values:
+        close = np.flatnonzero(np.abs(nodes - v) <= rtol * v)
+        out.append(float(nodes[close[np.argmin(np.abs(nodes[close] - v))]]) if close.size else v)
+    return out
+
+
+# --- findings ------------------------------------------------------------------------------------------
+def is_file_wide(indices: NDArray[np.int64], shape: tuple[int, int]) -> bool:
+    """Whether a finding concerns the file rather than points: no indices, at least half of all
+    nodes, or whole grid lines (every node of each row, or of each column, that it touches)."""
+    if indices.size == 0:
+        return True
+    n_rho, n_y = shape
+    if len(np.unique(indices, axis=0)) >= 0.5 * n_rho * n_y:
+        return True
+    for axis, length in ((0, n_y), (1, n_rho)):
+        _, counts = np.unique(indices[:, axis], return_counts=True)
+        if np.all(counts >= length):
+            return True
+    return False
