@@ -108,7 +108,7 @@ def test_each_kind_draws_from_table_files(tmp_path, hm80_file, rock_file, args):
     result = run(*filled, "--title", "a title", "-o", out)
     assert result.exit_code == 0, result.output
     # coverage: two panels, 0.25 inch taller per table for its legend line
-    assert png_size(out) == ((1000, 510) if args[0] == "coverage" else (640, 480))
+    assert png_size(out) == ((2000, 1020) if args[0] == "coverage" else (1280, 960))  # 200 dpi
 
 
 @needs_formats
@@ -219,12 +219,18 @@ def test_unknown_material_is_a_one_line_error(tmp_path):
         (("map", "X", "-o", "m.jpg"), "suffix must be .png, .svg or .pdf"),
         (("map", "X"), "give -o FILE"),
         (("map", "X", "Y", "-o", "m.png"), "one input per figure"),
-        (("compare", "X", "-o", "m.png"), "compare draws two inputs"),
-        (("isotherms", "X", "--levels", "3", "-o", "m.png"), "--levels: not used by plot isotherms"),
-        (("compare", "X", "Y", "--T-range", "1:2", "-o", "m.png"), "not used by plot compare"),
-        (("map", "X", "--mode", "overlay", "-o", "m.png"), "--mode applies to plot compare"),
-        (("chart", "X", "-o", "m.png"), "Invalid value for 'KIND'"),
-        (("coverage", "X", "--var", "c", "-o", "m.png"), "--var: not used by plot coverage"),
+        (("compare", "X", "-o", "m.png"), "compare draws two or more inputs"),
+        (("compare", "X", "Y", "Z", "--mode", "difference", "-o", "m.png"), "give two inputs, not 3"),
+        (("isotherms", "X", "--levels", "3", "-o", "m.png"), "No such option '--levels'"),
+        (("compare", "X", "Y", "--T-range", "1:2", "-o", "m.png"), "--T-range: not used by plot compare"),
+        (("map", "X", "--mode", "overlay", "-o", "m.png"), "No such option '--mode'"),
+        (("chart", "X", "-o", "m.png"), "No such command 'chart'"),
+        (("coverage", "X", "--var", "c", "-o", "m.png"), "No such option '--var'"),
+        (("isotherms", "X", "--T", "nan", "-o", "m.png"), "finite, non-negative numbers"),
+        (("map", "X", "--levels", "1,1,1", "-o", "m.png"), "distinct, finite level values"),
+        (("map", "X", "--figsize", "6by4", "-o", "m.png"), "WIDTHxHEIGHT"),
+        (("map", "X", "--figsize", "1000x4", "-o", "m.png"), "between 0.5 and 100 inches"),
+        (("map", "X", "--dpi", "5", "-o", "m.png"), "--dpi"),
     ],
 )
 def test_option_misuse_is_exit_2(tmp_path, args, message):
