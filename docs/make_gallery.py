@@ -1,12 +1,15 @@
-"""``make gallery`` (and ``make docs``): draw one figure of each ``eostool plot`` kind from ``tables/``.
+"""``make gallery`` (and ``make docs``): draw the figures of ``docs/gallery.md``.
 
-Each figure is drawn by running the command shown beside it in ``docs/gallery.md``, through the
-command line itself (in process), so the page shows exactly what a user types. The tables come from
-``make tables`` (``python tables/make_tables.py``). Figures go to ``docs/gallery/*.png`` at 100 dpi.
+Each figure is drawn by running the command shown beside it, through the command line itself (in
+process), so the page shows exactly what a user types. Figures of the real tables (``../shared/tables``
+or ``$EOSTOOL_REAL_TABLES``) are drawn when those tables are present and are otherwise left as
+committed; the others come from ``tables/`` (``make tables``). Figures go to ``docs/gallery/*.png`` at
+the default 200 dpi (some at 150 dpi to keep the files small); the page lists every entry either way.
 """
 
 from __future__ import annotations
 
+import os
 import shlex
 import sys
 from dataclasses import dataclass
@@ -37,21 +40,90 @@ class Entry:
     heading: str
     text: str
     args: str
+    real: bool = False  # drawn from ../shared/tables (skipped, and the committed PNG kept, without it)
 
     @property
     def command(self) -> str:
         return f"eostool plot {self.args} -o docs/gallery/{self.name}"
 
 
-ENTRIES = (
+SWIFT = "../shared/tables/swift"
+REAL = (
+    Entry(
+        "aneos_iron_P.png",
+        "map: ANEOS iron, pressure over (rho, T), with the vapour dome and SWIFT's special regions",
+        "The default window of `plot map ANEOS_iron`: of a grid from 1e-17 to 3e4 kg/m^3 and 1 K to "
+        "9e6 K, the part where the table holds physical values and its nodes are dense (the sparse "
+        "low-density vapour tail and the 1 K column are cut). The light grey patch is the table's "
+        "1e-21 Pa placeholder, outside the colour scale. The white outline (`--phase`) is where the "
+        "isotherms are flat or fall, (dP/drho)_T <= 0: the liquid-vapour dome, with its critical point "
+        "near 9000 K, and the melting region above 7000 kg/m^3. Hatched (`--flags`): nodes at which "
+        "SWIFT's (rho, u) look-up uses the lowest-T fall-back (the 50 K column above 1.1e4 kg/m^3 lies "
+        "below the 1 K one), which a reader must not take for physics.",
+        f"map ANEOS_iron --table {SWIFT}/ANEOS_iron_S20.txt.gz --var P --phase --flags --levels 1e6,1e9,1e12",
+        real=True,
+    ),
+    Entry(
+        "aneos_iron_T.png",
+        "map: ANEOS iron, temperature over (rho, u), as SWIFT looks it up",
+        "T(rho, u) from SWIFT's look-up of the same table, over the u the table holds in that window. "
+        "The dashed white line is the coldest physical isotherm (50 K), the table's cold curve: "
+        "below it, hatched, SWIFT falls back to the lowest-T values. The dome of the (rho, T) map "
+        "appears here as the region of u where T stays nearly constant along rho.",
+        f"map ANEOS_iron --table {SWIFT}/ANEOS_iron_S20.txt.gz --var T --plane rho-u --phase --flags",
+        real=True,
+    ),
+    Entry(
+        "sesame_water_isotherms.png",
+        "isotherms: SESAME water at round temperatures",
+        "P against rho at round temperatures spanning the table (300 K to 1e9 K, dense where "
+        "planetary interiors are); temperatures within 0.1 % of a node are that node's column, the "
+        "others are SWIFT's (rho, T) interpolation. Values <= 0 (tension in the cold liquid) are "
+        "drawn in the shaded band under the axis instead of as cliffs on a symmetric-log axis.",
+        f"isotherms {SWIFT}/SESAME_water_7154.txt --var P",
+        real=True,
+    ),
+    Entry(
+        "irons.png",
+        "compare: three irons on shared axes",
+        "Tillotson iron (SWIFT's parameters, solid), ANEOS iron (dashed) and SESAME 2140 iron "
+        "(dotted) at the same temperatures; any number of inputs share the axes. Where a table holds "
+        "its floor or placeholder, or P <= 0, the curve runs in the shaded band instead of falling "
+        "off the axis.",
+        f"compare Til_iron {SWIFT}/ANEOS_iron_S20.txt.gz {SWIFT}/SESAME_iron_2140.txt "
+        "--T 1000,3000,1e4,1e5 --rho-range 1e3:1e5",
+        real=True,
+    ),
+    Entry(
+        "cd21_findings.png",
+        "findings: what `eostool validate` says about CD21 H-He",
+        "Located findings are marked on the table's P (rarest on top, in larger markers); findings "
+        "that concern the whole file or whole grid lines (the version notes on the first density "
+        "and temperature) are listed under the figure instead of covering it with markers.",
+        f"findings {SWIFT}/CD21_HHe.txt --dpi 150",
+        real=True,
+    ),
+    Entry(
+        "aneos_coverage.png",
+        "coverage: the two ANEOS tables' grids",
+        "One marker per node (rasterised in SVG and PDF), each table its own colour and marker. In "
+        "(rho, u) the nodes whose u is the table's placeholder (1e-4 J/kg along the 1 K isotherm) sit "
+        "apart in the grey band, not 8 decades under the rest.",
+        f"coverage {SWIFT}/ANEOS_iron_S20.txt.gz {SWIFT}/ANEOS_forsterite_S19.txt.gz --dpi 150",
+        real=True,
+    ),
+)
+
+
+BUNDLED = (
     Entry(
         "map.png",
         "map: a table's own values over (rho, T)",
         "Pressure of the bundled Tillotson iron table at its own nodes (the rho = 0 row and the "
-        "T = 0 column are off the log axes), with contours at 1, 10, 100 and 1000 GPa. The dark "
-        "block is Tillotson's floor P_min = 0.01 Pa in cold, expanded states. Cells with P <= 0 "
-        "would be grey, with a legend entry of their own: a log colour scale cannot show them, "
-        "and they are not left blank.",
+        "T = 0 column are off the log axes), with contours at 1, 10, 100 and 1000 GPa labelled on "
+        "their lines. The light grey patch is Tillotson's floor P_min = 0.01 Pa in cold, expanded "
+        "states, outside the colour scale, which spans only the physical values; P <= 0 would be "
+        "a darker grey, NaN red, each with a legend entry.",
         "map tables/Til_iron_custom.txt --var P --levels 1e9,1e10,1e11,1e12",
     ),
     Entry(
@@ -67,10 +139,10 @@ ENTRIES = (
     Entry(
         "isotherms.png",
         "isotherms: P against rho at table temperatures",
-        "Pressure of the Tillotson granite table along five of its temperatures; circles are the "
-        "table's nodes and colour rises with T. Below the reference density the cold isotherms "
-        "drop to the P_min floor. (Where a curve reaches zero or below, the value axis turns "
-        "symmetric-logarithmic, with a line at zero.)",
+        "Pressure of the Tillotson granite table at round temperatures spanning it; circles are the "
+        "table's nodes (where a temperature is one) and colour rises with T. Below the reference "
+        "density the cold isotherms reach the P_min floor: they continue in the shaded band under "
+        "the axis instead of dropping 14 decades (`--yscale symlog` or `linear` shows raw values).",
         "isotherms tables/Til_granite_custom.txt --var P",
     ),
     Entry(
@@ -78,7 +150,7 @@ ENTRIES = (
         "compare: two tables on the same axes",
         "Granite (solid, circles at its nodes) and basalt (dashed, squares) at the same "
         "temperatures. 1e4 K is not a node of either table, so those curves are interpolated by "
-        "the look-up and carry no markers.",
+        "the look-up and carry no markers; floors run in the shaded band.",
         "compare tables/Til_granite_custom.txt tables/Til_basalt_custom.txt --T 100,1e4,1e5",
     ),
     Entry(
@@ -108,6 +180,28 @@ ENTRIES = (
         "coverage tables/Til_water_custom.txt tables/Til_water_hm80.txt",
     ),
 )
+ENTRIES = REAL + BUNDLED
+
+
+def real_tables() -> Path | None:
+    """``$EOSTOOL_REAL_TABLES`` or ``../shared/tables`` beside the repository, when present."""
+    env = os.environ.get("EOSTOOL_REAL_TABLES")
+    for candidate in ([Path(env)] if env else []) + [REPO.parent / "shared" / "tables"]:
+        if (candidate / "swift").is_dir():
+            return candidate
+    return None
+
+
+def arguments(entry: Entry, tables: Path | None) -> list[str]:
+    """The command's arguments with repository paths made absolute (a user types them from there)."""
+    out = []
+    for a in [*shlex.split(entry.command)[1:], "--force"]:
+        if a.startswith("../shared/tables/") and tables is not None:
+            a = str(tables / a.removeprefix("../shared/tables/"))
+        elif a.startswith(("tables/", "docs/")):
+            a = str(REPO / a)
+        out.append(a)
+    return out
 
 
 def page(entries: tuple[Entry, ...]) -> str:
@@ -115,14 +209,20 @@ def page(entries: tuple[Entry, ...]) -> str:
     lines = [
         "# eostool plot: gallery",
         "",
-        "One figure of each kind `eostool plot` draws, from the tables bundled in `tables/`. Each "
-        "was drawn by the command above it; `make gallery` (`python docs/make_gallery.py`) redraws "
-        "them all. The same figures are one call away in Python: `eostool.plot.map_figure`, "
+        "Figures `eostool plot` draws: first from the real tables SWIFT users work with (from "
+        "`../shared/tables/`, not part of the repository: fetch them with `eostool fetch`), then one "
+        "of each kind from the small tables bundled in `tables/`. Each was drawn by the command above "
+        "it; `make docs` (`python docs/make_gallery.py`) redraws them all (the real-table ones when "
+        "those tables are present). Without ranges a figure shows where the table holds physical "
+        "values; floors and placeholders are grey patches outside the colour scale (maps) or a shaded "
+        "band (curves). The same figures are one call away in Python: `eostool.plot.map_figure`, "
         "`isotherms_figure`, `compare_figure`, `findings_figure`, `coverage_figure` return "
         "matplotlib Figures and `eostool.plot.save_figure(fig, path)` writes them.",
         "",
         "Units are SI throughout (kg/m^3, K, J/kg, Pa, m/s, J/K/kg). Axes are logarithmic; colour "
-        "scales are logarithmic too, except the relative difference, which is symmetric-logarithmic.",
+        "scales are logarithmic too, except the relative difference, which is symmetric-logarithmic. "
+        "Figures are written at 200 dpi by default (`--dpi`), in the size `--figsize WxH` (inches) "
+        "and style `--style NAME|FILE` asked for.",
         "",
     ]
     for entry in entries:
@@ -150,14 +250,18 @@ def main() -> int:
         )
         return 1
     GALLERY.mkdir(parents=True, exist_ok=True)
+    tables = real_tables()
+    if tables is None:
+        print(
+            "make_gallery: no real tables (../shared/tables); keeping their committed figures",
+            file=sys.stderr,
+        )
     runner = CliRunner()
     failed = 0
     for entry in ENTRIES:
-        args = [*shlex.split(entry.command)[1:], "--force"]
-        # Paths in the commands are relative to the repository, as a user there would type them.
-        result = runner.invoke(
-            cli, [str(REPO / a) if a.startswith(("tables/", "docs/")) else a for a in args]
-        )
+        if entry.real and tables is None:
+            continue
+        result = runner.invoke(cli, arguments(entry, tables))
         print(f"$ {entry.command}\n{result.output}", end="", flush=True)
         if result.exit_code != 0:
             failed += 1

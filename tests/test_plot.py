@@ -272,7 +272,7 @@ def test_isotherms_default_to_round_temperatures_spanning_the_table():
 def test_curves_put_floors_and_nonpositive_values_in_a_band_below_the_physical_ones():
     table = sesame_table()
     ax = plot.isotherms_figure(table, "P", T=[100.0]).axes[0]
-    (line,) = curve_lines(ax)
+    (_line,) = curve_lines(ax)
     column = table.P[1:, 1]  # -9e5, -1e5, 9e6, 9.9e7 Pa
     band = by_gid(ax.patches, "floor-band")
     band_top = band.get_y() + band.get_height()
@@ -584,3 +584,185 @@ def test_figures_are_drawn_headless_without_pyplot(tmp_path):
     )
     assert out.stdout.strip() == "False"
     assert (tmp_path / "m.png").read_bytes().startswith(MAGIC["png"])
+
+
+# --- default windows, floors and overlays ------------------------------------------------------
+def floored_table() -> SesameTable:
+    """P = 100 rho T, held at a floor of 0.01 Pa in the two lowest-density rows (every T there)."""
+    table = sesame_table()
+    R, TT = np.meshgrid(RHO, TEMPS, indexing="ij")
+    P = 100.0 * R * TT
+    P[:3] = 0.01  # rho = 0, 10, 100: only the floor
+    table.P = P
+    return table
+
+
+def test_default_window_drops_rows_that_hold_only_the_floor():
+    table = floored_table()
+    ax = plot.map_figure(table, "P").axes[0]
+    shown = mesh_values(ax)
+    np.testing.assert_array_equal(shown, table.P[3:, 1:])  # rho 1000 and 1e4, T > 0
+    assert ax.get_xlim() == pytest.approx((1000 / np.sqrt(10), 1e4 * np.sqrt(10)))
+    # an explicit range still overrides the default window, and the floor is then a grey patch
+    ax = plot.map_figure(table, "P", rho_range=(10, 1e4)).axes[0]
+    floor = mesh_values(ax, "floor")
+    np.testing.assert_array_equal(~floor.mask, table.P[1:, 1:] == 0.01)
+    assert "$P$ = 0.01 Pa: floor or placeholder (8 points)" in [
+        t.get_text() for t in ax.get_legend().get_texts()
+    ]
+    values = by_gid(ax.collections, "values")
+    assert values.norm.vmin > 0.01  # the colour scale holds the physical values only
+
+
+def test_floor_is_a_repeated_minimum_spread_over_the_grid_not_a_plateau_on_one_isotherm():
+    from eostool.plot import regions
+
+    P = np.geomspace(1.0, 1e6, 40).reshape(8, 5)
+    P[:, 0] = P[0, 0]  # one isotherm at a constant value: a two-phase plateau, not a floor
+    assert regions.floor_value(P) is None
+    P[:3, :3] = 1e-21  # a block of stand-in values far below the rest
+    assert regions.floor_value(P) == 1e-21
+    assert regions.special(P).floor.sum() == 9
+
+
+def test_two_phase_region_is_where_neighbouring_isotherms_are_flat_or_fall():
+    from eostool.plot import regions
+
+    rho = np.array([1.0, 10.0, 100.0, 1000.0, 1e4])
+    T = np.array([100.0, 200.0, 400.0, 800.0])
+    P = rho[:, None] * T[None, :]  # ideal-gas-like: rises with rho everywhere
+    P[1:4, 0] = P[1, 0]  # flat from rho 10 to 1000 on the two coldest isotherms: the dome
+    P[1:4, 1] = P[1, 1]
+    P[2:4, 3] = P[2, 3]  # flat on one isotherm alone: a stand-in column, not a dome
+    mask = regions.two_phase(rho, T, P)
+    expected = np.zeros(P.shape, bool)
+    expected[1:4, :2] = True
+    np.testing.assert_array_equal(mask, expected)
+    ax = plot.map_figure(SesameTable(rho, T, u=P, P=P, c=P, s=P, version_date=1), "P", phase=True).axes[0]
+    assert by_gid(ax.collections, "phase") is not None
+    assert "two-phase region" in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_flags_hatch_the_nodes_where_swift_falls_back_to_the_lowest_T():
+    table = sesame_table()
+    table.P = np.abs(table.P) + 1.0
+    table.P[3, 2] = table.P[3, 1] / 2  # P falls with T between T = 100 and 1000 K at rho = 1000
+    ax = plot.map_figure(table, "P", flags=True).axes[0]
+    hatched = by_gid(ax.collections, "flags:lowest-T fall-back")
+    assert list(hatched.hatches) == ["////"]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("lowest-T fall-back (") for t in texts)
+
+
+@pytest.mark.skipif(not has_module("eostool.eos.tillotson"), reason="Tillotson is not in place")
+def test_rho_u_map_draws_the_cold_curve():
+    from eostool import material
+    from eostool.eos.tillotson import tillotson_cold_internal_energy
+
+    iron = material("Til_iron")
+    ax = plot.map_figure(iron, "P", rho_range=(3e3, 3e4), u_range=(1e4, 1e8), resolution=16).axes[0]
+    line = by_gid(ax.lines, "cold-curve")
+    rho = np.asarray(line.get_xdata())
+    np.testing.assert_allclose(line.get_ydata(), tillotson_cold_internal_energy(rho, iron.params))
+    ax = plot.map_figure(iron, "P", rho_range=(3e3, 3e4), u_range=(1e4, 1e8), resolution=16, cold_curve=False)
+    assert not [x for x in ax.axes[0].lines if x.get_gid() == "cold-curve"]
+
+
+def test_compare_draws_any_number_of_inputs_on_shared_axes():
+    tables = [sesame_table(), sesame_table(2.0), sesame_table(4.0)]
+    ax = plot.compare_figure(*tables, var="P", T=[1000.0, 1e4]).axes[0]
+    for k, table in enumerate(tables):
+        lines = curve_lines(ax, f"curve:{k}:")
+        assert [x.get_gid() for x in lines] == [f"curve:{k}:T=1000.0", f"curve:{k}:T=10000.0"]
+        column = table.P[1:, 3]
+        np.testing.assert_array_equal(lines[1].get_ydata(), np.where(column > 0, column, np.nan))
+    assert [x.get_linestyle() for x in (curve_lines(ax, f"curve:{k}:")[0] for k in range(3))] == [
+        "-",
+        "--",
+        ":",
+    ]
+    with pytest.raises(plot.PlotError, match="compares two inputs"):
+        plot.compare_figure(*tables, mode="difference")
+
+
+def test_round_isotherm_temperatures_span_the_table():
+    from eostool.plot import regions
+
+    assert regions.round_values(145.0, 1.2e9) == [300.0, 1000.0, 3000.0, 1e4, 1e5, 1e7, 1e9]
+    assert regions.round_values(50.0, 9e6) == [100.0, 300.0, 1000.0, 3000.0, 1e4, 1e5, 1e6]
+
+
+def test_findings_of_whole_grid_lines_are_text_not_markers():
+    table = sesame_table()
+    row = np.array([[0, j] for j in range(5)])  # all of rho[0]: a note about the grid
+    report = SimpleNamespace(
+        status="warning",
+        findings=[
+            SimpleNamespace(check="grid-first-entry", severity="warning", indices=row, message="rho[0]")
+        ],
+    )
+    fig = plot.findings_figure(table, report)
+    assert not [c for c in fig.axes[0].collections if str(c.get_gid()).startswith("finding:")]
+    (text,) = [t for t in fig.texts if t.get_gid() == "file-wide"]
+    assert "grid-first-entry (warning): rho[0]" in text.get_text()
+
+
+# --- publication output and clean errors ----------------------------------------------------------
+def test_figsize_dpi_and_style(tmp_path):
+    fig = plot.map_figure(sesame_table(), "P", figsize=(4, 3), style="ggplot")
+    path = plot.save_figure(fig, tmp_path / "m.png", dpi=50)
+    header = path.read_bytes()[16:24]
+    assert (int.from_bytes(header[:4], "big"), int.from_bytes(header[4:], "big")) == (200, 150)
+    from matplotlib import style
+
+    assert fig.axes[0].get_facecolor()[:3] == pytest.approx(
+        tuple(int(style.library["ggplot"]["axes.facecolor"][k : k + 2], 16) / 255 for k in (1, 3, 5))
+    )
+    with pytest.raises(plot.PlotError, match="unknown style 'nope'"):
+        plot.map_figure(sesame_table(), "P", style="nope")
+
+
+def test_dense_layers_are_rasterised_in_vector_output(tmp_path):
+    fig = plot.coverage_figure(sesame_table())
+    assert all(c.get_rasterized() for c in fig.axes[0].collections if str(c.get_gid()).startswith("nodes:"))
+    svg = plot.save_figure(fig, tmp_path / "c.svg").read_text()
+    assert "<image" in svg  # the markers went in as one raster image
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda t: plot.map_figure(t, "P", levels=100000), "more than 50"),
+        (lambda t: plot.map_figure(t, "P", title="$x^$"), "not valid matplotlib mathtext"),
+        (lambda t: plot.map_figure(t, "P", rho_range=(1e-300, 1e300)), "spans 600 decades"),
+        (lambda t: plot.isotherms_figure(_all(t, np.nan), "P"), "no positive, physical P"),
+        (lambda t: plot.isotherms_figure(_all(t, 0.0), "P", T=[100.0, 1e3]), "no positive, physical P"),
+        (lambda t: plot.coverage_figure(_all(t, 0.0, "u")), "no nodes"),
+    ],
+)
+def test_impossible_figures_are_one_line_errors(call, match):
+    with pytest.raises(plot.PlotError, match=match):
+        call(sesame_table())
+
+
+def _all(table, value, var="P"):
+    setattr(table, var, np.full(table.P.shape, value))
+    return table
+
+
+@needs_swift
+def test_default_map_of_aneos_iron_shows_the_condensed_region_not_the_vapour_tail(real_table):
+    path = real_table("swift/ANEOS_iron_S20.txt.gz")
+    from eostool import api
+
+    table = api.load_table(path)
+    ax = plot.map_figure(path, "P").axes[0]
+    lo, hi = ax.get_xlim()
+    assert 1.0 < lo < 100.0  # the 1e-17 .. 1 kg/m^3 vapour tail is cut
+    assert hi >= table.rho.max()
+    assert ax.get_ylim()[0] > 1.0  # the 1 K placeholder column too
+    floor = mesh_values(ax, "floor")
+    shown = mesh_values(ax)
+    assert np.all(shown.compressed() > 1e-21)  # placeholders are not on the colour scale
+    assert np.allclose(table.P[table.P <= 1.0000001e-21], 1e-21, rtol=1e-6)
+    assert (~floor.mask).sum() > 1000

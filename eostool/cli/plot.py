@@ -387,7 +387,8 @@ def compare_command(ctx: click.Context, inputs: tuple[str, ...], **o: Any) -> No
             {} if o["resolution"] is None else {"resolution": o["resolution"]}
         )
     if len(inputs) < 2:
-        raise click.UsageError(f"compare draws two or more inputs on shared axes; got {len(inputs)}")
+        msg = f"compare draws two or more inputs on shared axes; got {len(inputs)}"
+        raise click.UsageError(msg)
     if o["mode"] == "difference" and len(inputs) != 2:
         msg = f"--mode difference draws B against A: give two inputs, not {len(inputs)}"
         raise click.UsageError(msg)

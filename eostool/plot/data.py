@@ -63,8 +63,8 @@ def check_range(name: str, value: Range) -> Range:
     if not (np.isfinite(lo) and np.isfinite(hi)) or lo <= 0 or hi <= lo:
         msg = f"{name} range {lo:g}:{hi:g} must be two positive numbers, min < max (log axes)"
         raise PlotError(msg)
-    if np.log10(hi / lo) > MAX_DECADES or lo < 1e-150 or hi > 1e150:
-        decades = np.log10(hi / lo)
+    decades = np.log10(hi) - np.log10(lo)
+    if decades > MAX_DECADES:
         msg = f"{name} range {lo:g}:{hi:g} spans {decades:.0f} decades; a figure shows at most {MAX_DECADES}"
         raise PlotError(msg)
     return lo, hi
@@ -309,7 +309,7 @@ def curve_kind(src: PlotSource, T: Sequence[float] | None, u: Sequence[float] | 
 
 def default_curve_values(src: PlotSource, kind: str, nodes: FloatArray) -> list[float]:
     """Round temperatures (or energies) spanning the table's default window (see
-    :func:`eostool.plot.regions.round_values`), each moved onto a node within 0.5 %."""
+    :func:`eostool.plot.regions.round_values`), each moved onto a node within 0.1 %."""
     values = table_values(src.table, RHO_T if kind == "T" else RHO_U, "P")
     x_nodes = table_nodes(src.table, RHO_T if kind == "T" else RHO_U)[0]  # type: ignore[index]
     cols = regions.default_node_window(x_nodes, nodes, values)[1] if values is not None else nodes > 0
@@ -358,8 +358,9 @@ def curves(
         if not keep.any():
             msg = f"{src.label}: no table nodes in the rho range {rho_range}"
             raise PlotError(msg)
-        if rho_range is None and tabulated is not None:
-            keep &= regions.default_node_window(rho_nodes, y_nodes, tabulated)[0]
+        shown = tabulated if tabulated is not None else table_values(src.table, plane, "P")
+        if rho_range is None and shown is not None:
+            keep &= regions.default_node_window(rho_nodes, y_nodes, shown)[0]
         if chosen is None:
             chosen = default_curve_values(src, kind, y_nodes)
         rho = rho_nodes[keep]

@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from eostool.errors import UnsupportedError
@@ -210,6 +211,11 @@ def coverage_figure(
         fig.eostool_style = style  # type: ignore[attr-defined]
         axes = fig.subplots(1, 2)
         points = [coverage_nodes(src) for src in resolved]
+        for plane in PLANES:
+            if not any(p[plane][0].size for p in points):
+                y = data.y_name(plane)
+                msg = f"{', '.join(s.label for s in resolved)}: no nodes with positive rho and {y} to draw"
+                raise PlotError(msg)
         for ax, plane in zip(axes, PLANES, strict=True):
             _coverage_panel(ax, plane, resolved, [p[plane] for p in points], rho_range, ranges[plane])
         fig.suptitle(title or "grid coverage: " + ", ".join(s.label for s in resolved), fontsize="medium")
@@ -265,13 +271,23 @@ def _coverage_panel(
         ax.set_xlim(*rho_range)
     if y_range:
         ax.set_ylim(*y_range)
+    handles = [
+        _legend_marker(c, markers)
+        for c in ax.collections
+        if str(c.get_gid()).startswith(("nodes:", "placeholders:"))
+    ]
+    if band:
+        handles.append(Patch(facecolor="0.92", label="placeholder band"))
     ax.legend(
-        fontsize="small",
-        markerscale=3 if points[0][0].size > 3000 else 1.5,
-        loc="upper center",
-        bbox_to_anchor=(0.5, -0.14),
-        frameon=False,
-        handles=ax.get_legend_handles_labels()[0]
-        + ([Patch(facecolor="0.92", label="placeholder band")] if band else []),
+        handles=handles, fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False
     )
     ax.set_title("nodes in (ρ, T)" if plane == RHO_T else "nodes in (ρ, u)", fontsize="medium")
+
+
+def _legend_marker(points: Any, markers: Sequence[str]) -> Line2D:
+    """A legend symbol of readable size for a set of (tiny) node markers."""
+    placeholder = str(points.get_gid()).startswith("placeholders:")
+    k = int(str(points.get_gid()).split(":")[1])
+    colour = PLACEHOLDER_COLOUR if placeholder else f"C{k % 10}"
+    marker = "x" if placeholder else markers[k % len(markers)]
+    return Line2D([], [], ls="", marker=marker, color=colour, ms=5, label=points.get_label())

@@ -469,7 +469,8 @@ def _overlay(
     yscale: str,
     figsize: Any,
 ) -> Figure:
-    kind = data.curve_kind(sources[0], T, u)
+    tables = [s for s in sources if isinstance(s.table, SesameTable)]
+    kind = data.curve_kind(tables[0] if tables else sources[0], T, u)
     chosen = _common_values(sources, kind, T if kind == "T" else u)
     found = [
         curves(s, var, rho_range=rho_range, resolution=resolution, **{kind: chosen}) for s in sources[:1]
