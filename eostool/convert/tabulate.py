@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 from eostool import materials
 from eostool.eos.base import EoS
 from eostool.eos.ideal_gas import IdealGas
-from eostool.errors import EosToolError, UnsupportedError
+from eostool.errors import EosToolError, UnsupportedError, warn
 from eostool.formats import hm80 as hm80_format
 from eostool.formats.swift import header_with_notes
 from eostool.model import FloatArray, HM80Table, SesameTable, today_version_date
@@ -46,7 +46,7 @@ def parse_grid(text: str, spacing: str = "log", *, name: str = "grid") -> FloatA
 
     Units are those of the quantity (kg/m^3, K, J/kg). ``log`` spacing needs MIN > 0. A string that is
     not three fields, a count below 2, MIN >= MAX or a non-finite bound is a :class:`GridError` that
-    names ``name`` (e.g. ``--rho-grid``).
+    names ``name`` (the caller's name for the grid, e.g. ``rho_grid``).
     """
     if spacing not in SPACINGS:
         msg = f"{name}: unknown spacing {spacing!r}; choose log or lin"
@@ -76,8 +76,8 @@ def parse_grid(text: str, spacing: str = "log", *, name: str = "grid") -> FloatA
         raise GridError(msg)
     if spacing == "log":
         if lo <= 0:
-            msg = f"{name}: log spacing needs MIN > 0, got {fields[0]}; use --spacing lin"
-            raise GridError(msg)
+            msg = f"{name}: log spacing needs MIN > 0, got {fields[0]}; use spacing=lin"
+            raise GridError(msg, argument="spacing")
         grid = np.geomspace(lo, hi, num)
     else:
         grid = np.linspace(lo, hi, num)
@@ -193,17 +193,7 @@ def tabulate_rho_T(
     if rho[0] <= 0 or T[0] <= 0:
         raise GridError("rho and T grids must be positive (SWIFT interpolates in their logs)")
     name = material or eos.name
-    missing = [q for q in ("u", "P") if q not in eos.quantities_rho_T]
-    if missing:
-        what = " and ".join(f"{q}(rho, T)" for q in missing)
-        fix = "tabulate P(rho, u) on an HM80 grid instead (--to hm80 --u-grid MIN:MAX:N)"
-        if isinstance(eos, IdealGas) and eos.c_v is None:
-            fix = (
-                "SWIFT's ideal gas has no temperature: give it a heat capacity with --cv J/K/kg "
-                '(T = u / c_v; in Python eostool.material("idg_def", c_v=...)), or ' + fix
-            )
-        msg = f"{eos.name} does not provide {what}, so it cannot be tabulated on (rho, T); {fix}"
-        raise UnsupportedError(msg)
+    _check_tabulable_on_rho_T(eos)
     rho_at, T_at = rho, T
     if zero_nodes:
         rho_at = np.concatenate(([ZERO_NODE_FACTOR * rho[0]], rho))
@@ -216,6 +206,41 @@ def tabulate_rho_T(
     s, s_source = _entropy_rho_T(eos, R, TT, u)
     for symbol, values in (("u", u), ("P", P), ("c", c), ("s", s)):
         _check_finite(symbol, values, (rho_at, T_at), ("rho", "T"))
+    notes, meta = _rho_T_provenance(eos, name, rho, T, s_source, zero_nodes)
+    return SesameTable(
+        rho=rho,
+        T=T,
+        u=u,
+        P=P,
+        c=c,
+        s=s,
+        version_date=today_version_date() if version_date is None else int(version_date),
+        header=header_with_notes(f"{name}, tabulated by eostool", notes),
+        material=None,  # a custom table (900-909), not the registry material it was made from
+        meta=meta,
+    )
+
+
+def _check_tabulable_on_rho_T(eos: EoS) -> None:
+    """An UnsupportedError, saying what to do instead, for a model without u(rho, T) or P(rho, T)."""
+    missing = [q for q in ("u", "P") if q not in eos.quantities_rho_T]
+    if not missing:
+        return
+    what = " and ".join(f"{q}(rho, T)" for q in missing)
+    fix = "tabulate P(rho, u) on an HM80 grid instead (to=hm80, u_grid=MIN:MAX:N)"
+    if isinstance(eos, IdealGas) and eos.c_v is None:
+        fix = (
+            "SWIFT's ideal gas has no temperature: give it a heat capacity c_v=J/K/kg "
+            "(then T = u / c_v), or " + fix
+        )
+    msg = f"{eos.name} does not provide {what}, so it cannot be tabulated on (rho, T); {fix}"
+    raise UnsupportedError(msg, argument=("to", "u_grid", "c_v"))
+
+
+def _rho_T_provenance(
+    eos: EoS, name: str, rho: FloatArray, T: FloatArray, s_source: str, zero_nodes: bool
+) -> tuple[list[str], dict[str, str]]:
+    """The header notes and ``meta`` of a (rho, T) tabulation."""
     kind = _kind_label(eos)
     if s_source:
         s_note = f"s = {s_source} from {kind}"
@@ -237,18 +262,41 @@ def tabulate_rho_T(
         "grid": grid_note,
         "derived": f"u, P from (rho, T); c from c(rho, u(rho, T)); {s_note}",
     }
-    return SesameTable(
-        rho=rho,
-        T=T,
-        u=u,
-        P=P,
-        c=c,
-        s=s,
-        version_date=today_version_date() if version_date is None else int(version_date),
-        header=header_with_notes(f"{name}, tabulated by eostool", notes),
-        material=None,  # a custom table (900-909), not the registry material it was made from
-        meta=meta,
+    return notes, meta
+
+
+def _positive_pressure(
+    P: FloatArray, origin: str, notes: list[str], warnings: list[str] | None
+) -> FloatArray:
+    """P with non-positive entries replaced by 1e-3 of the smallest positive P (SWIFT takes ln P)."""
+    bad = P <= 0
+    if not bad.any():
+        return P
+    positive = P[~bad]
+    tiny = 1e-3 * float(positive.min()) if positive.size else 1e-3
+    notes.append(f"P <= 0 at {int(bad.sum())} nodes set to {tiny:.3g} Pa")
+    count = int(bad.sum())
+    warn(
+        warnings,
+        f"{origin}: P <= 0 at {count} of {P.size} nodes replaced by {tiny:.3g} Pa (SWIFT takes ln P)",
     )
+    return np.where(bad, tiny, P)
+
+
+def _hm80_header(material: str | None, origin: str, notes: list[str]) -> tuple[list[str], str | None]:
+    """An HM80 table's header lines with the notes in its free lines, and its registry material."""
+    known = materials.by_material_line(f"# Material {material}") if material else None
+    if known is not None and known.kind == materials.HM80:
+        header = list(hm80_format.default_header(known.name))
+    else:
+        known = None
+        header = list(hm80_format.default_header(f"{material or origin}, resampled by eostool"))
+    note_lines = [f"# eostool: {note}" for note in notes[:2]]
+    if len(notes) > 2:
+        note_lines[1] = f"# eostool: {'; '.join(notes[1:])}"
+    for index, line in zip((5, 9), note_lines, strict=False):
+        header[index] = _header_line(line)  # replaces a "# ...  ..." line
+    return header, known.name if known is not None else None
 
 
 def tabulate_hm80(
@@ -259,6 +307,7 @@ def tabulate_hm80(
     *,
     version_date: int | None = None,
     source: str | None = None,
+    warnings: list[str] | None = None,
 ) -> HM80Table:
     """An HM80-style table of ``eos``: P(rho, u) (Pa) and T(rho, u) (K) on a uniform (ln rho, ln u) grid.
 
@@ -283,30 +332,8 @@ def tabulate_hm80(
     else:
         T = np.zeros_like(P)
         notes.append("T = 0 (not given)")
-    bad = P <= 0
-    if bad.any():
-        positive = P[~bad]
-        tiny = 1e-3 * float(positive.min()) if positive.size else 1e-3
-        P = np.where(bad, tiny, P)
-        notes.append(f"P <= 0 at {int(bad.sum())} nodes set to {tiny:.3g} Pa")
-        log.warning(
-            "%s: P <= 0 at %d of %d nodes replaced by %.3g Pa (SWIFT takes ln P)",
-            origin,
-            int(bad.sum()),
-            P.size,
-            tiny,
-        )
-    known = materials.by_material_line(f"# Material {material}") if material else None
-    if known is not None and known.kind == materials.HM80:
-        header = list(hm80_format.default_header(known.name))
-    else:
-        known = None
-        header = list(hm80_format.default_header(f"{material or origin}, resampled by eostool"))
-    note_lines = [f"# eostool: {note}" for note in notes[:2]]
-    if len(notes) > 2:
-        note_lines[1] = f"# eostool: {'; '.join(notes[1:])}"
-    for index, line in zip((5, 9), note_lines, strict=False):
-        header[index] = _header_line(line)  # replaces a "# ...  ..." line
+    P = _positive_pressure(P, origin, notes, warnings)
+    header, known_name = _hm80_header(material, origin, notes)
     meta = {
         "source": f"resampled by eostool from {origin} ({_kind_label(eos)})",
         "grid": (
@@ -324,7 +351,7 @@ def tabulate_hm80(
         T=T,
         version_date=HM80_VERSION_DATE if version_date is None else int(version_date),
         header=tuple(header),
-        material=known.name if known is not None else None,
+        material=known_name,
         meta=meta,
     )
 
@@ -352,6 +379,7 @@ def resample_to_hm80(
     *,
     material: str | None = None,
     version_date: int | None = None,
+    warnings: list[str] | None = None,
 ) -> HM80Table:
     """A SESAME-style table resampled onto a uniform (ln rho, ln u) grid through SWIFT's look-ups.
 
@@ -367,5 +395,11 @@ def resample_to_hm80(
     source = table.meta.get("source_file") or table.meta.get("source")
     origin = table.material or (Path(source).name if source else "a SESAME-style table")
     return tabulate_hm80(
-        Sesame(table), log_rho, log_u, material=material, version_date=version_date, source=origin
+        Sesame(table),
+        log_rho,
+        log_u,
+        material=material,
+        version_date=version_date,
+        source=origin,
+        warnings=warnings,
     )
