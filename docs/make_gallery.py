@@ -67,7 +67,7 @@ REAL = (
         "aneos_iron_T.png",
         "map: ANEOS iron, temperature over (rho, u), as SWIFT looks it up",
         "T(rho, u) from SWIFT's look-up of the same table, over the u the table holds in that window. "
-        "The dashed white line is the coldest physical isotherm (50 K), the table's cold curve: "
+        "The cyan line is the coldest physical isotherm (50 K), the table's cold curve: "
         "below it, hatched, SWIFT falls back to the lowest-T values. The dome of the (rho, T) map "
         "appears here as the region of u where T stays nearly constant along rho.",
         f"map ANEOS_iron --table {SWIFT}/ANEOS_iron_S20.txt.gz --var T --plane rho-u --phase --flags",
@@ -77,7 +77,7 @@ REAL = (
         "sesame_water_isotherms.png",
         "isotherms: SESAME water at round temperatures",
         "P against rho at round temperatures spanning the table (300 K to 1e9 K, dense where "
-        "planetary interiors are); temperatures within 0.1 % of a node are that node's column, the "
+        "planetary interiors are); temperatures within 1 % of a node are that node's column (298 K for 300 K), the "
         "others are SWIFT's (rho, T) interpolation. Values <= 0 (tension in the cold liquid) are "
         "drawn in the shaded band under the axis instead of as cliffs on a symmetric-log axis.",
         f"isotherms {SWIFT}/SESAME_water_7154.txt --var P",

@@ -650,7 +650,7 @@ def test_flags_hatch_the_nodes_where_swift_falls_back_to_the_lowest_T():
     table.P[3, 2] = table.P[3, 1] / 2  # P falls with T between T = 100 and 1000 K at rho = 1000
     ax = plot.map_figure(table, "P", flags=True).axes[0]
     hatched = by_gid(ax.collections, "flags:lowest-T fall-back")
-    assert list(hatched.hatches) == ["////"]
+    assert list(hatched.hatches) == ["\\\\\\\\"]  # the fall-back's own hatch, in every figure
     texts = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any(t.startswith("lowest-T fall-back (") for t in texts)
 

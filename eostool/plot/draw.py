@@ -56,6 +56,7 @@ NONFINITE_COLOUR = "tab:red"
 HATCHES = ("////", "\\\\\\\\", "xx", "..")
 HATCH_COLOURS = ("black", "tab:red", "tab:blue", "tab:orange")
 PHASE_COLOUR = "white"
+CURVE_COLOUR = "#00e5ff"
 
 
 # --- numbers, figures, styles ----------------------------------------------------------------------
@@ -224,7 +225,9 @@ def draw_flags(ax: Any, X: FloatArray, Y: FloatArray, flags: Any) -> list[Any]:
     """Hatch each group of SWIFT's special rules (regions.FLAG_GROUPS) on the grid (X, Y) (1-D node
     axes or 2-D node coordinates); gids "flags:<label>". Returns the legend handles."""
     handles = []
-    for k, (label, mask) in enumerate(regions.flag_masks(flags)):
+    groups = [label for label, _ in regions.FLAG_GROUPS]
+    for label, mask in regions.flag_masks(flags):
+        k = groups.index(label)  # each rule keeps its hatch from figure to figure
         hatch, colour = HATCHES[k % len(HATCHES)], HATCH_COLOURS[k % len(HATCH_COLOURS)]
         with _hatch_colour(colour):
             filled = ax.contourf(
@@ -265,15 +268,24 @@ def draw_outline(ax: Any, X: FloatArray, Y: FloatArray, mask: Any, label: str, g
     )
     lines.set(path_effects=[patheffects.withStroke(linewidth=2.8, foreground="0.1")])
     lines.set_gid(gid)
-    return [Line2D([], [], color=PHASE_COLOUR, lw=1.4, label=label, path_effects=lines.get_path_effects())]
+    return [
+        Line2D(
+            [],
+            [],
+            color=PHASE_COLOUR,
+            lw=1.4,
+            label=label,
+            path_effects=[patheffects.withStroke(linewidth=2.8, foreground="0.1")],
+        )
+    ]
 
 
 def draw_curve(ax: Any, rho: FloatArray, u: FloatArray, label: str, gid: str) -> list[Any]:
-    """A line over the map (the cold curve), dashed white on a dark edge."""
+    """A line over the map (the cold curve): cyan, in none of the value colour maps, on a dark edge."""
     keep = (rho > 0) & (u > 0) & np.isfinite(u)
-    halo = [patheffects.withStroke(linewidth=2.6, foreground="0.1")]
-    ax.plot(rho[keep], u[keep], color="white", ls=(0, (4, 2)), lw=1.3, gid=gid, path_effects=halo)
-    return [Line2D([], [], color="white", ls=(0, (4, 2)), lw=1.3, label=label, path_effects=halo)]
+    halo = [patheffects.withStroke(linewidth=2.8, foreground="0.1")]
+    ax.plot(rho[keep], u[keep], color=CURVE_COLOUR, lw=1.4, gid=gid, path_effects=halo)
+    return [Line2D([], [], color=CURVE_COLOUR, lw=1.8, label=label)]
 
 
 def draw_extent(

@@ -223,7 +223,7 @@ def round_values(lo: float, hi: float, most: int = 7) -> list[float]:
     return cold + hot or [lo]
 
 
-def snap_to_nodes(values: list[float], nodes: FloatArray, rtol: float = 1e-3) -> list[float]:
+def snap_to_nodes(values: list[float], nodes: FloatArray, rtol: float = 1e-2) -> list[float]:
     """Each value replaced by a node within ``rtol`` of it (so the curve is the table's own column)."""
     out = []
     for v in values:
