@@ -280,3 +280,50 @@ def test_comparing_with_an_hm80_table_over_rho_T_suggests_rho_u(real_table, tmp_
     result = run("compare", iron, ice, "-o", tmp_path / "c.png")
     assert result.exit_code == 1
     assert "--u values" in result.output
+
+
+# --- output options, overlays, several inputs -----------------------------------------------------
+@needs_formats
+def test_figsize_and_dpi_set_the_png_size_and_a_bad_style_is_one_line(tmp_path, hm80_file):
+    out = tmp_path / "m.png"
+    result = run("map", hm80_file, "--figsize", "4x3", "--dpi", "50", "--style", "ggplot", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert png_size(out) == (200, 150)
+    result = run("map", hm80_file, "--style", "no-such-style", "-o", tmp_path / "n.png")
+    assert result.exit_code == 1
+    assert "unknown style 'no-such-style'" in one_line_error(result)
+    assert not (tmp_path / "n.png").exists()
+
+
+@needs_formats
+def test_compare_draws_three_inputs_in_one_figure(tmp_path, hm80_file, rock_file):
+    third = write_table(hm80_table("HM80_HHe", 0.5), tmp_path / "tables" / "HM80_HHe.txt", "hm80")
+    out = tmp_path / "three.svg"
+    result = run("compare", hm80_file, rock_file, third, "--u", "1e6,1e7", "--yscale", "linear", "-o", out)
+    assert result.exit_code == 0, result.output
+    text = out.read_text()
+    for name in ("HM80_ice.txt", "HM80_rock.txt", "HM80_HHe.txt"):
+        assert name in text  # each input named in the legend
+
+
+@needs_formats
+def test_map_overlays_from_the_command_line(tmp_path, hm80_file):
+    out = tmp_path / "m.png"
+    result = run("map", hm80_file, "--var", "P", "--flags", "--phase", "--no-cold-curve", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes().startswith(MAGIC["png"])
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--levels", "100000"), "100000 contour levels are more than 50"),
+        (("--title", "$x^$"), "not valid matplotlib mathtext"),
+        (("--rho-range", "1e-300:1e300"), "spans 600 decades"),
+    ],
+)
+def test_impossible_map_requests_are_one_line_errors(tmp_path, args, message):
+    result = run("map", "Til_iron", "--u-range", "1e4:1e8", *args, "-o", tmp_path / "m.png")
+    assert result.exit_code == 1, result.output
+    assert message in one_line_error(result)
+    assert not (tmp_path / "m.png").exists()
