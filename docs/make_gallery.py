@@ -55,9 +55,9 @@ REAL = (
         "The default window of `plot map ANEOS_iron`: of a grid from 1e-17 to 3e4 kg/m^3 and 1 K to "
         "9e6 K, the part where the table holds physical values and its nodes are dense (the sparse "
         "low-density vapour tail and the 1 K column are cut). The light grey patch is the table's "
-        "1e-21 Pa placeholder, outside the colour scale. The white outline (`--phase`) is where the "
+        "1e-21 Pa placeholder, outside the colour scale. The orange outline (`--phase`) is where the "
         "isotherms are flat or fall, (dP/drho)_T <= 0: the liquid-vapour dome, with its critical point "
-        "near 9000 K, and the melting region above 7000 kg/m^3. Hatched (`--flags`): nodes at which "
+        "near 9000 K, and the melting region above 7000 kg/m^3. Hatched in red (`--flags`): nodes at which "
         "SWIFT's (rho, u) look-up uses the lowest-T fall-back (the 50 K column above 1.1e4 kg/m^3 lies "
         "below the 1 K one), which a reader must not take for physics.",
         f"map ANEOS_iron --table {SWIFT}/ANEOS_iron_S20.txt.gz --var P --phase --flags --levels 1e6,1e9,1e12",

@@ -237,7 +237,7 @@ def _coverage_panel(
     markers = ("o", "s", "D", "^")
     for k, (src, (px, py, ph)) in enumerate(zip(sources, points, strict=True)):
         total = data.num_nodes(src.table)
-        size = 6.0 if px.size < 3000 else 1.2 if px.size < 40000 else 0.15
+        size = 6.0 if px.size < 3000 else 1.5 if px.size < 40000 else 0.6
         ax.scatter(
             px[~ph],
             py[~ph],

@@ -55,7 +55,7 @@ NONPOSITIVE_COLOUR = "0.55"  # darker grey: <= 0; neither grey is in the value c
 NONFINITE_COLOUR = "tab:red"
 HATCHES = ("////", "\\\\\\\\", "xx", "..")
 HATCH_COLOURS = ("black", "tab:red", "tab:blue", "tab:orange")
-PHASE_COLOUR = "white"
+PHASE_COLOUR = "#ff7f0e"  # orange: apart from the white contours and the cyan cold curve
 CURVE_COLOUR = "#00e5ff"
 
 
