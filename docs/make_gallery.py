@@ -77,7 +77,8 @@ REAL = (
         "sesame_water_isotherms.png",
         "isotherms: SESAME water at round temperatures",
         "P against rho at round temperatures spanning the table (300 K to 1e9 K, dense where "
-        "planetary interiors are); temperatures within 1 % of a node are that node's column (298 K for 300 K), the "
+        "planetary interiors are); temperatures within 1 % of a node are that node's column "
+        "(298 K for 300 K), the "
         "others are SWIFT's (rho, T) interpolation. Values <= 0 (tension in the cold liquid) are "
         "drawn in the shaded band under the axis instead of as cliffs on a symmetric-log axis.",
         f"isotherms {SWIFT}/SESAME_water_7154.txt --var P",

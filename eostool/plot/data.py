@@ -309,7 +309,8 @@ def curve_kind(src: PlotSource, T: Sequence[float] | None, u: Sequence[float] | 
 
 def default_curve_values(src: PlotSource, kind: str, nodes: FloatArray) -> list[float]:
     """Round temperatures (or energies) spanning the table's default window (see
-    :func:`eostool.plot.regions.round_values`), each moved onto a node within 1 % (then labelled with the node)."""
+    :func:`eostool.plot.regions.round_values`), each moved onto a node within 1 % (and labelled
+    with the node's value)."""
     values = table_values(src.table, RHO_T if kind == "T" else RHO_U, "P")
     x_nodes = table_nodes(src.table, RHO_T if kind == "T" else RHO_U)[0]  # type: ignore[index]
     cols = regions.default_node_window(x_nodes, nodes, values)[1] if values is not None else nodes > 0
