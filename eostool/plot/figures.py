@@ -554,5 +554,5 @@ def _difference(
         if finite.size
         else "no comparable points"
     )
-    ax.set_title(title or f"{NAMES[var]}: B against A\n{stats}", fontsize="medium")
+    ax.set_title(title or f"{NAMES[var]}: B = {b.label} against A = {a.label}\n{stats}", fontsize="medium")
     return fig
