@@ -767,3 +767,12 @@ def test_default_map_of_aneos_iron_shows_the_condensed_region_not_the_vapour_tai
     assert np.all(shown.compressed() > 1e-21)  # placeholders are not on the colour scale
     assert np.allclose(table.P[table.P <= 1.0000001e-21], 1e-21, rtol=1e-6)
     assert (~floor.mask).sum() > 1000
+
+
+def test_sound_speed_isotherms_between_nodes_take_c_at_the_states_u():
+    table = sesame_table()
+    source = PlotSource("t", table, _eos=LinearGas(table))
+    ax = plot.isotherms_figure(source, "c", T=[500.0]).axes[0]
+    (line,) = curve_lines(ax)
+    # u(rho, T) = 1000 T, c(rho, u) = sqrt(10/9 u): no (rho, T) sound speed needed
+    np.testing.assert_allclose(line.get_ydata(), np.sqrt(10 / 9 * 1000 * 500.0))
