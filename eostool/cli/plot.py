@@ -48,7 +48,7 @@ PLOT_COMMANDS = {
     "coverage": "eostool.cli.plot:coverage_command",
 }
 if importlib.util.find_spec("eostool.cli.plot_hugoniot") is not None:
-    PLOT_COMMANDS["hugoniot"] = "eostool.cli.plot_hugoniot:hugoniot"
+    PLOT_COMMANDS["hugoniot"] = "eostool.cli.plot_hugoniot:plot_hugoniot"
 
 VARIABLES = ("P", "u", "c", "s", "T")
 INPUTS = "MATERIAL_OR_FILE"

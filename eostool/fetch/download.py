@@ -49,6 +49,7 @@ from eostool.fetch.manifest import (
     default_manifest_path,
     load_manifest,
 )
+from eostool.files import GZIP_MAGIC
 
 __all__ = [
     "FAILED",
@@ -110,7 +111,7 @@ def file_digest(path: str | Path, *, gunzip: bool = True) -> tuple[int, str]:
     digest = hashlib.sha256()
     size = 0
     with path.open("rb") as raw:
-        gzipped = gunzip and raw.read(2) == b"\x1f\x8b"
+        gzipped = gunzip and raw.read(2) == GZIP_MAGIC
         raw.seek(0)
         stream: IO[bytes] = gzip.GzipFile(fileobj=raw) if gzipped else raw
         try:
