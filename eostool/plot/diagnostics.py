@@ -119,8 +119,29 @@ def _findings(
         cmap=greys,
         nonfinite_colour=FINDINGS_FLOOR_COLOUR,
     )
+    marks, off_axes = _mark_findings(ax, located, nodes_x, nodes_y, max(x.size * y.size, 1))
+    handles += marks
+    draw.log_axes(ax, plane, data.node_window(x, y, rho_range, y_range))
+    if off_axes:
+        handles.append(draw.text_entry(f"{len(off_axes)} flagged points at ρ = 0 or T = 0 (off the axes)"))
+    if not located:
+        handles.append(draw.text_entry("no finding concerns single grid points"))
+    draw.legend_below(ax, handles, ncols=1)
+    if file_wide:
+        lines = ["About the whole file:", *file_wide]
+        fig.text(0.01, 0.005, "\n".join(lines), fontsize="x-small", va="bottom", ha="left", gid="file-wide")
+        fig.get_layout_engine().set(rect=(0, 0.03 + 0.025 * len(lines), 1, 1 - 0.03 - 0.025 * len(lines)))
+    status = getattr(report, "status", "?")
+    ax.set_title(title or f"{src.label}: validate says {status}", fontsize="medium")
+    return fig
+
+
+def _mark_findings(
+    ax: Any, located: dict[tuple[str, str], Any], nodes_x: FloatArray, nodes_y: FloatArray, visible_nodes: int
+) -> tuple[list[Any], set[tuple[int, int]]]:
+    """Mark each located finding's nodes (the commonest underneath, in small markers; the rarest on
+    top, in large ones); returns the legend handles in the report's order and the nodes off the axes."""
     off_axes: set[tuple[int, int]] = set()
-    visible_nodes = max(x.size * y.size, 1)
     ranked = sorted(enumerate(located.items()), key=lambda item: -len(item[1][1]))
     marks = {}
     for rank, (k, ((check, severity), indices)) in enumerate(ranked):
@@ -141,20 +162,7 @@ def _findings(
             label=f"{check} ({severity}): {len(indices)} points",
             rasterized=visible.sum() > 2000,
         )
-    handles += [marks[k] for k in sorted(marks)]  # the legend in the report's order
-    draw.log_axes(ax, plane, data.node_window(x, y, rho_range, y_range))
-    if off_axes:
-        handles.append(draw.text_entry(f"{len(off_axes)} flagged points at ρ = 0 or T = 0 (off the axes)"))
-    if not located:
-        handles.append(draw.text_entry("no finding concerns single grid points"))
-    draw.legend_below(ax, handles, ncols=1)
-    if file_wide:
-        lines = ["About the whole file:", *file_wide]
-        fig.text(0.01, 0.005, "\n".join(lines), fontsize="x-small", va="bottom", ha="left", gid="file-wide")
-        fig.get_layout_engine().set(rect=(0, 0.03 + 0.025 * len(lines), 1, 1 - 0.03 - 0.025 * len(lines)))
-    status = getattr(report, "status", "?")
-    ax.set_title(title or f"{src.label}: validate says {status}", fontsize="medium")
-    return fig
+    return [marks[k] for k in sorted(marks)], off_axes
 
 
 # --- coverage --------------------------------------------------------------------------------------
