@@ -46,9 +46,8 @@ PLOT_COMMANDS = {
     "compare": "eostool.cli.plot:compare_command",
     "findings": "eostool.cli.plot:findings_command",
     "coverage": "eostool.cli.plot:coverage_command",
+    "hugoniot": "eostool.cli.plot_hugoniot:plot_hugoniot",
 }
-if importlib.util.find_spec("eostool.cli.plot_hugoniot") is not None:
-    PLOT_COMMANDS["hugoniot"] = "eostool.cli.plot_hugoniot:plot_hugoniot"
 
 VARIABLES = ("P", "u", "c", "s", "T")
 INPUTS = "MATERIAL_OR_FILE"

@@ -1,8 +1,5 @@
-"""``eostool plot hugoniot``: Hugoniots of materials beside shock data, with release isentropes.
-
-:func:`with_hugoniot` hooks the subcommand into ``eostool plot``, whether that is a click group (one
-subcommand per kind) or a single command taking KIND as its first argument.
-"""
+"""``eostool plot hugoniot``: Hugoniots of materials beside shock data, with release isentropes
+(a subcommand of the ``eostool plot`` group, listed in ``cli/plot.py``'s PLOT_COMMANDS)."""
 
 from __future__ import annotations
 
@@ -120,37 +117,3 @@ def plot_hugoniot(ctx: click.Context, materials: tuple[str, ...], table: Path | 
     save_figure(fig, o["output"], dpi=o["dpi"], force=o["force"])
     if not is_quiet(ctx):
         click.echo(f"wrote {o['output']}", err=True)
-
-
-class _KindDispatch(click.Command):
-    """A single ``plot`` command that hands ``plot hugoniot ...`` to :func:`plot_hugoniot`."""
-
-    def __init__(self, base: click.Command) -> None:
-        hint = (
-            "\b\nhugoniot   Hugoniots and release isentropes beside shock data:\n"
-            "           eostool plot hugoniot MATERIAL... --rho0 R --T0 T (see its --help)"
-        )
-        super().__init__(
-            base.name,
-            params=base.params,
-            callback=base.callback,
-            help=f"{base.help or ''}\n\n{hint}",
-            context_settings=base.context_settings,
-            short_help=base.short_help,
-        )
-
-    def make_context(
-        self, info_name: str | None, args: list[str], parent: click.Context | None = None, **extra: Any
-    ) -> click.Context:
-        if args and args[0] == "hugoniot":
-            return plot_hugoniot.make_context(f"{info_name} hugoniot", list(args[1:]), parent=parent, **extra)
-        return super().make_context(info_name, args, parent=parent, **extra)
-
-
-def with_hugoniot(plot: click.Command) -> click.Command:
-    """``plot`` with the ``hugoniot`` kind: added as a subcommand of a group, or dispatched to from a
-    single command whose first argument is the kind."""
-    if isinstance(plot, click.Group):
-        plot.add_command(plot_hugoniot, "hugoniot")
-        return plot
-    return _KindDispatch(plot)
