@@ -218,12 +218,10 @@ class _Validation:
 
     def _detect(self, content: str) -> str | None:
         """The registry's format name for a file that is not plainly SWIFT text, or None."""
-        try:
-            from eostool.formats import registry
+        from eostool.formats import registry
 
+        try:
             return registry.detect(self.path).name
-        except ImportError as err:
-            reason = f"eostool's readers for other formats are not available here ({err})"
         except EosToolError as err:
             reason = _reason(err, self.path)[0]
         except Exception as err:  # a reader's bug must not stop the validation of other files

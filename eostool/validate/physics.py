@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from eostool.eos import thermo
 from eostool.model import FloatArray, HM80Table, SesameTable
 from eostool.validate.findings import Finding
 from eostool.validate.values import Context
@@ -23,15 +24,6 @@ from eostool.validate.values import Context
 
 class Skip(Exception):
     """Raised by a physics check that cannot run on this table; the message says why."""
-
-
-def _thermo() -> Any:
-    try:
-        from eostool.eos import thermo
-    except ImportError as err:  # the lead's module; say so instead of failing
-        msg = f"eostool.eos.thermo is not available ({err})"
-        raise Skip(msg) from err
-    return thermo
 
 
 def _sesame(ctx: Context) -> dict[str, Any]:
@@ -52,7 +44,6 @@ def _sesame(ctx: Context) -> dict[str, Any]:
 def _sesame_derivatives(ctx: Context) -> dict[str, Any]:
     table = ctx.table
     assert isinstance(table, SesameTable)
-    thermo = _thermo()
     r0 = 1 if table.rho.size and table.rho[0] == 0 else 0
     t0 = 1 if table.T.size and table.T[0] == 0 else 0
     rho, T = table.rho[r0:], table.T[t0:]
@@ -345,7 +336,6 @@ def _hm80(ctx: Context) -> dict[str, Any]:
     assert isinstance(table, HM80Table)
     if "hm80" in ctx.cache:
         return ctx.cache["hm80"]
-    thermo = _thermo()
     if (
         table.num_rho < 3
         or table.num_u < 3

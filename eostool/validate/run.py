@@ -8,12 +8,14 @@ nothing and names no command-line option.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from eostool import materials
-from eostool.errors import EosToolError
+from eostool.errors import EosToolError, TableNotFoundError
+from eostool.resolve import resolve
 from eostool.validate.baseline import apply_baseline, read_baseline
 from eostool.validate.config import Settings
 from eostool.validate.core import exit_status, expand_paths, validate_file
@@ -46,28 +48,28 @@ class ValidationRun:
 def tables_of_materials(paths: Iterable[str | Path], data_dir: Path | None, notes: list[str]) -> list[Path]:
     """Paths, with a name that is no file but a material replaced by its table in the data
     directory; what could not be resolved is said in ``notes``."""
-    from eostool.fetch.datadir import find_table
-
     resolved = []
     for raw in paths:
         path = Path(raw)
         info = None
         if not path.exists():
-            try:
+            with contextlib.suppress(EosToolError):
                 info = materials.lookup(str(path))
-            except EosToolError:
-                info = None
-        if info is not None and info.table_file is None:
+        if info is None:
+            resolved.append(path)
+        elif info.table_file is None:
             kind = "reads a file you provide" if info.user_file else "is analytic"
             notes.append(f"{path}: no such file; {info.name} {kind} and has no published table to validate")
-            info = None
-        table = find_table(info, data_dir) if info is not None else None
-        if info is not None and table is None:
-            notes.append(
-                f"{path}: no such file, and no {info.name} table in the data directory "
-                f"(eostool fetch {info.name})"
-            )
-        resolved.append(table or path)
+            resolved.append(path)
+        else:
+            try:
+                resolved.append(resolve(info.name, data_dir=data_dir).path or path)
+            except TableNotFoundError:
+                notes.append(
+                    f"{path}: no such file, and no {info.name} table in the data directory "
+                    f"(eostool fetch {info.name})"
+                )
+                resolved.append(path)
     return resolved
 
 
