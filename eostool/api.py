@@ -139,7 +139,9 @@ def load_table(path: str | Path, format: str | None = None) -> Any:
 
 @functools.lru_cache(maxsize=16)
 def _load_cached(path: str, size: int, mtime_ns: int, format: str | None) -> Any:
-    return read_table(path, format)
+    from eostool.cache import read_table_cached  # a text table is parsed once, then read from HDF5
+
+    return read_table_cached(path, format)
 
 
 def _table_path(info: MaterialInfo, table: str | Path | None, data_dir: str | Path | None) -> Path:

@@ -50,3 +50,16 @@ def load_repo_script(relative: str):
     sys.modules[name] = module  # dataclasses look their module up while the file runs
     spec.loader.exec_module(module)
     return module
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _table_cache_in_a_temporary_directory(tmp_path_factory):
+    """Tests never write to the user's cache directory: the HDF5 copies of tables go to a temporary
+    one shared by the session (subprocesses inherit it)."""
+    saved = os.environ.get("EOSTOOL_CACHE_DIR")
+    os.environ["EOSTOOL_CACHE_DIR"] = str(tmp_path_factory.mktemp("eostool-cache"))
+    yield
+    if saved is None:
+        os.environ.pop("EOSTOOL_CACHE_DIR", None)
+    else:
+        os.environ["EOSTOOL_CACHE_DIR"] = saved

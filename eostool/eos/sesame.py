@@ -229,7 +229,6 @@ class Sesame(EoS):
         # the grids get finer buckets: they are small, and their spacing can vary a lot
         self._rho_cells = RowSearch(prep.log_rho[None, :], GRID_BUCKETS // self.num_rho + 2)
         self._T_cells = RowSearch(prep.log_T[None, :], GRID_BUCKETS // self.num_T + 2)
-        self._u_cells = RowSearch(prep.log_u)
         self._log_P_pairs = _pairs_along_T(prep.log_P)
         self._P_falls = (prep.P[:, :-1] > prep.P[:, 1:]).ravel()
         nonpositive = prep.P <= 0  # only left where P_tiny is 0; SWIFT then returns P = 0
@@ -240,8 +239,14 @@ class Sesame(EoS):
 
     # --- shared machinery ---------------------------------------------------------------------
     @functools.cached_property
+    def _u_cells(self) -> RowSearch:
+        """The bracket search of ln u along T, built on the first (rho, u) look-up: building its
+        buckets costs about as much as reading a large table, and (rho, T) look-ups never need it."""
+        return RowSearch(self.prepared.log_u)
+
+    @functools.cached_property
     def _log_u_pairs(self) -> ComplexArray:
-        return self._u_cells.pairs
+        return _pairs_along_T(self.prepared.log_u)
 
     @functools.cached_property
     def _log_s_pairs(self) -> ComplexArray:
