@@ -94,8 +94,10 @@ def evaluate_points(
         )
         raise EosToolError(msg)
     kwargs = {"u": values} if second == "u" else {"T": values}
-    outputs = {
-        k: np.asarray(v, dtype=np.float64) for k, v in eos.evaluate(rho, quantities=chosen, **kwargs).items()
+    dtype = np.float32 if getattr(eos, "precision", None) == "float32" else np.float64
+    outputs = {  # float32 results as float32: their text is then their shortest float32 form
+        k: np.asarray(v, dtype=np.float64).astype(dtype)
+        for k, v in eos.evaluate(rho, quantities=chosen, **kwargs).items()
     }
     flags = None
     if with_flags:
@@ -202,15 +204,17 @@ def _numeric_column(name: str, cells: list[str], path: Path) -> NDArray[np.float
     return values
 
 
-def _text_columns(result: QueryResult, number: Callable[[float], str]) -> list[tuple[str, list[str]]]:
+def _text_columns(
+    result: QueryResult, number: Callable[[NDArray[np.floating]], list[str]]
+) -> list[tuple[str, list[str]]]:
     """(name, cells) for every column: inputs in input order, outputs, then flags when asked for."""
     cols = []
     for name in result.input_names():
         if name in result.extra:
             cols.append((name, result.extra[name]))
         else:
-            cols.append((name, [number(x) for x in result.inputs[name].tolist()]))
-    cols += [(k, [number(x) for x in v.tolist()]) for k, v in result.outputs.items()]
+            cols.append((name, number(result.inputs[name])))
+    cols += [(k, number(v)) for k, v in result.outputs.items()]
     if result.flags is not None:
         cols.append(("flags", result.flag_names()))
     return cols
@@ -218,8 +222,10 @@ def _text_columns(result: QueryResult, number: Callable[[float], str]) -> list[t
 
 def render_csv(result: QueryResult) -> str:
     """CSV: the input columns, then the outputs (P, c, T, s or P, u, s), then ``flags``; SI units and
-    every digit of the float64 result."""
-    cols = _text_columns(result, repr)
+    every number in its shortest round-trip form in its precision (float32 results as float32)."""
+    from eostool.bulk import shortest_text
+
+    cols = _text_columns(result, shortest_text)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([name for name, _ in cols])
@@ -230,17 +236,17 @@ def render_csv(result: QueryResult) -> str:
 def render_json(result: QueryResult) -> str:
     """JSON: the material, the units and one object per point (null for NaN, flags as a list)."""
 
-    def value(x: float) -> float | None:
-        return x if math.isfinite(x) else None
+    from eostool.bulk import shortest_text
+
+    def values(array: NDArray[np.floating]) -> list[float | None]:
+        # a float32 value as the double nearest its shortest text: JSON then prints that text
+        shown = [float(t) for t in shortest_text(array)] if array.dtype == np.float32 else array.tolist()
+        return [x if math.isfinite(x) else None for x in shown]
 
     columns: dict[str, list[object]] = {}
     for name in result.input_names():
-        columns[name] = (
-            list(result.extra[name])
-            if name in result.extra
-            else [value(x) for x in result.inputs[name].tolist()]
-        )
-    columns.update({k: [value(x) for x in v.tolist()] for k, v in result.outputs.items()})
+        columns[name] = list(result.extra[name]) if name in result.extra else values(result.inputs[name])
+    columns.update({k: values(v) for k, v in result.outputs.items()})
     if result.flags is not None:
         columns["flags"] = [names.split("|") if names else [] for names in result.flag_names()]
     points = [dict(zip(columns, row, strict=True)) for row in zip(*columns.values(), strict=True)]
@@ -255,7 +261,7 @@ def render_json(result: QueryResult) -> str:
 def render_table(result: QueryResult) -> str:
     """An aligned text table with units in the header; 9 significant digits."""
     cols = []
-    for name, cells in _text_columns(result, lambda x: f"{x:.9g}"):
+    for name, cells in _text_columns(result, lambda a: [f"{x:.9g}" for x in a.tolist()]):
         if name in UNITS:
             name = f"{name} [{UNITS[name]}]"
         if name == "flags":

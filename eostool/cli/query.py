@@ -1,190 +1,92 @@
-"""``eostool query``: P, c, T, s of a material at given (rho, u) or (rho, T), in SI units."""
+"""``eostool query``: P, c, T, s of materials at given (rho, u) or (rho, T), or of every particle of a
+SWIFT snapshot, in SI units."""
 
 from __future__ import annotations
 
-import logging
 from pathlib import Path
+from typing import Any
 
 import click
-import numpy as np
 
-from eostool.api import material as load_material
+from eostool.cli import query_args as args
 from eostool.cli.options import (
     cv_option,
     data_dir_option,
     force_option,
     gamma_option,
+    jobs_option,
     material_option,
     output_option,
     precision_option,
 )
-from eostool.errors import OutputExistsError
-from eostool.files import atomic_path
-from eostool.query import RENDERERS, QueryResult, check_domain, evaluate_points, parse_values, read_points_csv
 
-
-def _values(ctx: click.Context, param: click.Parameter, text: str | None) -> np.ndarray | None:
-    if text is None:
-        return None
-    try:
-        values = parse_values(text, param.name)
-        check_domain(param.name, values)
-    except ValueError as err:
-        raise click.BadParameter(str(err).split(": ", 1)[-1], ctx=ctx, param=param) from None
-    return values
+FILE = click.Path(dir_okay=False, path_type=Path)
 
 
 @click.command()
-@click.argument("material", metavar="MATERIAL")
-@click.option(
-    "--table",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    help="Table (or Til_custom parameter) file to use instead of the data directory's.",
-)
+@click.argument("material", metavar="[MATERIAL]", required=False)
+@click.option("--table", "tables", multiple=True, metavar="[ID=]FILE",
+              help="Table (or Til_custom parameter) file for MATERIAL, or ID=FILE for a material ID or "
+              "name of a snapshot or points file (repeatable); others come from the data directory.")
 @material_option
-@click.option("--rho", callback=_values, metavar="R[,R...]", help="Density, kg/m^3.")
-@click.option("--u", "u", callback=_values, metavar="U[,U...]", help="Specific internal energy, J/kg.")
-@click.option("--T", "T", callback=_values, metavar="T[,T...]", help="Temperature, K.")
+@click.option("--rho", callback=args.values_callback, metavar="R[,R...]", help="Density, kg/m^3.")
+@click.option("--u", "u", callback=args.values_callback, metavar="U[,U...]", help="Specific internal energy, J/kg.")
+@click.option("--T", "T", callback=args.values_callback, metavar="T[,T...]", help="Temperature, K.")
 @click.option("--grid", is_flag=True, help="Evaluate every combination of the --rho and --u/--T values.")
-@click.option(
-    "--input",
-    "input_path",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    help="CSV of points with a header naming rho and u (or rho and T).",
-)
-@click.option(
-    "--quantities",
-    default=None,
-    metavar="Q[,Q...]",
-    help="Only these outputs (P, c, T, s from (rho, u); P, u, s from (rho, T)).",
-)
+@click.option("--input", "input_path", type=FILE, default=None,
+              help="Points file (.csv, .npy, .npz, .h5, .parquet) with rho and u (or T), optionally a "
+              "mat_id or material column per row.")
+@click.option("--snapshot", type=FILE, default=None,
+              help="SWIFT snapshot or initial conditions (one file, the .0.hdf5 of several, or the virtual file).")
+@click.option("--quantities", default=None, metavar="Q[,Q...]",
+              help="Only these outputs (P, c, T, s from (rho, u); P, u, s from (rho, T)).")
 @gamma_option
 @cv_option
 @precision_option
-@click.option(
-    "--flags",
-    "with_flags",
-    is_flag=True,
-    help="Add a column saying which rule fixed each value (outside the table, fall-back, floor).",
-)
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(sorted(RENDERERS)),
-    default=None,
-    help="Output format (default: from the -o suffix, .csv or .json, else table).",
-)
+@click.option("--flags", "with_flags", is_flag=True,
+              help="Add a column saying which rule fixed each value (outside the table, fall-back, floor).")
+@click.option("--format", "fmt", type=click.Choice(sorted({*args.POINT_FORMATS, *args.SNAPSHOT_FORMATS})),
+              default=None, help="Output format (default: from the -o suffix, else table).")
+@click.option("--chunk-size", "chunk_rows", type=click.IntRange(min=1), default=1 << 20, show_default=True,
+              help="Rows or particles evaluated at a time (memory grows with it).")
+@jobs_option
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Run a snapshot on this dask.distributed scheduler (tcp://host:8786).")
 @output_option
 @force_option
 @data_dir_option
-def query(
-    material: str,
-    table: Path | None,
-    material_name: str | None,
-    rho: np.ndarray | None,
-    u: np.ndarray | None,
-    T: np.ndarray | None,
-    grid: bool,
-    input_path: Path | None,
-    quantities: str | None,
-    gamma: float | None,
-    c_v: float | None,
-    precision: str | None,
-    with_flags: bool,
-    fmt: str | None,
-    output: Path | None,
-    force: bool,
-    data_dir: Path | None,
-) -> None:
+def query(material: str | None, **o: Any) -> None:
     """Evaluate MATERIAL at (rho, u) or (rho, T), as SWIFT's planetary EoS code does.
 
     MATERIAL is a SWIFT material name (any case) or ID, or a table file. Inputs and outputs are SI:
     rho in kg/m^3, u in J/kg, T in K; P in Pa, c in m/s, s in J/K/kg. Lists pair up element by
-    element (a single value is repeated); --grid takes every combination.
+    element (a single value is repeated); --grid takes every combination. --snapshot evaluates
+    every gas particle by its MaterialIDs and writes P, c, T, s and flags per particle.
 
     \b
     $ eostool query Til_iron --rho 7800 --u 1e6
     $ eostool query ANEOS_iron --rho 7000,8000 --T 2000 --format csv
     $ eostool query SESAME_iron --table SESAME_iron_2140.txt --input points.csv --flags -o out.csv
+    $ eostool query --snapshot snap_0000.hdf5 --table 900=my_table.txt -j 4 -o eos_0000.hdf5
     """
-    if input_path is not None:
-        if rho is not None or u is not None or T is not None:
-            raise click.UsageError("give either --input or --rho with --u/--T, not both")
-        numeric, extra, order = read_points_csv(input_path)
-        rho = numeric.pop("rho")
-        ((second, values),) = numeric.items()
+    mode = args.mode_of(material, o)
+    materials = args.material_set(material, o, mode)
+    chosen, common = args.chosen_quantities(o["quantities"]), {"fmt": o["fmt"], "force": o["force"]}
+    if mode == "snapshot":
+        from eostool.snapshot import query_snapshot
+
+        done = query_snapshot(o["snapshot"], materials, o["output"], chunk_rows=o["chunk_rows"], jobs=o["jobs"],
+                              scheduler=o["scheduler"], progress=not args.is_quiet(), **common)
+        return args.report(done.rows, o["output"], "particle")
+    from eostool.bulk_out import query_arrays, query_file
+
+    if mode == "input":
+        done = query_file(materials, o["input_path"], o["output"], quantities=chosen,
+                          with_flags=o["with_flags"], chunk_rows=o["chunk_rows"], **common)
     else:
-        if rho is None:
-            raise click.UsageError("give --rho with --u or --T (or --input FILE)")
-        if (u is None) == (T is None):
-            raise click.UsageError("give exactly one of --u and --T")
-        extra, order = {}, None
-        second, values = ("u", u) if u is not None else ("T", T)
-        if grid:
-            rho, values = (a.ravel() for a in np.meshgrid(rho, values, indexing="ij"))
-        elif rho.size != values.size and 1 not in (rho.size, values.size):
-            msg = (
-                f"--rho has {rho.size} values and --{second} has {values.size}; give lists of one "
-                "length, a single value, or --grid"
-            )
-            raise click.UsageError(msg)
-        rho, values = np.broadcast_arrays(rho, values)
-    if output is not None and output.exists() and not force:
-        msg_0 = f"{output} exists; use --force to overwrite it"
-        raise OutputExistsError(msg_0)  # before any work is done
-    if table is not None and not table.is_file():
-        msg_0 = f"{table}: no such file"
-        raise click.BadParameter(msg_0, param_hint="--table")
-    if table is not None and material_name is not None:
-        raise click.UsageError("--material names the material of MATERIAL's file; use one of them")
-    name = material_name if material_name is not None else material
-    eos = load_material(
-        name,
-        table=table if table is not None else (Path(material) if material_name is not None else None),
-        data_dir=data_dir,
-        gamma=gamma,
-        c_v=c_v,
-        precision=precision,
-    )
-    chosen = [q.strip() for q in quantities.split(",")] if quantities else None
-    available = eos.quantities_rho_u if second == "u" else eos.quantities_rho_T
-    if chosen and any(q not in available for q in chosen):
-        msg_0 = (
-            f"{', '.join(q for q in chosen if q not in available)}: {eos.name} gives "
-            f"{', '.join(available) or 'nothing'} from (rho, {second})"
-        )
-        raise click.BadParameter(msg_0, param_hint="--quantities")
-    kwargs = {second: np.ascontiguousarray(values)}
-    result = evaluate_points(
-        eos, np.ascontiguousarray(rho), quantities=chosen, with_flags=with_flags, **kwargs
-    )
-    result.extra, result.order = extra, order
-    _warn_about_non_finite(result, eos)
-    if fmt is None:
-        suffix = output.suffix.lower() if output is not None else ""
-        fmt = {".csv": "csv", ".json": "json"}.get(suffix, "table")
-    text = RENDERERS[fmt](result)
-    if output is None:
-        click.echo(text, nl=False)
-        return
-    with atomic_path(output, force=force) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    points = "point" if len(result) == 1 else "points"
-    click.echo(f"wrote {len(result)} {points} to {output}", err=True)
-
-
-def _warn_about_non_finite(result: QueryResult, eos: object) -> None:
-    """One warning when any output is inf or NaN: far extrapolation, or beyond float32's range."""
-    points = np.zeros(len(result), dtype=bool)
-    for values in result.outputs.values():
-        points |= ~np.isfinite(values)
-    if not points.any():
-        return
-    hint = "far outside the table, or values beyond float32's range"
-    if getattr(eos, "precision", None) == "float32":
-        hint += " (SWIFT computes in float32 too; --precision float64 shows the double-precision values)"
-    logging.getLogger("eostool").warning(
-        "%d of %d points give inf or nan: %s", int(points.sum()), len(result), hint
-    )
+        rho, second, values = args.point_arrays(o)
+        args.check_quantities(materials.eos(materials.default), second, chosen)
+        done = query_arrays(materials, rho, **{second: values}, output=o["output"], quantities=chosen,
+                            with_flags=o["with_flags"], stream=args.stdout(), **common)
+    args.warn_non_finite(done.non_finite, done.rows, done.float32)
+    args.report(done.rows, o["output"])

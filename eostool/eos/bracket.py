@@ -20,6 +20,7 @@ float32 value and round it to float32, which is correctly rounded and so almost 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -115,7 +116,7 @@ class _Level:
     offset: IntArray  # the segment's first bucket
     records: NDArray[np.void]
     segment_of: IntArray | None  # the segment number of each bucket of the level above, or -1
-    crowded: tuple[IntArray, IntArray, IntArray]  # per bucket: row, k, nodes if >= 2 values, else 0
+    crowded: tuple[IntArray, IntArray, IntArray] | None  # per bucket: row, k, nodes if >= 2 values, else 0
 
 
 class RowSearch:
@@ -171,12 +172,14 @@ class RowSearch:
             keep = np.flatnonzero(count)
             if not keep.size:
                 break
-            segment_of = np.full(count.size, -1, dtype=np.intp)
+            segment_of = np.full(count.size, -1, dtype=np.int32)  # fewer than MAX_BUCKETS segments
             segment_of[keep] = np.arange(keep.size)
             per_node = min(1.0, self.MAX_BUCKETS / count.sum())
             self.levels.append(
                 self._level(rows[keep], k[keep] + 1, k[keep] + count[keep], per_node, segment_of)
             )
+        # what told the next level where to go is not needed by queries (a third of the memory)
+        self.levels = [dataclasses.replace(level, crowded=None) for level in self.levels]
 
     def _level(
         self, rows: IntArray, first: IntArray, last: IntArray, per_node: float, segment_of: Any
@@ -202,11 +205,13 @@ class RowSearch:
         np.fmax(t, 0.0, out=t)
         np.fmin(t, (num_buckets - 1)[of_node].astype(self.dtype), out=t)
         bucket = t.astype(np.intp) + offset[of_node]
+        del t
         total = int(num_buckets.sum())
         counts = np.bincount(bucket, minlength=total)
         new_value = node == first[of_node]
         new_value[1:] |= self.flat[flat_node[1:]] != self.flat[flat_node[:-1]]
         distinct = np.bincount(bucket[new_value], minlength=total)
+        del bucket, new_value, node, flat_node, of_node  # the node arrays: the peak is the bucket arrays
         of_bucket = np.repeat(np.arange(rows.size), num_buckets)
         below = np.cumsum(counts) - counts  # nodes in lower buckets (of all segments so far)
         k = below - nodes_before[of_bucket] + first[of_bucket] - 1

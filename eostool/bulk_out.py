@@ -1,0 +1,329 @@
+"""Writers of query results a chunk at a time, and :func:`query_file`, the bulk path of ``eostool query``.
+
+Formats: ``csv`` (streamed; shortest round-trip numbers), ``parquet`` (streamed), ``h5`` (streamed,
+one dataset per column), ``npz`` and ``npy`` (a structured array; held in memory until written),
+``json`` and ``table`` (held in memory, as :mod:`eostool.query` renders them). Every file is written
+to a temporary name and renamed into place.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from eostool.bulk import CHUNK_ROWS, PointsChunk, csv_bytes, header_line, open_points, require, text_column
+from eostool.dispatch import MaterialSet, evaluate_mixed, output_dtype, quantities_of
+from eostool.eos.base import Flag
+from eostool.errors import InputError, OutputExistsError
+from eostool.files import atomic_path
+
+#: Output formats by file suffix.
+OUTPUT_FORMATS = {
+    ".csv": "csv",
+    ".json": "json",
+    ".parquet": "parquet",
+    ".h5": "h5",
+    ".hdf5": "h5",
+    ".npz": "npz",
+    ".npy": "npy",
+}
+BINARY = ("parquet", "h5", "npz", "npy")
+
+
+def output_format(fmt: str | None, output: Path | None) -> str:
+    """The format asked for, else the one of the output's suffix, else ``table``."""
+    if fmt is not None:
+        return fmt
+    return OUTPUT_FORMATS.get(output.suffix.lower(), "table") if output is not None else "table"
+
+
+def flag_text(flags: NDArray[np.int64], second: str) -> list[str]:
+    """Each point's flags as ``|``-joined names, computed once per distinct value."""
+    unique, inverse = np.unique(flags, return_inverse=True)
+    names = np.asarray([Flag.describe(int(v), second) for v in unique], dtype=object)
+    return names[inverse].tolist()
+
+
+@dataclass
+class Columns:
+    """The columns of one chunk of results, in output order: inputs as read, outputs, then the
+    Flag ints (``flags``), which text formats print as names."""
+
+    names: list[str]
+    values: list[Any]
+
+
+@dataclass
+class Sink:
+    """Collects or streams result chunks into one output (a file, or ``stream`` for text)."""
+
+    fmt: str
+    path: Path | None
+    second: str
+    stream: IO[str] | None = None
+    material: str = ""
+    _stack: contextlib.ExitStack = field(default_factory=contextlib.ExitStack)
+    _handle: Any = None
+    _parts: list[Columns] = field(default_factory=list)
+    _rows: int = 0
+
+    def __post_init__(self) -> None:
+        if self.path is not None:
+            self._tmp = self._stack.enter_context(atomic_path(self.path, force=True))
+        if self.fmt in BINARY and self.path is None:
+            msg = f"{self.fmt} output needs an output file"
+            raise InputError(msg)
+
+    def write(self, columns: Columns) -> None:
+        writer = {"csv": self._write_csv, "parquet": self._write_parquet, "h5": self._write_h5}
+        writer.get(self.fmt, self._parts.append)(columns)
+        self._rows += len(columns.values[0]) if columns.values else 0
+
+    def close(self) -> None:
+        """Finish the output and rename it into place."""
+        with self._stack:
+            if self.fmt in ("npz", "npy"):
+                self._write_arrays()
+            elif self.fmt in ("json", "table"):
+                self._write_text()
+            elif self._handle is not None and self.fmt != "csv":
+                self._handle.close()
+            elif self.fmt == "csv" and self._handle is None and self.path is not None:
+                self._tmp.write_bytes(b"")
+
+    def abort(self) -> None:
+        """Remove the partial output (after an error)."""
+        with contextlib.suppress(Exception):
+            if self._handle is not None and hasattr(self._handle, "close"):
+                self._handle.close()
+        self._stack.__exit__(RuntimeError, RuntimeError("aborted"), None)
+
+    def _write_csv(self, columns: Columns) -> None:
+        values = [
+            np.asarray(flag_text(v, self.second), dtype=object) if n == "flags" else v
+            for n, v in zip(columns.names, columns.values, strict=True)
+        ]
+        data = csv_bytes([text_column(v) for v in values])
+        if self._handle is None:
+            self._handle = (
+                self._stack.enter_context(open(self._tmp, "wb")) if self.path is not None else None
+            )
+            self._emit(header_line(columns.names))
+        self._emit(data)
+
+    def _emit(self, data: bytes) -> None:
+        if self.path is not None:
+            self._handle.write(data)
+        else:
+            target = self.stream or sys.stdout
+            target.write(data.decode())
+            self._handle = self._handle or True
+
+    def _write_parquet(self, columns: Columns) -> None:
+        pa = require("pyarrow", "bulk", "writing parquet")
+        parquet = require("pyarrow.parquet", "bulk", "writing parquet")
+        table = pa.table(dict(zip(columns.names, columns.values, strict=True)))
+        if self._handle is None:
+            self._handle = parquet.ParquetWriter(self._tmp, table.schema)
+        self._handle.write_table(table)
+
+    def _write_h5(self, columns: Columns) -> None:
+        import h5py
+
+        if self._handle is None:
+            self._handle = h5py.File(self._tmp, "w")
+            self._handle.attrs["material"] = self.material
+        for name, values in zip(columns.names, columns.values, strict=True):
+            values = _as_numpy(values)
+            if name not in self._handle:
+                dtype = h5py.string_dtype() if values.dtype.kind in "OUS" else values.dtype
+                dataset = self._handle.create_dataset(
+                    name, shape=(0,), maxshape=(None,), dtype=dtype, chunks=(min(CHUNK_ROWS, 1 << 16),)
+                )
+                from eostool.query import UNITS
+
+                if name in UNITS:
+                    dataset.attrs["units"] = UNITS[name]
+            dataset = self._handle[name]
+            dataset.resize((self._rows + len(values),))
+            dataset[self._rows :] = values.astype(object) if values.dtype.kind == "U" else values
+
+    def _write_arrays(self) -> None:
+        names = self._parts[0].names if self._parts else []
+        merged = {n: np.concatenate([_as_numpy(p.values[i]) for p in self._parts]) for i, n in enumerate(names)}
+        with open(self._tmp, "wb") as f:
+            if self.fmt == "npz":
+                np.savez(f, **merged)
+            else:
+                dtype = [(n, a.dtype if a.dtype.kind != "O" else "U64") for n, a in merged.items()]
+                records = np.empty(len(next(iter(merged.values()))) if merged else 0, dtype=dtype)
+                for n, a in merged.items():
+                    records[n] = a
+                np.save(f, records)
+
+    def _write_text(self) -> None:
+        from eostool.query import RENDERERS, QueryResult
+
+        names = self._parts[0].names if self._parts else []
+        merged = {n: np.concatenate([_as_numpy(p.values[i]) for p in self._parts]) for i, n in enumerate(names)}
+        inputs = {k: merged.pop(k).astype(np.float64) for k in ("rho", self.second)}
+        flags = merged.pop("flags", None)
+        outputs = {k: merged.pop(k) for k in [n for n in names if n in ("P", "c", "T", "s", "u")] if k in merged}
+        extra = {k: [str(x) for x in v.tolist()] for k, v in merged.items()}
+        order = [n for n in names if n not in outputs and n != "flags"]
+        result = QueryResult(self.material, inputs, outputs, flags, extra, order)
+        text = RENDERERS[self.fmt](result)
+        if self.path is not None:
+            self._tmp.write_text(text, encoding="utf-8")
+        else:
+            (self.stream or sys.stdout).write(text)
+
+
+def _as_numpy(values: Any) -> NDArray[Any]:
+    if hasattr(values, "to_numpy"):
+        return values.to_numpy(zero_copy_only=False)
+    return np.asarray(values)
+
+
+@dataclass
+class BulkSummary:
+    """What a bulk query did: rows written, and how many gave an inf or NaN output."""
+
+    rows: int
+    non_finite: int
+    output: Path | None
+    materials: list[str]
+    float32: bool
+
+
+def query_file(
+    materials: MaterialSet,
+    input_path: str | Path,
+    output: str | Path | None = None,
+    *,
+    fmt: str | None = None,
+    quantities: Sequence[str] | None = None,
+    with_flags: bool = False,
+    chunk_rows: int = CHUNK_ROWS,
+    force: bool = False,
+    stream: IO[str] | None = None,
+) -> BulkSummary:
+    """Evaluate every row of a points file (see :mod:`eostool.bulk`) and write the results a chunk
+    at a time to ``output`` (or ``stream``) in ``fmt`` (default: from the output's suffix)."""
+    _check_output(output, force)
+    source = open_points(input_path, chunk_rows)
+    if source.material_column is not None and materials.default is not None:
+        msg = f"{source.path} names each row's material (column {source.material_column}); give no material"
+        raise InputError(msg)
+    return _stream(materials, source.columns, source.second, source.chunks(), output, fmt, quantities, with_flags, stream)
+
+
+def query_arrays(
+    materials: MaterialSet,
+    rho: NDArray[np.float64],
+    *,
+    u: NDArray[np.float64] | None = None,
+    T: NDArray[np.float64] | None = None,
+    output: str | Path | None = None,
+    fmt: str | None = None,
+    quantities: Sequence[str] | None = None,
+    with_flags: bool = False,
+    force: bool = False,
+    stream: IO[str] | None = None,
+) -> BulkSummary:
+    """Evaluate ``materials.default`` at the points (rho, u) or (rho, T) and write them as
+    :func:`query_file` does."""
+    if (u is None) == (T is None):
+        raise InputError("give exactly one of u and T")
+    _check_output(output, force)
+    second, y = ("u", u) if u is not None else ("T", T)
+    chunk = PointsChunk(0, np.asarray(rho, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    return _stream(materials, ["rho", second], second, iter([chunk]), output, fmt, quantities, with_flags, stream)
+
+
+def _check_output(output: str | Path | None, force: bool) -> None:
+    if output is not None and Path(output).exists() and not force:
+        msg = f"{output} exists; use force to overwrite it"
+        raise OutputExistsError(msg)
+
+
+def _stream(
+    materials: MaterialSet,
+    columns: list[str],
+    second: str,
+    chunks: Any,
+    output: str | Path | None,
+    fmt: str | None,
+    quantities: Sequence[str] | None,
+    with_flags: bool,
+    stream: IO[str] | None,
+) -> BulkSummary:
+    output = Path(output) if output is not None else None
+    fmt = output_format(fmt, output)
+    sink: Sink | None = None
+    rows = non_finite = 0
+    used: dict[str, Any] = {}
+    chosen: tuple[str, ...] = ()
+    try:
+        for chunk in chunks:
+            eoses = _materials_of(materials, chunk, used)
+            # the columns are fixed by the first chunk; later materials give NaN for what they lack
+            chosen = chosen or quantities_of(list(used.values()), second, quantities)
+            dtype = output_dtype(list(used.values()))
+            outputs, flags = evaluate_mixed(eoses, chunk.keys, chunk.rho, chunk.y, second, chosen, with_flags)
+            if sink is None:
+                sink = Sink(fmt, output, second, stream, ", ".join(used))
+            sink.write(_columns(columns, second, chunk, outputs, flags, dtype))
+            rows += len(chunk)
+            finite = np.ones(len(chunk), dtype=bool)
+            for values in outputs.values():
+                finite &= np.isfinite(values)
+            non_finite += int(np.count_nonzero(~finite))
+    except BaseException:
+        if sink is not None:
+            sink.abort()
+        raise
+    assert sink is not None  # an empty points file is an error before this
+    sink.close()
+    is_float32 = output_dtype(list(used.values())) is np.float32
+    return BulkSummary(rows, non_finite, output, list(used), is_float32)
+
+
+def _materials_of(materials: MaterialSet, chunk: PointsChunk, used: dict[str, Any]) -> dict[str, Any]:
+    if chunk.keys is None:
+        key = materials.default
+        if key is None:
+            raise InputError("no material given, and the points file has no mat_id or material column")
+        found = materials.check([key], [len(chunk)])
+    else:
+        keys, counts = np.unique(chunk.keys, return_counts=True)
+        found = materials.check(keys.tolist(), counts.tolist(), what="rows")
+    for key, eos in found.items():
+        used.setdefault(eos.name if chunk.keys is None else key, eos)
+    return found
+
+
+def _columns(
+    names: list[str],
+    second: str,
+    chunk: PointsChunk,
+    outputs: dict[str, NDArray[np.float64]],
+    flags: NDArray[np.int64] | None,
+    dtype: Any,
+) -> Columns:
+    values: list[Any] = []
+    for name in names:
+        values.append(chunk.rho if name == "rho" else chunk.y if name == second else chunk.extra[name])
+    out_names = [*names, *outputs]
+    values += [v.astype(dtype) for v in outputs.values()]
+    if flags is not None:
+        out_names.append("flags")
+        values.append(flags)
+    return Columns(out_names, values)

@@ -1,0 +1,156 @@
+"""Helpers of ``eostool query``: options into library arguments, and misuse into usage errors.
+
+Kept apart from the command so that it stays a parse-call-render function; the library below knows
+no flags, so every flag name in a message is chosen here.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from eostool.dispatch import MaterialSet
+from eostool.errors import OutputExistsError
+from eostool.query import check_domain, parse_values
+
+#: Output formats of each mode.
+POINT_FORMATS = ("table", "csv", "json", "parquet", "h5", "npz", "npy")
+SNAPSHOT_FORMATS = ("hdf5", "csv", "npy", "parquet")
+
+
+def values_callback(ctx: click.Context, param: click.Parameter, text: str | None) -> np.ndarray | None:
+    """``--rho 1,2,3`` into an array; bad lists are usage errors naming the flag."""
+    if text is None:
+        return None
+    try:
+        values = parse_values(text, param.name)
+        check_domain(param.name, values)
+    except ValueError as err:
+        raise click.BadParameter(str(err).split(": ", 1)[-1], ctx=ctx, param=param) from None
+    return values
+
+
+def mode_of(material: str | None, o: dict[str, Any]) -> str:
+    """``snapshot``, ``input`` or ``points``, after the checks of which options go together."""
+    given = [m for m in ("snapshot", "input_path") if o[m] is not None]
+    points = any(o[k] is not None for k in ("rho", "u", "T"))
+    if len(given) > 1 or (given and points):
+        raise click.UsageError("give one of --snapshot, --input, or --rho with --u/--T")
+    output, force = o["output"], o["force"]
+    if output is not None and output.exists() and not force:
+        msg = f"{output} exists; use --force to overwrite it"
+        raise OutputExistsError(msg)  # before any work is done
+    if (o["jobs"] > 1 or o["scheduler"]) and not o["snapshot"]:
+        raise click.UsageError("-j and --scheduler apply to --snapshot")
+    if o["snapshot"] is not None:
+        if o["fmt"] is not None and o["fmt"] not in SNAPSHOT_FORMATS:
+            raise click.BadParameter(f"snapshots write {', '.join(SNAPSHOT_FORMATS)}", param_hint="--format")
+        if output is None:
+            raise click.UsageError("--snapshot needs -o OUT.hdf5 (or .csv, .npy, .parquet)")
+        return "snapshot"
+    if o["fmt"] == "hdf5":
+        o["fmt"] = "h5"
+    if o["input_path"] is not None:
+        return "input"
+    if o["rho"] is None:
+        raise click.UsageError("give --rho with --u or --T (or --input FILE, or --snapshot FILE)")
+    if (o["u"] is None) == (o["T"] is None):
+        raise click.UsageError("give exactly one of --u and --T")
+    if material is None:
+        raise click.UsageError("give MATERIAL (a name, an ID or a table file)")
+    return "points"
+
+
+def material_set(material: str | None, o: dict[str, Any], mode: str) -> MaterialSet:
+    """The materials of a query: MATERIAL (or a file and --material) and ``--table [ID=]FILE``."""
+    tables: dict[str, str] = {}
+    plain: list[Path] = []
+    for item in o["tables"]:
+        key, sep, path = item.partition("=")
+        if not sep:
+            plain.append(Path(item))
+            continue
+        tables[key.strip()] = path
+    for path in [*plain, *map(Path, tables.values())]:
+        if not path.is_file():
+            raise click.BadParameter(f"{path}: no such file", param_hint="--table")
+    if len(plain) > 1 or (plain and material is None):
+        raise click.BadParameter("a FILE without ID= is MATERIAL's table: give MATERIAL and one FILE",
+                                 param_hint="--table")
+    if plain and o["material_name"] is not None:
+        raise click.UsageError("--material names the material of MATERIAL's file; use one of them")
+    default = material
+    if o["material_name"] is not None:
+        if material is None:
+            raise click.UsageError("--material names the material of MATERIAL's file; give MATERIAL")
+        default = o["material_name"]
+        plain = [Path(material)]
+    if default is not None and plain:
+        tables[str(default).strip()] = str(plain[0])
+    if mode == "snapshot" and default is not None:
+        raise click.UsageError("a snapshot names each particle's material; give --table ID=FILE, not MATERIAL")
+    data_dir = None if o["data_dir"] is None else str(o["data_dir"])
+    return MaterialSet(default, tables, data_dir, o["precision"], o["gamma"], o["c_v"])
+
+
+def chosen_quantities(text: str | None) -> list[str] | None:
+    return [q.strip() for q in text.split(",")] if text else None
+
+
+def point_arrays(o: dict[str, Any]) -> tuple[np.ndarray, str, np.ndarray]:
+    """(rho, "u" or "T", values) of --rho/--u/--T, paired or, with --grid, every combination."""
+    rho = o["rho"]
+    second, values = ("u", o["u"]) if o["u"] is not None else ("T", o["T"])
+    if o["grid"]:
+        rho, values = (a.ravel() for a in np.meshgrid(rho, values, indexing="ij"))
+    elif rho.size != values.size and 1 not in (rho.size, values.size):
+        msg = (
+            f"--rho has {rho.size} values and --{second} has {values.size}; give lists of one "
+            "length, a single value, or --grid"
+        )
+        raise click.UsageError(msg)
+    rho, values = np.broadcast_arrays(rho, values)
+    return np.ascontiguousarray(rho), second, np.ascontiguousarray(values)
+
+
+def check_quantities(eos: Any, second: str, chosen: list[str] | None) -> None:
+    available = eos.quantities_rho_u if second == "u" else eos.quantities_rho_T
+    if chosen and any(q not in available for q in chosen):
+        msg = (
+            f"{', '.join(q for q in chosen if q not in available)}: {eos.name} gives "
+            f"{', '.join(available) or 'nothing'} from (rho, {second})"
+        )
+        raise click.BadParameter(msg, param_hint="--quantities")
+
+
+def warn_non_finite(points: int, total: int, float32: bool) -> None:
+    """One warning when any output is inf or NaN: far extrapolation, or beyond float32's range."""
+    if not points:
+        return
+    hint = "far outside the table, or values beyond float32's range"
+    if float32:
+        hint += " (SWIFT computes in float32 too; --precision float64 shows the double-precision values)"
+    logging.getLogger("eostool").warning("%d of %d points give inf or nan: %s", points, total, hint)
+
+
+def report(rows: int, output: Path | None, what: str = "point") -> None:
+    if output is not None:
+        click.echo(f"wrote {rows} {what}{'' if rows == 1 else 's'} to {output}", err=True)
+
+
+def stdout() -> Any:
+    """Standard output as it is now (CliRunner replaces it)."""
+    import sys
+
+    return sys.stdout
+
+
+def is_quiet() -> bool:
+    from eostool.cli.options import is_quiet as quiet
+
+    ctx = click.get_current_context(silent=True)
+    return ctx is None or quiet(ctx)

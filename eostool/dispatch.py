@@ -1,0 +1,166 @@
+"""Points of many materials at once: each point goes to its material by SWIFT ID or name.
+
+A :class:`MaterialSet` says where each material's table comes from (the data directory, or a file
+given per ID or name); :func:`evaluate_mixed` evaluates the points of each material with that
+material's EoS and puts the results back in the points' order. The materials are described by small
+picklable :class:`MaterialSpec` recipes, so that worker processes and Dask workers load each table
+once (:func:`load_material` caches by recipe) instead of receiving it with every chunk.
+
+Inputs and outputs are SI: rho kg/m^3, u J/kg, T K; P Pa, c m/s, s J/K/kg.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from eostool.eos.base import EoS
+from eostool.errors import EosToolError, MaterialError
+
+#: The order of the outputs from (rho, u) and from (rho, T).
+ORDER = {"u": ("P", "c", "T", "s"), "T": ("P", "u", "s")}
+
+
+@dataclass(frozen=True)
+class MaterialSpec:
+    """How to build one material's EoS: ``eostool.material(key, table, ...)`` with these options."""
+
+    key: str
+    table: str | None = None
+    data_dir: str | None = None
+    precision: str | None = None
+    gamma: float | None = None
+    c_v: float | None = None
+
+
+@functools.lru_cache(maxsize=32)
+def load_material(spec: MaterialSpec) -> EoS:
+    """The EoS of a recipe, built once per process."""
+    from eostool.api import material
+
+    return material(
+        spec.key,
+        table=spec.table,
+        data_dir=spec.data_dir,
+        gamma=spec.gamma,
+        c_v=spec.c_v,
+        precision=spec.precision,
+    )
+
+
+@dataclass(frozen=True)
+class MaterialSet:
+    """Which table each material ID or name uses: ``tables`` maps IDs or names to files; the others
+    come from the data directory. ``default`` is the material of points that name none."""
+
+    default: str | None = None
+    tables: Mapping[str, str] = field(default_factory=dict)
+    data_dir: str | None = None
+    precision: str | None = None
+    gamma: float | None = None
+    c_v: float | None = None
+
+    def spec(self, key: Any) -> MaterialSpec:
+        """The recipe of the material ``key`` (an ID or a name)."""
+        text = str(key).strip()
+        table = self.tables.get(text)
+        return MaterialSpec(text, table, self.data_dir, self.precision, self.gamma, self.c_v)
+
+    def eos(self, key: Any) -> EoS:
+        return load_material(self.spec(key))
+
+    def check(self, keys: Sequence[Any], counts: Sequence[int], what: str = "points") -> dict[str, EoS]:
+        """The EoS of every key; one error listing every key without a usable material or table,
+        each with its count of points, rather than a wrong number."""
+        found, problems = {}, []
+        for key, count in zip(keys, counts, strict=True):
+            try:
+                found[str(key)] = self.eos(key)
+            except EosToolError as err:
+                problems.append(f"{key} ({int(count)} {what}): {err}")
+        if problems:
+            msg = (
+                f"{len(problems)} material(s) cannot be evaluated: " + "; ".join(problems)
+                + ". Give a table per material as ID=FILE"
+            )
+            raise MaterialError(msg)
+        return found
+
+
+def output_dtype(eoses: Sequence[EoS]) -> type[np.floating[Any]]:
+    """float32 when every EoS computes in SWIFT's float32 (its results are float32 values), else float64."""
+    if eoses and all(getattr(e, "precision", None) == "float32" for e in eoses):
+        return np.float32
+    return np.float64
+
+
+def quantities_of(eoses: Sequence[EoS], second: str, chosen: Sequence[str] | None) -> tuple[str, ...]:
+    """The outputs to compute: ``chosen`` (each must come from every material), else every output
+    that at least one material gives (NaN for the points of the others)."""
+    available = [set(e.quantities_rho_u if second == "u" else e.quantities_rho_T) for e in eoses]
+    if chosen:
+        for eos, names in zip(eoses, available, strict=True):
+            missing = [q for q in chosen if q not in names]
+            if missing:
+                msg = (
+                    f"{eos.name} does not provide {', '.join(missing)} from (rho, {second}); "
+                    f"it provides {', '.join(q for q in ORDER[second] if q in names) or 'nothing'}"
+                )
+                raise EosToolError(msg)
+        return tuple(chosen)
+    union = set().union(*available) if available else set()
+    if not union:
+        msg = f"{', '.join(e.name for e in eoses)} provide no look-ups from (rho, {second})"
+        raise EosToolError(msg)
+    return tuple(q for q in ORDER[second] if q in union)
+
+
+def evaluate_one(
+    eos: EoS, rho: NDArray[Any], y: NDArray[Any], second: str, quantities: Sequence[str], with_flags: bool
+) -> tuple[dict[str, NDArray[np.float64]], NDArray[np.int64] | None]:
+    """The outputs of one EoS at (rho, y), NaN for quantities it does not give; and its flags."""
+    names = set(eos.quantities_rho_u if second == "u" else eos.quantities_rho_T)
+    given = tuple(q for q in quantities if q in names)
+    values = eos.evaluate(rho, **{second: y}, quantities=given) if given else {}
+    outputs = {
+        q: np.asarray(values[q], dtype=np.float64) if q in values else np.full(rho.shape, np.nan)
+        for q in quantities
+    }
+    flags = None
+    if with_flags:
+        flags = np.asarray(eos.flags(rho, y) if second == "u" else eos.flags_rho_T(rho, y), dtype=np.int64)
+    return outputs, flags
+
+
+def evaluate_mixed(
+    eoses: Mapping[str, EoS],
+    keys: NDArray[Any] | None,
+    rho: NDArray[Any],
+    y: NDArray[Any],
+    second: str,
+    quantities: Sequence[str],
+    with_flags: bool,
+) -> tuple[dict[str, NDArray[np.float64]], NDArray[np.int64] | None]:
+    """Evaluate each point with the EoS of its key (all with the one EoS when ``keys`` is None)."""
+    if keys is None:
+        ((_, eos),) = eoses.items()
+        return evaluate_one(eos, rho, y, second, quantities, with_flags)
+    unique, inverse = np.unique(keys, return_inverse=True)
+    outputs = {q: np.empty(rho.shape, dtype=np.float64) for q in quantities}
+    flags = np.zeros(rho.shape, dtype=np.int64) if with_flags else None
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(unique.size + 1))
+    for i, key in enumerate(unique):
+        where = order[bounds[i] : bounds[i + 1]]
+        part, part_flags = evaluate_one(eoses[str(key)], rho[where], y[where], second, quantities, with_flags)
+        for q in quantities:
+            outputs[q][where] = part[q]
+        if flags is not None:
+            flags[where] = part_flags
+    return outputs, flags
