@@ -69,13 +69,16 @@ class Sink:
     second: str
     stream: IO[str] | None = None
     material: str = ""
+    target: Path | None = None  # write here, already a temporary name (the caller renames it)
     _stack: contextlib.ExitStack = field(default_factory=contextlib.ExitStack)
     _handle: Any = None
     _parts: list[Columns] = field(default_factory=list)
     _rows: int = 0
 
     def __post_init__(self) -> None:
-        if self.path is not None:
+        if self.target is not None:
+            self.path = self._tmp = self.target
+        elif self.path is not None:
             self._tmp = self._stack.enter_context(atomic_path(self.path, force=True))
         if self.fmt in BINARY and self.path is None:
             msg = f"{self.fmt} output needs an output file"

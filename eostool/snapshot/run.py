@@ -1,0 +1,160 @@
+"""``query_snapshot``: the EoS of every gas particle of a SWIFT snapshot, a chunk at a time, in one
+process, in N processes, or on a dask.distributed cluster; written as HDF5 (SWIFT's layout), CSV,
+.npy or parquet.
+
+Each chunk is a :class:`ChunkTask` (a file, a particle range and the material recipes), evaluated by
+:func:`evaluate_chunk` wherever it runs: a worker opens the snapshot file itself (on a cluster, the
+snapshot must be on a file system the workers see) and builds each material once per process. The
+results are the same to the bit whichever way they run: every particle is evaluated on its own.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections import deque
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from eostool.dispatch import MaterialSet, evaluate_mixed, output_dtype
+from eostool.errors import InputError, OutputExistsError
+from eostool.snapshot.reader import Snapshot, SnapshotFile, material_counts, open_snapshot, read_particles
+from eostool.snapshot.writer import OUTPUTS, SnapshotWriter
+
+#: Particles per chunk, about 1e6 (some 60 MB of temporaries).
+CHUNK_ROWS = 1 << 20
+
+
+@dataclass(frozen=True)
+class ChunkTask:
+    """Particles start..stop of one snapshot file, and how to evaluate them."""
+
+    file: SnapshotFile
+    start: int
+    stop: int
+    materials: MaterialSet
+    quantities: tuple[str, ...]
+
+
+@dataclass
+class ChunkResult:
+    ids: NDArray[np.int64]
+    material_ids: NDArray[np.int64]
+    outputs: dict[str, NDArray[Any]]
+    flags: NDArray[np.int64]
+
+
+def evaluate_chunk(task: ChunkTask) -> ChunkResult:
+    """Read and evaluate one chunk (in any process: materials are built once per process)."""
+    ids, material_ids, rho, u = read_particles(task.file, task.start, task.stop)
+    keys = np.unique(material_ids)
+    eoses = {str(k): task.materials.eos(k) for k in keys.tolist()}
+    outputs, flags = evaluate_mixed(eoses, material_ids, rho, u, "u", task.quantities, True)
+    dtype = output_dtype(list(eoses.values()))
+    # float32 when the materials of the whole snapshot compute in float32 (decided by the caller)
+    return ChunkResult(ids, material_ids, {q: v.astype(dtype) for q, v in outputs.items()}, flags)
+
+
+@dataclass
+class SnapshotSummary:
+    rows: int
+    output: Path
+    materials: dict[int, str]
+    non_finite: int
+
+
+def query_snapshot(
+    path: str | Path,
+    materials: MaterialSet,
+    output: str | Path,
+    *,
+    fmt: str | None = None,
+    chunk_rows: int = CHUNK_ROWS,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    force: bool = False,
+    progress: bool = False,
+) -> SnapshotSummary:
+    """Evaluate P, c, T (and s where the material has it) and the flags of every gas particle.
+
+    ``materials`` gives the tables per material ID (the others come from the data directory); IDs
+    without a usable material are one error listing each ID and its particle count. ``jobs`` > 1
+    runs on that many processes; ``scheduler`` (a dask.distributed address) runs on that cluster.
+    """
+    output = Path(output)
+    if output.exists() and not force:
+        msg = f"{output} exists; use force to overwrite it"
+        raise OutputExistsError(msg)
+    snapshot = open_snapshot(path)
+    counts = material_counts(snapshot, chunk_rows)
+    eoses = materials.check(sorted(counts), [counts[k] for k in sorted(counts)], what="particles")
+    has_s = any("s" in e.quantities_rho_u for e in eoses.values())
+    quantities = ("P", "c", "T", "s") if has_s else ("P", "c", "T")
+    dtype = output_dtype(list(eoses.values()))
+    writer = SnapshotWriter(output, fmt, snapshot, quantities, dtype, materials, eoses)
+    tasks = list(_tasks(snapshot, materials, quantities, chunk_rows))
+    bar = _progress(snapshot.count, progress)
+    non_finite = 0
+    try:
+        for result in _run(tasks, jobs, scheduler):
+            for q in quantities:
+                result.outputs[q] = result.outputs[q].astype(dtype)
+            writer.write(result)
+            non_finite += int(np.count_nonzero(~np.isfinite(result.outputs["P"])))
+            if bar is not None:
+                bar.update(len(result.ids))
+    except BaseException:
+        writer.abort()
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    writer.close()
+    names = {int(k): e.name for k, e in eoses.items()}
+    return SnapshotSummary(snapshot.count, output, names, non_finite)
+
+
+def _tasks(snapshot: Snapshot, materials: MaterialSet, quantities: tuple[str, ...], rows: int) -> Iterator[ChunkTask]:
+    for file in snapshot.files:
+        for start in range(0, file.count, rows):
+            yield ChunkTask(file, start, min(start + rows, file.count), materials, quantities)
+
+
+def _run(tasks: list[ChunkTask], jobs: int, scheduler: str | None) -> Iterator[ChunkResult]:
+    """Results in task order; at most two tasks per worker in flight, so memory stays bounded."""
+    if scheduler is not None:
+        from eostool.snapshot.distributed import run_on_cluster
+
+        yield from run_on_cluster(tasks, scheduler)
+        return
+    if jobs <= 1:
+        for task in tasks:
+            yield evaluate_chunk(task)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # spawn: workers start clean (no HDF5 handles or threads inherited), each builds its tables once
+    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        pending: deque[Any] = deque()
+        for task in tasks:
+            pending.append(pool.submit(evaluate_chunk, task))
+            if len(pending) >= 2 * jobs:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+
+def _progress(total: int, wanted: bool) -> Any:
+    if not wanted or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="particle", unit_scale=True, file=sys.stderr, leave=False)
+
+
+__all__ = ["OUTPUTS", "ChunkTask", "InputError", "evaluate_chunk", "query_snapshot"]

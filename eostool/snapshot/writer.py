@@ -1,0 +1,166 @@
+"""The output of ``query_snapshot``: SWIFT's snapshot layout in SI, or CSV, .npy or parquet columns.
+
+HDF5 output: ``/Header`` (``NumPart_ThisFile``, ``NumPart_Total``, ``NumFilesPerSnapshot`` = 1,
+``Source snapshot``, ``eostool version``); ``/Units`` in SWIFT's form for SI (U_M = 1000 g,
+U_L = 100 cm, U_t = 1 s, U_I = U_T = 1); ``/PartType0`` with ``ParticleIDs``, ``MaterialIDs``,
+``Pressures`` (Pa), ``SoundSpeeds`` (m/s), ``Temperatures`` (K), ``Entropies`` (J/K/kg; NaN for
+materials without s) and ``EosFlags`` (:class:`eostool.eos.base.Flag` bits), each with SWIFT's unit
+attributes (``U_M exponent`` ..., ``Conversion factor to CGS (not including cosmological
+corrections)``) and ``units``; ``/EosTables/<ID>`` says which material, table file and sha256 made
+the numbers. Written to a temporary name and renamed into place.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from eostool.dispatch import MaterialSet
+from eostool.files import atomic_path
+from eostool.snapshot.reader import FACTOR_ATTR, GROUP, UNIT_ATTRS, Snapshot
+
+#: Output datasets: quantity -> (name, SI units, exponents of M, L, t, T, factor SI -> CGS, description).
+OUTPUTS = {
+    "P": ("Pressures", "Pa", (1, -1, -2, 0), 10.0, "Pressure from the EoS table of each particle's material"),
+    "c": ("SoundSpeeds", "m/s", (0, 1, -1, 0), 100.0, "Sound speed from the EoS"),
+    "T": ("Temperatures", "K", (0, 0, 0, 1), 1.0, "Temperature from the EoS"),
+    "s": ("Entropies", "J/K/kg", (0, 2, -2, -1), 1e4, "Specific entropy from the EoS (NaN: the material has none)"),
+}
+SI_UNITS_IN_CGS = {"U_M": 1000.0, "U_L": 100.0, "U_t": 1.0, "U_I": 1.0, "U_T": 1.0}
+FORMATS = {".hdf5": "hdf5", ".h5": "hdf5", ".csv": "csv", ".npy": "npy", ".parquet": "parquet"}
+
+
+def _unit_attrs(exponents: tuple[int, int, int, int], to_cgs: float, units: str, description: str) -> dict[str, Any]:
+    m, length, t, temp = exponents
+    parts = [f"U_{k}^{p}" if p != 1 else f"U_{k}" for k, p in zip("MLtT", exponents, strict=True) if p]
+    return {
+        "U_M exponent": np.array([m], dtype=np.float32),
+        "U_L exponent": np.array([length], dtype=np.float32),
+        "U_t exponent": np.array([t], dtype=np.float32),
+        "U_I exponent": np.array([0.0], dtype=np.float32),
+        "U_T exponent": np.array([temp], dtype=np.float32),
+        "a-scale exponent": np.array([0.0], dtype=np.float32),
+        "h-scale exponent": np.array([0.0], dtype=np.float32),
+        FACTOR_ATTR: np.array([to_cgs]),
+        "Conversion factor to physical CGS (including cosmological corrections)": np.array([to_cgs]),
+        "Expression for physical CGS units": " ".join(parts) or "[ - ]",
+        "units": units,
+        "Description": description,
+    }
+
+
+def table_provenance(materials: MaterialSet, eoses: dict[str, Any]) -> dict[str, dict[str, str]]:
+    """Per material ID: its name, table file and the file's sha256 (empty for analytic materials)."""
+    from eostool.cache import sha256_of
+
+    out = {}
+    for key, eos in eoses.items():
+        table = getattr(getattr(eos, "table", None), "meta", {}).get("cached_from") or materials.tables.get(key)
+        if table is None and eos.info is not None and eos.info.needs_file:
+            from eostool.fetch.datadir import find_table
+
+            found = find_table(eos.info, materials.data_dir)
+            table = str(found) if found else None
+        out[key] = {
+            "material": eos.name,
+            "table": str(table or ""),
+            "sha256": sha256_of(table) if table else "",
+            "precision": str(getattr(eos, "precision", "float64")),
+        }
+    return out
+
+
+class SnapshotWriter:
+    """Writes result chunks in order to one output file."""
+
+    def __init__(
+        self,
+        output: Path,
+        fmt: str | None,
+        snapshot: Snapshot,
+        quantities: tuple[str, ...],
+        dtype: Any,
+        materials: MaterialSet,
+        eoses: dict[str, Any],
+    ):
+        self.fmt = fmt or FORMATS.get(output.suffix.lower(), "hdf5")
+        self.quantities, self.dtype, self.total = quantities, dtype, snapshot.count
+        self.row = 0
+        self._stack = contextlib.ExitStack()
+        self._tmp = self._stack.enter_context(atomic_path(output, force=True))
+        self.columns = ["ParticleIDs", "MaterialIDs", *(OUTPUTS[q][0] for q in quantities), "EosFlags"]
+        if self.fmt == "hdf5":
+            self._file = self._stack.enter_context(h5py.File(self._tmp, "w"))
+            self._start_hdf5(snapshot, table_provenance(materials, eoses))
+        elif self.fmt == "npy":
+            dtype = [(n, np.int64 if n in ("ParticleIDs", "MaterialIDs", "EosFlags") else self.dtype) for n in self.columns]
+            self._records = np.lib.format.open_memmap(self._tmp, mode="w+", dtype=dtype, shape=(self.total,))
+        else:
+            from eostool.bulk_out import Sink
+
+            self._sink = Sink(self.fmt, None, "u", target=self._tmp)
+
+    def _start_hdf5(self, snapshot: Snapshot, provenance: dict[str, dict[str, str]]) -> None:
+        from eostool import __version__
+
+        f, n = self._file, self.total
+        header = f.create_group("Header")
+        header.attrs["NumPart_ThisFile"] = np.array([n, 0, 0, 0, 0, 0], dtype=np.uint64)
+        header.attrs["NumPart_Total"] = np.array([n, 0, 0, 0, 0, 0], dtype=np.uint64)
+        header.attrs["NumFilesPerSnapshot"] = np.array([1], dtype=np.int32)
+        header.attrs["Source snapshot"] = ", ".join(file.path for file in snapshot.files)
+        header.attrs["eostool version"] = __version__
+        units = f.create_group("Units")
+        for key, name in UNIT_ATTRS.items():
+            units.attrs[name] = np.array([SI_UNITS_IN_CGS[key]])
+        tables = f.create_group("EosTables")
+        for key, info in provenance.items():
+            group = tables.create_group(key)
+            for name, value in info.items():
+                group.attrs[name] = value
+        part = f.create_group(GROUP)
+        chunks = (min(max(n, 1), 1 << 16),)
+        part.create_dataset("ParticleIDs", shape=(n,), dtype=np.int64, chunks=chunks)
+        part.create_dataset("MaterialIDs", shape=(n,), dtype=np.int32, chunks=chunks)
+        for q in self.quantities:
+            name, si, exponents, to_cgs, description = OUTPUTS[q]
+            dataset = part.create_dataset(name, shape=(n,), dtype=self.dtype, chunks=chunks)
+            dataset.attrs.update(_unit_attrs(exponents, to_cgs, si, description))
+        flags = part.create_dataset("EosFlags", shape=(n,), dtype=np.int32, chunks=chunks)
+        flags.attrs["Description"] = (
+            "Bits: 1 rho below the table, 2 rho above, 4 u below, 8 u above, 16 lowest-T fall-back, 32 floor"
+        )
+
+    def write(self, result: Any) -> None:
+        stop = self.row + len(result.ids)
+        values = {"ParticleIDs": result.ids, "MaterialIDs": result.material_ids, "EosFlags": result.flags}
+        values.update({OUTPUTS[q][0]: result.outputs[q] for q in self.quantities})
+        if self.fmt == "hdf5":
+            for name in self.columns:
+                self._file[GROUP][name][self.row : stop] = values[name]
+        elif self.fmt == "npy":
+            for name in self.columns:
+                self._records[name][self.row : stop] = values[name]
+        else:
+            from eostool.bulk_out import Columns
+
+            self._sink.write(Columns(list(self.columns), [values[n] for n in self.columns]))
+        self.row = stop
+
+    def close(self) -> None:
+        if self.fmt == "npy":
+            self._records.flush()
+            del self._records
+        elif self.fmt not in ("hdf5",):
+            self._sink.close()
+        self._stack.close()
+
+    def abort(self) -> None:
+        with contextlib.suppress(Exception):
+            if self.fmt == "npy":
+                del self._records
+        self._stack.__exit__(RuntimeError, RuntimeError("aborted"), None)
