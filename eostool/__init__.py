@@ -9,4 +9,21 @@ __version__ = "0.1.0"
 from eostool.api import identify_material, load_table, material, read_table
 from eostool.formats.registry import write_table
 
-__all__ = ["__version__", "identify_material", "load_table", "material", "read_table", "write_table"]
+
+def evaluate(material, rho, u=None, *, T=None, quantities=None, flags=False):  # type: ignore[no-untyped-def]
+    """A pandas DataFrame of a material's outputs at (rho, u) or (rho, T), SI units (see
+    :func:`eostool.containers.evaluate`; needs ``eostool[xarray]``)."""
+    from eostool.containers import evaluate as evaluate_frame
+
+    return evaluate_frame(material, rho, u, T=T, quantities=quantities, flags=flags)
+
+
+__all__ = [
+    "__version__",
+    "evaluate",
+    "identify_material",
+    "load_table",
+    "material",
+    "read_table",
+    "write_table",
+]

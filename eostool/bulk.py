@@ -34,7 +34,14 @@ CSV_BLOCK_BYTES = 1 << 22
 #: Names of the per-row material column.
 MATERIAL_COLUMNS = ("mat_id", "material")
 #: Input formats by file suffix.
-INPUT_FORMATS = {".csv": "csv", ".npy": "npy", ".npz": "npz", ".h5": "h5", ".hdf5": "h5", ".parquet": "parquet"}
+INPUT_FORMATS = {
+    ".csv": "csv",
+    ".npy": "npy",
+    ".npz": "npz",
+    ".h5": "h5",
+    ".hdf5": "h5",
+    ".parquet": "parquet",
+}
 
 
 def require(module: str, extra: str, feature: str) -> Any:

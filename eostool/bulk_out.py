@@ -115,9 +115,8 @@ class Sink:
         ]
         data = csv_bytes([text_column(v) for v in values])
         if self._handle is None:
-            self._handle = (
-                self._stack.enter_context(open(self._tmp, "wb")) if self.path is not None else None
-            )
+            if self.path is not None:  # closed by the sink's exit stack
+                self._handle = self._stack.enter_context(open(self._tmp, "wb"))  # noqa: SIM115
             self._emit(header_line(columns.names))
         self._emit(data)
 
@@ -160,7 +159,9 @@ class Sink:
 
     def _write_arrays(self) -> None:
         names = self._parts[0].names if self._parts else []
-        merged = {n: np.concatenate([_as_numpy(p.values[i]) for p in self._parts]) for i, n in enumerate(names)}
+        merged = {
+            n: np.concatenate([_as_numpy(p.values[i]) for p in self._parts]) for i, n in enumerate(names)
+        }
         with open(self._tmp, "wb") as f:
             if self.fmt == "npz":
                 np.savez(f, **merged)
@@ -175,10 +176,14 @@ class Sink:
         from eostool.query import RENDERERS, QueryResult
 
         names = self._parts[0].names if self._parts else []
-        merged = {n: np.concatenate([_as_numpy(p.values[i]) for p in self._parts]) for i, n in enumerate(names)}
+        merged = {
+            n: np.concatenate([_as_numpy(p.values[i]) for p in self._parts]) for i, n in enumerate(names)
+        }
         inputs = {k: merged.pop(k).astype(np.float64) for k in ("rho", self.second)}
         flags = merged.pop("flags", None)
-        outputs = {k: merged.pop(k) for k in [n for n in names if n in ("P", "c", "T", "s", "u")] if k in merged}
+        outputs = {
+            k: merged.pop(k) for k in [n for n in names if n in ("P", "c", "T", "s", "u")] if k in merged
+        }
         extra = {k: [str(x) for x in v.tolist()] for k, v in merged.items()}
         order = [n for n in names if n not in outputs and n != "flags"]
         result = QueryResult(self.material, inputs, outputs, flags, extra, order)
@@ -225,7 +230,9 @@ def query_file(
     if source.material_column is not None and materials.default is not None:
         msg = f"{source.path} names each row's material (column {source.material_column}); give no material"
         raise InputError(msg)
-    return _stream(materials, source.columns, source.second, source.chunks(), output, fmt, quantities, with_flags, stream)
+    return _stream(
+        materials, source.columns, source.second, source.chunks(), output, fmt, quantities, with_flags, stream
+    )
 
 
 def query_arrays(
@@ -248,7 +255,9 @@ def query_arrays(
     _check_output(output, force)
     second, y = ("u", u) if u is not None else ("T", T)
     chunk = PointsChunk(0, np.asarray(rho, dtype=np.float64), np.asarray(y, dtype=np.float64))
-    return _stream(materials, ["rho", second], second, iter([chunk]), output, fmt, quantities, with_flags, stream)
+    return _stream(
+        materials, ["rho", second], second, iter([chunk]), output, fmt, quantities, with_flags, stream
+    )
 
 
 def _check_output(output: str | Path | None, force: bool) -> None:

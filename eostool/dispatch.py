@@ -14,7 +14,6 @@ from __future__ import annotations
 import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -86,7 +85,8 @@ class MaterialSet:
                 problems.append(f"{key} ({int(count)} {what}): {err}")
         if problems:
             msg = (
-                f"{len(problems)} material(s) cannot be evaluated: " + "; ".join(problems)
+                f"{len(problems)} material(s) cannot be evaluated: "
+                + "; ".join(problems)
                 + ". Give a table per material as ID=FILE"
             )
             raise MaterialError(msg)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import datetime
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,6 +51,23 @@ class SesameTable:
     @property
     def num_T(self) -> int:
         return int(self.T.shape[0])
+
+    def to_xarray(self) -> Any:
+        """This table as an ``xarray.Dataset`` (see :mod:`eostool.containers`)."""
+        from eostool.containers import to_xarray
+
+        return to_xarray(self)
+
+    @classmethod
+    def from_xarray(cls, dataset: Any) -> Any:
+        """A table from a Dataset made by :meth:`to_xarray` or opened from eostool's HDF5."""
+        from eostool.containers import from_xarray
+
+        table = from_xarray(dataset)
+        if not isinstance(table, cls):
+            msg = f"the Dataset holds a {type(table).__name__}, not a {cls.__name__}"
+            raise TypeError(msg)
+        return table
 
     def __repr__(self) -> str:
         return (
@@ -96,6 +114,23 @@ class HM80Table:
     def log_u(self) -> FloatArray:
         """The ln(u) grid nodes."""
         return np.linspace(self.log_u_min, self.log_u_max, self.num_u)
+
+    def to_xarray(self) -> Any:
+        """This table as an ``xarray.Dataset`` (see :mod:`eostool.containers`)."""
+        from eostool.containers import to_xarray
+
+        return to_xarray(self)
+
+    @classmethod
+    def from_xarray(cls, dataset: Any) -> Any:
+        """A table from a Dataset made by :meth:`to_xarray` or opened from eostool's HDF5."""
+        from eostool.containers import from_xarray
+
+        table = from_xarray(dataset)
+        if not isinstance(table, cls):
+            msg = f"the Dataset holds a {type(table).__name__}, not a {cls.__name__}"
+            raise TypeError(msg)
+        return table
 
     def __repr__(self) -> str:
         return (

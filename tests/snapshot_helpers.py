@@ -46,7 +46,9 @@ def write_snapshot(
     stored_rho = rho / (rho_cgs * 1e3)
     stored_u = u / (u_cgs * 1e-4)
     ids = np.arange(1, rho.size + 1, dtype=np.uint64) * 7
-    density, energy = ("Densities", "InternalEnergies") if names == "output" else ("Density", "InternalEnergy")
+    density, energy = (
+        ("Densities", "InternalEnergies") if names == "output" else ("Density", "InternalEnergy")
+    )
     parts = np.array_split(np.arange(rho.size), num_files)
     paths = []
     for i, part in enumerate(parts):

@@ -30,8 +30,10 @@ def test_cached_copy_holds_the_same_table_to_the_bit(real_table, cache_dir):
     assert second.header == direct.header
     assert second.version_date == direct.version_date
     rho, u = np.geomspace(100, 3e4, 200), np.geomspace(1e4, 1e8, 200)
-    assert np.array_equal(Sesame(second, precision="float32").pressure(rho, u),
-                          Sesame(direct, precision="float32").pressure(rho, u))
+    assert np.array_equal(
+        Sesame(second, precision="float32").pressure(rho, u),
+        Sesame(direct, precision="float32").pressure(rho, u),
+    )
 
 
 def test_a_changed_file_gets_a_new_copy(real_table, cache_dir, tmp_path):

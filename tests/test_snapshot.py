@@ -62,8 +62,16 @@ def test_earth_units_give_the_si_results(tmp_path):
         # really in Earth masses per Earth radius cubed (about 23 095 kg/m^3)
         assert f["PartType0/Densities"][0] == pytest.approx(rho[0] / 23_095.0, rel=1e-3)
     for attrs in (True, False):  # per-dataset factors, or the Units group alone (as in ICs)
-        ic = write_snapshot(tmp_path / f"ic{attrs}.hdf5", rho, u, mat, system="earth", names="input",
-                            dataset_attrs=attrs, dtype=np.float64)[0]
+        ic = write_snapshot(
+            tmp_path / f"ic{attrs}.hdf5",
+            rho,
+            u,
+            mat,
+            system="earth",
+            names="input",
+            dataset_attrs=attrs,
+            dtype=np.float64,
+        )[0]
         query_snapshot(ic, MaterialSet(), tmp_path / f"ic{attrs}.out.hdf5")
     query_snapshot(si, MaterialSet(), tmp_path / "si.out.hdf5")
     query_snapshot(earth, MaterialSet(), tmp_path / "earth.out.hdf5")
@@ -109,7 +117,9 @@ def test_swift_virtual_file_reads_like_the_parts(tmp_path):
             layout = h5py.VirtualLayout(shape=(sum(sizes),), dtype=dtype)
             offset = 0
             for p, size in zip(paths, sizes, strict=True):
-                layout[offset : offset + size] = h5py.VirtualSource(p.name, f"PartType0/{name}", shape=(size,))
+                layout[offset : offset + size] = h5py.VirtualSource(
+                    p.name, f"PartType0/{name}", shape=(size,)
+                )
                 offset += size
             dataset = gas.create_virtual_dataset(name, layout)
             dataset.attrs.update(attrs)

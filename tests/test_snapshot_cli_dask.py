@@ -43,7 +43,9 @@ def test_cli_snapshot_writes_hdf5_and_refuses_to_overwrite(tmp_path):
 
 
 def test_cli_snapshot_unknown_id_is_a_one_line_error(tmp_path):
-    (snap,) = write_snapshot(tmp_path / "s.hdf5", np.full(4, 1000.0), np.full(4, 1e6), np.array([100, 999, 999, 100]))
+    (snap,) = write_snapshot(
+        tmp_path / "s.hdf5", np.full(4, 1000.0), np.full(4, 1e6), np.array([100, 999, 999, 100])
+    )
     result = CliRunner().invoke(cli, ["query", "--snapshot", str(snap), "-o", str(tmp_path / "o.hdf5")])
     assert result.exit_code == 1
     assert "999 (2 particles)" in result.output
@@ -60,8 +62,14 @@ def test_cli_snapshot_misuse_is_exit_2(tmp_path):
 def local_cluster():
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=False, host="127.0.0.1", protocol="tcp", scheduler_port=0,
-        dashboard_address=None, silence_logs=40,
+        n_workers=2,
+        threads_per_worker=1,
+        processes=False,
+        host="127.0.0.1",
+        protocol="tcp",
+        scheduler_port=0,
+        dashboard_address=None,
+        silence_logs=40,
     ) as cluster:
         yield cluster
 
@@ -69,8 +77,9 @@ def local_cluster():
 def test_dask_cluster_gives_the_serial_results_to_the_bit(tmp_path, local_cluster):
     snap = snapshot(tmp_path, 3000)
     query_snapshot(snap, MaterialSet(), tmp_path / "serial.hdf5")
-    query_snapshot(snap, MaterialSet(), tmp_path / "dask.hdf5", scheduler=local_cluster.scheduler_address,
-                   chunk_rows=700)
+    query_snapshot(
+        snap, MaterialSet(), tmp_path / "dask.hdf5", scheduler=local_cluster.scheduler_address, chunk_rows=700
+    )
     a, b = pressures(tmp_path / "serial.hdf5"), pressures(tmp_path / "dask.hdf5")
     assert all(np.array_equal(a[k], b[k]) for k in a)
 

@@ -25,33 +25,72 @@ FILE = click.Path(dir_okay=False, path_type=Path)
 
 @click.command()
 @click.argument("material", metavar="[MATERIAL]", required=False)
-@click.option("--table", "tables", multiple=True, metavar="[ID=]FILE",
-              help="Table (or Til_custom parameter) file for MATERIAL, or ID=FILE for a material ID or "
-              "name of a snapshot or points file (repeatable); others come from the data directory.")
+@click.option(
+    "--table",
+    "tables",
+    multiple=True,
+    metavar="[ID=]FILE",
+    help="Table (or Til_custom parameter) file for MATERIAL, or ID=FILE for a material ID or "
+    "name of a snapshot or points file (repeatable); others come from the data directory.",
+)
 @material_option
 @click.option("--rho", callback=args.values_callback, metavar="R[,R...]", help="Density, kg/m^3.")
-@click.option("--u", "u", callback=args.values_callback, metavar="U[,U...]", help="Specific internal energy, J/kg.")
+@click.option(
+    "--u", "u", callback=args.values_callback, metavar="U[,U...]", help="Specific internal energy, J/kg."
+)
 @click.option("--T", "T", callback=args.values_callback, metavar="T[,T...]", help="Temperature, K.")
 @click.option("--grid", is_flag=True, help="Evaluate every combination of the --rho and --u/--T values.")
-@click.option("--input", "input_path", type=FILE, default=None,
-              help="Points file (.csv, .npy, .npz, .h5, .parquet) with rho and u (or T), optionally a "
-              "mat_id or material column per row.")
-@click.option("--snapshot", type=FILE, default=None,
-              help="SWIFT snapshot or initial conditions (one file, the .0.hdf5 of several, or the virtual file).")
-@click.option("--quantities", default=None, metavar="Q[,Q...]",
-              help="Only these outputs (P, c, T, s from (rho, u); P, u, s from (rho, T)).")
+@click.option(
+    "--input",
+    "input_path",
+    type=FILE,
+    default=None,
+    help="Points file (.csv, .npy, .npz, .h5, .parquet) with rho and u (or T), optionally a "
+    "mat_id or material column per row.",
+)
+@click.option(
+    "--snapshot",
+    type=FILE,
+    default=None,
+    help="SWIFT snapshot or initial conditions (one file, the .0.hdf5 of several, or the virtual file).",
+)
+@click.option(
+    "--quantities",
+    default=None,
+    metavar="Q[,Q...]",
+    help="Only these outputs (P, c, T, s from (rho, u); P, u, s from (rho, T)).",
+)
 @gamma_option
 @cv_option
 @precision_option
-@click.option("--flags", "with_flags", is_flag=True,
-              help="Add a column saying which rule fixed each value (outside the table, fall-back, floor).")
-@click.option("--format", "fmt", type=click.Choice(sorted({*args.POINT_FORMATS, *args.SNAPSHOT_FORMATS})),
-              default=None, help="Output format (default: from the -o suffix, else table).")
-@click.option("--chunk-size", "chunk_rows", type=click.IntRange(min=1), default=1 << 20, show_default=True,
-              help="Rows or particles evaluated at a time (memory grows with it).")
+@click.option(
+    "--flags",
+    "with_flags",
+    is_flag=True,
+    help="Add a column saying which rule fixed each value (outside the table, fall-back, floor).",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(sorted({*args.POINT_FORMATS, *args.SNAPSHOT_FORMATS})),
+    default=None,
+    help="Output format (default: from the -o suffix, else table).",
+)
+@click.option(
+    "--chunk-size",
+    "chunk_rows",
+    type=click.IntRange(min=1),
+    default=1 << 20,
+    show_default=True,
+    help="Rows or particles evaluated at a time (memory grows with it).",
+)
 @jobs_option
-@click.option("--scheduler", default=None, metavar="ADDRESS",
-              help="Run a snapshot on this dask.distributed scheduler (tcp://host:8786).")
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="Run a snapshot on this dask.distributed scheduler (tcp://host:8786).",
+)
 @output_option
 @force_option
 @data_dir_option
@@ -75,18 +114,42 @@ def query(material: str | None, **o: Any) -> None:
     if mode == "snapshot":
         from eostool.snapshot import query_snapshot
 
-        done = query_snapshot(o["snapshot"], materials, o["output"], chunk_rows=o["chunk_rows"], jobs=o["jobs"],
-                              scheduler=o["scheduler"], progress=not args.is_quiet(), **common)
-        return args.report(done.rows, o["output"], "particle")
+        done = query_snapshot(
+            o["snapshot"],
+            materials,
+            o["output"],
+            chunk_rows=o["chunk_rows"],
+            jobs=o["jobs"],
+            scheduler=o["scheduler"],
+            progress=not args.is_quiet(),
+            **common,
+        )
+        args.report(done.rows, o["output"], "particle")
+        return
     from eostool.bulk_out import query_arrays, query_file
 
     if mode == "input":
-        done = query_file(materials, o["input_path"], o["output"], quantities=chosen,
-                          with_flags=o["with_flags"], chunk_rows=o["chunk_rows"], **common)
+        done = query_file(
+            materials,
+            o["input_path"],
+            o["output"],
+            quantities=chosen,
+            with_flags=o["with_flags"],
+            chunk_rows=o["chunk_rows"],
+            **common,
+        )
     else:
         rho, second, values = args.point_arrays(o)
         args.check_quantities(materials.eos(materials.default), second, chosen)
-        done = query_arrays(materials, rho, **{second: values}, output=o["output"], quantities=chosen,
-                            with_flags=o["with_flags"], stream=args.stdout(), **common)
+        done = query_arrays(
+            materials,
+            rho,
+            **{second: values},
+            output=o["output"],
+            quantities=chosen,
+            with_flags=o["with_flags"],
+            stream=args.stdout(),
+            **common,
+        )
     args.warn_non_finite(done.non_finite, done.rows, done.float32)
     args.report(done.rows, o["output"])

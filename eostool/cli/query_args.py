@@ -48,7 +48,8 @@ def mode_of(material: str | None, o: dict[str, Any]) -> str:
         raise click.UsageError("-j and --scheduler apply to --snapshot")
     if o["snapshot"] is not None:
         if o["fmt"] is not None and o["fmt"] not in SNAPSHOT_FORMATS:
-            raise click.BadParameter(f"snapshots write {', '.join(SNAPSHOT_FORMATS)}", param_hint="--format")
+            msg = f"snapshots write {', '.join(SNAPSHOT_FORMATS)}"
+            raise click.BadParameter(msg, param_hint="--format")
         if output is None:
             raise click.UsageError("--snapshot needs -o OUT.hdf5 (or .csv, .npy, .parquet)")
         return "snapshot"
@@ -77,10 +78,12 @@ def material_set(material: str | None, o: dict[str, Any], mode: str) -> Material
         tables[key.strip()] = path
     for path in [*plain, *map(Path, tables.values())]:
         if not path.is_file():
-            raise click.BadParameter(f"{path}: no such file", param_hint="--table")
+            msg = f"{path}: no such file"
+            raise click.BadParameter(msg, param_hint="--table")
     if len(plain) > 1 or (plain and material is None):
-        raise click.BadParameter("a FILE without ID= is MATERIAL's table: give MATERIAL and one FILE",
-                                 param_hint="--table")
+        raise click.BadParameter(
+            "a FILE without ID= is MATERIAL's table: give MATERIAL and one FILE", param_hint="--table"
+        )
     if plain and o["material_name"] is not None:
         raise click.UsageError("--material names the material of MATERIAL's file; use one of them")
     default = material
@@ -92,7 +95,9 @@ def material_set(material: str | None, o: dict[str, Any], mode: str) -> Material
     if default is not None and plain:
         tables[str(default).strip()] = str(plain[0])
     if mode == "snapshot" and default is not None:
-        raise click.UsageError("a snapshot names each particle's material; give --table ID=FILE, not MATERIAL")
+        raise click.UsageError(
+            "a snapshot names each particle's material; give --table ID=FILE, not MATERIAL"
+        )
     data_dir = None if o["data_dir"] is None else str(o["data_dir"])
     return MaterialSet(default, tables, data_dir, o["precision"], o["gamma"], o["c_v"])
 

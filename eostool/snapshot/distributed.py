@@ -37,7 +37,9 @@ def run_on_cluster(tasks: list[Any], address: str) -> Iterator[Any]:
         threads = max(1, sum(client.nthreads().values()))
         pending: deque[Any] = deque()
         for i, task in enumerate(tasks):
-            pending.append(client.submit(evaluate_chunk, task, key=f"eostool-chunk-{i}-{id(tasks)}", pure=False))
+            pending.append(
+                client.submit(evaluate_chunk, task, key=f"eostool-chunk-{i}-{id(tasks)}", pure=False)
+            )
             if len(pending) >= IN_FLIGHT_PER_WORKER * threads:
                 yield pending.popleft().result()
         while pending:
@@ -60,7 +62,8 @@ def map_blocks(method: str, eos: Any, *arrays: Any, **kwargs: Any) -> Any:
     eos_key = dask.delayed(eos, pure=True, traverse=False)
 
     arrays = da.broadcast_arrays(*(da.asarray(a) for a in arrays))
-    arrays = da.core.unify_chunks(*sum(([a, tuple(range(a.ndim))] for a in arrays), []))[1]
+    pairs = [item for a in arrays for item in (a, tuple(range(a.ndim)))]
+    arrays = da.core.unify_chunks(*pairs)[1]
     dtype = np.int64 if method.startswith("flags") else np.float64
     meta = np.empty((0,) * arrays[0].ndim, dtype=dtype)  # no trial call with the delayed EoS
     return da.map_blocks(_block, eos_key, *arrays, method=method, kwargs=kwargs, dtype=dtype, meta=meta)

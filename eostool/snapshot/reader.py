@@ -78,7 +78,9 @@ def open_snapshot(path: str | Path) -> Snapshot:
     if not h5py.is_hdf5(path):
         raise FormatError("not an HDF5 file; expected a SWIFT snapshot or initial conditions", path)
     with h5py.File(path, "r") as f:
-        num_files = int(np.ravel(f["Header"].attrs.get("NumFilesPerSnapshot", [1]))[0]) if "Header" in f else 1
+        num_files = (
+            int(np.ravel(f["Header"].attrs.get("NumFilesPerSnapshot", [1]))[0]) if "Header" in f else 1
+        )
     match = re.fullmatch(r"(.*)\.(\d+)\.hdf5", path.name)
     paths = [path]
     if num_files > 1 and match:
@@ -93,7 +95,8 @@ def open_snapshot(path: str | Path) -> Snapshot:
 def _describe(path: Path) -> SnapshotFile:
     with h5py.File(path, "r") as f:
         if GROUP not in f:
-            raise FormatError(f"no {GROUP} group (gas particles)", path)
+            msg = f"no {GROUP} group (gas particles)"
+            raise FormatError(msg, path)
         group = f[GROUP]
         density = _first_present(group, DENSITY_NAMES, path)
         energy = _first_present(group, ENERGY_NAMES, path)

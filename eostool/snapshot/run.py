@@ -118,7 +118,9 @@ def query_snapshot(
     return SnapshotSummary(snapshot.count, output, names, non_finite)
 
 
-def _tasks(snapshot: Snapshot, materials: MaterialSet, quantities: tuple[str, ...], rows: int) -> Iterator[ChunkTask]:
+def _tasks(
+    snapshot: Snapshot, materials: MaterialSet, quantities: tuple[str, ...], rows: int
+) -> Iterator[ChunkTask]:
     for file in snapshot.files:
         for start in range(0, file.count, rows):
             yield ChunkTask(file, start, min(start + rows, file.count), materials, quantities)

@@ -28,13 +28,21 @@ OUTPUTS = {
     "P": ("Pressures", "Pa", (1, -1, -2, 0), 10.0, "Pressure from the EoS table of each particle's material"),
     "c": ("SoundSpeeds", "m/s", (0, 1, -1, 0), 100.0, "Sound speed from the EoS"),
     "T": ("Temperatures", "K", (0, 0, 0, 1), 1.0, "Temperature from the EoS"),
-    "s": ("Entropies", "J/K/kg", (0, 2, -2, -1), 1e4, "Specific entropy from the EoS (NaN: the material has none)"),
+    "s": (
+        "Entropies",
+        "J/K/kg",
+        (0, 2, -2, -1),
+        1e4,
+        "Specific entropy from the EoS (NaN: the material has none)",
+    ),
 }
 SI_UNITS_IN_CGS = {"U_M": 1000.0, "U_L": 100.0, "U_t": 1.0, "U_I": 1.0, "U_T": 1.0}
 FORMATS = {".hdf5": "hdf5", ".h5": "hdf5", ".csv": "csv", ".npy": "npy", ".parquet": "parquet"}
 
 
-def _unit_attrs(exponents: tuple[int, int, int, int], to_cgs: float, units: str, description: str) -> dict[str, Any]:
+def _unit_attrs(
+    exponents: tuple[int, int, int, int], to_cgs: float, units: str, description: str
+) -> dict[str, Any]:
     m, length, t, temp = exponents
     parts = [f"U_{k}^{p}" if p != 1 else f"U_{k}" for k, p in zip("MLtT", exponents, strict=True) if p]
     return {
@@ -59,7 +67,9 @@ def table_provenance(materials: MaterialSet, eoses: dict[str, Any]) -> dict[str,
 
     out = {}
     for key, eos in eoses.items():
-        table = getattr(getattr(eos, "table", None), "meta", {}).get("cached_from") or materials.tables.get(key)
+        table = getattr(getattr(eos, "table", None), "meta", {}).get("cached_from") or materials.tables.get(
+            key
+        )
         if table is None and eos.info is not None and eos.info.needs_file:
             from eostool.fetch.datadir import find_table
 
@@ -97,7 +107,10 @@ class SnapshotWriter:
             self._file = self._stack.enter_context(h5py.File(self._tmp, "w"))
             self._start_hdf5(snapshot, table_provenance(materials, eoses))
         elif self.fmt == "npy":
-            dtype = [(n, np.int64 if n in ("ParticleIDs", "MaterialIDs", "EosFlags") else self.dtype) for n in self.columns]
+            dtype = [
+                (n, np.int64 if n in ("ParticleIDs", "MaterialIDs", "EosFlags") else self.dtype)
+                for n in self.columns
+            ]
             self._records = np.lib.format.open_memmap(self._tmp, mode="w+", dtype=dtype, shape=(self.total,))
         else:
             from eostool.bulk_out import Sink

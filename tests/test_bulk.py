@@ -1,0 +1,145 @@
+"""Points files in and out (``eostool.bulk``, ``eostool.bulk_out``): every format gives the API's numbers."""
+
+from __future__ import annotations
+
+import csv
+
+import h5py
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import eostool
+from eostool.bulk import open_points, shortest_text
+from eostool.bulk_out import query_file
+from eostool.cli.main import cli
+from eostool.dispatch import MaterialSet
+from eostool.errors import FormatError, MaterialError
+
+RNG = np.random.default_rng(3)
+RHO = RNG.uniform(5000, 12000, 500)
+U = 10 ** RNG.uniform(4, 7, 500)
+
+
+def write_inputs(tmp_path, suffix, columns):
+    path = tmp_path / f"points{suffix}"
+    if suffix == ".csv":
+        with open(path, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(list(columns))
+            writer.writerows(zip(*(np.asarray(v).tolist() for v in columns.values()), strict=True))
+    elif suffix == ".npz":
+        np.savez(path, **columns)
+    elif suffix == ".npy":
+        records = np.empty(len(RHO), dtype=[(k, np.asarray(v).dtype) for k, v in columns.items()])
+        for k, v in columns.items():
+            records[k] = v
+        np.save(path, records)
+    elif suffix == ".h5":
+        with h5py.File(path, "w") as f:
+            for k, v in columns.items():
+                f[k] = v
+    else:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        pq.write_table(pa.table(columns), path)
+    return path
+
+
+def read_outputs(path):
+    suffix = path.suffix
+    if suffix == ".csv":
+        with open(path) as f:
+            rows = list(csv.DictReader(f))
+        return {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    if suffix == ".npz":
+        with np.load(path) as archive:
+            return dict(archive)
+    if suffix == ".npy":
+        records = np.load(path)
+        return {k: records[k] for k in records.dtype.names}
+    if suffix == ".h5":
+        with h5py.File(path, "r") as f:
+            return {k: f[k][:] for k in f}
+    import pyarrow.parquet as pq
+
+    return {k: v.to_numpy() for k, v in pq.read_table(path).to_pandas().items()}
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz", ".npy", ".h5", ".parquet"])
+def test_every_format_in_and_out_gives_the_api_numbers(tmp_path, suffix):
+    source = write_inputs(tmp_path, suffix, {"rho": RHO, "u": U})
+    out = tmp_path / f"out{suffix}"
+    summary = query_file(MaterialSet("Til_iron"), source, out, with_flags=True, chunk_rows=128)
+    assert summary.rows == RHO.size
+    data = read_outputs(out)
+    iron = eostool.material("Til_iron")
+    assert np.array_equal(data["P"].astype(np.float64), iron.pressure(RHO, U))
+    assert np.array_equal(data["T"].astype(np.float64), iron.temperature(RHO, U))
+    assert np.array_equal(data["rho"].astype(np.float64), RHO)
+
+
+def test_a_material_column_mixes_materials_in_one_file(tmp_path):
+    mat = np.where(np.arange(RHO.size) % 2 == 0, 100, 102)
+    source = write_inputs(tmp_path, ".csv", {"mat_id": mat, "rho": RHO, "u": U})
+    out = tmp_path / "out.csv"
+    query_file(MaterialSet(), source, out)
+    data = read_outputs(out)
+    assert list(data)[:3] == ["mat_id", "rho", "u"]
+    for mat_id in (100, 102):
+        where = mat == mat_id
+        expected = eostool.material(mat_id).pressure(RHO[where], U[where])
+        assert np.array_equal(data["P"][where].astype(np.float64), expected)
+    names = np.where(mat == 100, "Til_iron", "Til_water")
+    named = write_inputs(tmp_path, ".parquet", {"material": names, "rho": RHO, "u": U})
+    query_file(MaterialSet(), named, tmp_path / "named.parquet")
+    assert np.array_equal(read_outputs(tmp_path / "named.parquet")["P"].astype(np.float64), data["P"].astype(np.float64))
+
+
+def test_unknown_material_in_a_column_lists_it_with_its_count(tmp_path):
+    source = write_inputs(tmp_path, ".npz", {"mat_id": np.r_[np.full(498, 100), 555, 555], "rho": RHO, "u": U})
+    with pytest.raises(MaterialError, match=r"555 \(2 rows\)"):
+        query_file(MaterialSet(), source, tmp_path / "o.npz")
+    assert not (tmp_path / "o.npz").exists()
+
+
+def test_float32_results_print_in_their_shortest_float32_form(real_table, tmp_path):
+    table = real_table("swift/SESAME_iron_2140.txt")
+    source = write_inputs(tmp_path, ".csv", {"rho": RHO[:50], "u": U[:50]})
+    query_file(MaterialSet("SESAME_iron", {"SESAME_iron": str(table)}), source, tmp_path / "o.csv")
+    with open(tmp_path / "o.csv") as f:
+        rows = list(csv.DictReader(f))
+    expected = eostool.material("SESAME_iron", table=table).pressure(RHO[:50], U[:50])
+    for row, value in zip(rows, expected, strict=True):
+        assert row["P"] == str(np.float32(value))  # numpy's str is the shortest round-trip form
+        assert np.float32(float(row["P"])) == np.float32(value)
+    assert shortest_text(np.array([10.056534], dtype=np.float32)) == ["10.056534"]
+    assert shortest_text(np.array([10.056533813476562])) == ["10.056533813476562"]
+
+
+def test_bad_rows_name_the_line_or_row(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("rho,u\n7800,1e6\n-1,1e6\n")
+    with pytest.raises(FormatError, match="line 3: column rho: density must be positive"):
+        list(open_points(bad).chunks())
+    arrays = write_inputs(tmp_path, ".h5", {"rho": np.r_[RHO[:-1], np.nan], "u": U})
+    with pytest.raises(FormatError, match="row 499: column rho: rho must be finite"):
+        list(open_points(arrays).chunks())
+    missing = write_inputs(tmp_path, ".npz", {"rho": RHO, "P": U})
+    with pytest.raises(FormatError, match="rho and u, or rho and T"):
+        open_points(missing)
+
+
+def test_cli_input_npz_with_material_column_needs_no_material(tmp_path):
+    mat = np.full(RHO.size, 101)
+    source = write_inputs(tmp_path, ".npz", {"mat_id": mat, "rho": RHO, "u": U})
+    out = tmp_path / "o.h5"
+    result = CliRunner().invoke(cli, ["query", "--input", str(source), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    with h5py.File(out, "r") as f:
+        assert np.array_equal(f["P"][:], eostool.material(101).pressure(RHO, U))
+        assert f["P"].attrs["units"] == "Pa"
+    both = CliRunner().invoke(cli, ["query", "Til_iron", "--input", str(source), "-o", str(out), "--force"])
+    assert both.exit_code == 1
+    assert "give no material" in both.output
