@@ -30,7 +30,7 @@ from eostool.query import check_domain
 #: Rows per chunk, about 1e6: tens of MB of temporaries.
 CHUNK_ROWS = 1 << 20
 #: Most bytes of CSV parsed at a time.
-CSV_BLOCK_BYTES = 1 << 22
+CSV_BLOCK_BYTES = 1 << 20
 #: Names of the per-row material column.
 MATERIAL_COLUMNS = ("mat_id", "material")
 #: Input formats by file suffix.
@@ -312,11 +312,13 @@ def text_column(values: Any) -> Any:
     import pyarrow.compute as pc
 
     if isinstance(values, pa.ChunkedArray | pa.Array):
+        is_text = pa.types.is_string(values.type) or pa.types.is_large_string(values.type)
         array = values.cast(pa.string())
     else:
         values = np.asarray(values)
-        array = pa.array(values.astype(str) if values.dtype.kind in "OSU" else values).cast(pa.string())
-    if values is not None and getattr(array, "type", None) == pa.string():
+        is_text = values.dtype.kind in "OSU"
+        array = pa.array(values.astype(str) if is_text else values).cast(pa.string())
+    if is_text:  # numbers never need quotes
         needs = pc.match_substring_regex(array, '[",\r\n]')
         if pc.any(needs).as_py():
             quoted = pc.binary_join_element_wise('"', pc.replace_substring(array, '"', '""'), '"', "")
