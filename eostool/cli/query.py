@@ -110,46 +110,19 @@ def query(material: str | None, **o: Any) -> None:
     """
     mode = args.mode_of(material, o)
     materials = args.material_set(material, o, mode)
-    chosen, common = args.chosen_quantities(o["quantities"]), {"fmt": o["fmt"], "force": o["force"]}
     if mode == "snapshot":
         from eostool.snapshot import query_snapshot
 
-        done = query_snapshot(
-            o["snapshot"],
-            materials,
-            o["output"],
-            chunk_rows=o["chunk_rows"],
-            jobs=o["jobs"],
-            scheduler=o["scheduler"],
-            progress=not args.is_quiet(),
-            **common,
-        )
+        done = query_snapshot(o["snapshot"], materials, o["output"], **args.snapshot_options(o))
         args.report(done.rows, o["output"], "particle")
         return
     from eostool.bulk_out import query_arrays, query_file
 
     if mode == "input":
-        done = query_file(
-            materials,
-            o["input_path"],
-            o["output"],
-            quantities=chosen,
-            with_flags=o["with_flags"],
-            chunk_rows=o["chunk_rows"],
-            **common,
-        )
+        done = query_file(materials, o["input_path"], o["output"], **args.points_options(o))
     else:
-        rho, second, values = args.point_arrays(o)
-        args.check_quantities(materials.eos(materials.default), second, chosen)
-        done = query_arrays(
-            materials,
-            rho,
-            **{second: values},
-            output=o["output"],
-            quantities=chosen,
-            with_flags=o["with_flags"],
-            stream=args.stdout(),
-            **common,
-        )
+        rho, second, values = args.point_arrays(o, materials)
+        options = args.points_options(o, to_stdout=True)
+        done = query_arrays(materials, rho, **{second: values}, output=o["output"], **options)
     args.warn_non_finite(done.non_finite, done.rows, done.float32)
     args.report(done.rows, o["output"])

@@ -106,10 +106,35 @@ def chosen_quantities(text: str | None) -> list[str] | None:
     return [q.strip() for q in text.split(",")] if text else None
 
 
-def point_arrays(o: dict[str, Any]) -> tuple[np.ndarray, str, np.ndarray]:
-    """(rho, "u" or "T", values) of --rho/--u/--T, paired or, with --grid, every combination."""
+def snapshot_options(o: dict[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of ``query_snapshot`` from the options."""
+    keys = {
+        "fmt": "fmt",
+        "force": "force",
+        "chunk_rows": "chunk_rows",
+        "jobs": "jobs",
+        "scheduler": "scheduler",
+    }
+    return {name: o[key] for name, key in keys.items()} | {"progress": not is_quiet()}
+
+
+def points_options(o: dict[str, Any], to_stdout: bool = False) -> dict[str, Any]:
+    """The keyword arguments of ``query_file`` (or, with ``to_stdout``, ``query_arrays``)."""
+    options = {"fmt": o["fmt"], "force": o["force"], "quantities": chosen_quantities(o["quantities"])}
+    options["with_flags"] = o["with_flags"]
+    if to_stdout:
+        options["stream"] = stdout()
+    else:
+        options["chunk_rows"] = o["chunk_rows"]
+    return options
+
+
+def point_arrays(o: dict[str, Any], materials: MaterialSet) -> tuple[np.ndarray, str, np.ndarray]:
+    """(rho, "u" or "T", values) of --rho/--u/--T, paired or, with --grid, every combination; the
+    --quantities are checked against MATERIAL first."""
     rho = o["rho"]
     second, values = ("u", o["u"]) if o["u"] is not None else ("T", o["T"])
+    check_quantities(materials.eos(materials.default), second, chosen_quantities(o["quantities"]))
     if o["grid"]:
         rho, values = (a.ravel() for a in np.meshgrid(rho, values, indexing="ij"))
     elif rho.size != values.size and 1 not in (rho.size, values.size):
