@@ -17,9 +17,10 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-from common import best_time, real_table
+from common import real_table
 
 IRON, FORSTERITE = "swift/ANEOS_iron_S20.txt.gz", "swift/ANEOS_forsterite_S19.txt.gz"
 ROWS = 1_000_000
@@ -37,6 +38,17 @@ def run_cli(args: list[str], env: dict[str, str] | None = None) -> tuple[float, 
             raise RuntimeError(done.stderr.decode())
         wall, user, system, peak_kb = report.read().split()[-4:]
     return float(wall), float(user) + float(system), float(peak_kb) / 1024
+
+
+def best_cpu_time(func: Any, repeats: int) -> float:
+    """The least CPU time (s) of ``repeats`` calls: on a shared machine wall times vary by 2x."""
+    func()
+    times = []
+    for _ in range(repeats):
+        start = time.process_time()
+        func()
+        times.append(time.process_time() - start)
+    return min(times)
 
 
 def _points_csv(folder: Path) -> tuple[Path, np.ndarray, np.ndarray]:
@@ -62,17 +74,21 @@ def bench_query_input_csv() -> list[tuple[str, float, str]]:
         points, rho, u = _points_csv(Path(folder))
         iron = eostool.material("ANEOS_iron", table=table)
         iron.evaluate(rho[:10], u[:10])  # the buckets, built on the first look-up
-        evaluate = best_time(lambda: iron.evaluate(rho, u), 3)
-        parse = best_time(lambda: pa_csv.read_csv(points), 3)
+        evaluate = best_cpu_time(lambda: iron.evaluate(rho, u), 3)
+        parse = best_cpu_time(lambda: pa_csv.read_csv(points), 3)
         args = ["query", "ANEOS_iron", "--table", str(table), "--input", str(points), "-o", f"{folder}/o.csv"]
         run_cli([*args, "--force"])  # warm: the table's cached HDF5 copy exists
         wall, cpu, peak = min(run_cli([*args, "--force"]) for _ in range(3))
     return [
         ("query --input 1e6 CSV rows: CLI wall time", wall, "s"),
         ("query --input 1e6 CSV rows: CLI CPU time", cpu, "s"),
-        ("query --input 1e6 CSV rows: API evaluate (P, c, T, s)", evaluate, "s"),
-        ("query --input 1e6 CSV rows: pyarrow CSV parse", parse, "s"),
-        ("query --input 1e6 CSV rows: CLI CPU / (API + parse) (target <= 1.5)", cpu / (evaluate + parse), "x"),
+        ("query --input 1e6 CSV rows: API evaluate (P, c, T, s), CPU", evaluate, "s"),
+        ("query --input 1e6 CSV rows: pyarrow CSV parse, CPU", parse, "s"),
+        (
+            "query --input 1e6 CSV rows: CLI CPU / (API + parse) (target <= 1.5)",
+            cpu / (evaluate + parse),
+            "x",
+        ),
         ("query --input 1e6 CSV rows: CLI peak memory (target <= 300)", peak, "MB"),
     ]
 
@@ -91,7 +107,11 @@ def _snapshot(folder: Path) -> tuple[Path, list[str]]:
     with h5py.File(path, "w") as f:
         f.create_group("Header").attrs["NumFilesPerSnapshot"] = 1
         units = f.create_group("Units")
-        for name, value in (("mass in cgs (U_M)", 1000.0), ("length in cgs (U_L)", 100.0), ("time in cgs (U_t)", 1.0)):
+        for name, value in (
+            ("mass in cgs (U_M)", 1000.0),
+            ("length in cgs (U_L)", 100.0),
+            ("time in cgs (U_t)", 1.0),
+        ):
             units.attrs[f"Unit {name}"] = value
         gas = f.create_group("PartType0")
         mat = np.where(rng.random(PARTICLES) < 0.3, ids[0], ids[1]).astype(np.int32)
@@ -127,7 +147,9 @@ def bench_snapshot() -> list[tuple[str, float, str]]:
             (f"{label}, -j 2: particles/s/core", PARTICLES / cpu_2, "1/s"),
             (f"{label}, -j 2: peak memory of one process", peak_2, "MB"),
         ]
-        with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None) as cluster:
+        with LocalCluster(
+            n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+        ) as cluster:
             wall_d, _, peak_d = run_cli([*args, "--scheduler", cluster.scheduler_address])
         rows += [
             (f"{label}, Dask 2 workers: wall time", wall_d, "s"),
@@ -151,7 +173,9 @@ def bench_aneos_text_and_cached_load() -> list[tuple[str, float, str]]:
     )
 
     def run(env: dict[str, str]) -> tuple[float, float]:
-        out = subprocess.run([sys.executable, "-c", code, str(table)], env=env, capture_output=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", code, str(table)], env=env, capture_output=True, check=True
+        )
         load, first = out.stdout.split()
         return float(load), float(first)
 

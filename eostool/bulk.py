@@ -260,7 +260,10 @@ def _chunk_from_arrays(source: PointsSource, part: dict[str, Any], start: int) -
     keys = None
     if source.material_column is not None:
         keys = part[source.material_column]
-        keys = keys.astype(str) if keys.dtype.kind in "SO" else keys
+        if keys.dtype.kind == "O":  # HDF5 strings arrive as bytes objects
+            keys = np.asarray([k.decode() if isinstance(k, bytes) else str(k) for k in keys.tolist()])
+        elif keys.dtype.kind == "S":
+            keys = keys.astype(str)
     rho = np.asarray(part["rho"], dtype=np.float64)
     y = np.asarray(part[source.second], dtype=np.float64)
     return PointsChunk(start, rho, y, keys, {n: part[n] for n in source.extra_names})

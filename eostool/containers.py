@@ -48,9 +48,13 @@ def to_xarray(table: SesameTable | HM80Table) -> Any:
             "log_rho": ("log_rho", table.log_rho, {"units": HM80_UNITS["log_rho"]}),
             "log_u": ("log_u", table.log_u, {"units": HM80_UNITS["log_u"]}),
         }
-        data = {name: (("log_rho", "log_u"), getattr(table, name), {"units": HM80_UNITS[name]}) for name in "PT"}
+        data = {
+            name: (("log_rho", "log_u"), getattr(table, name), {"units": HM80_UNITS[name]}) for name in "PT"
+        }
         attrs = _common_attrs(table)
-        attrs.update({k: float(getattr(table, k)) for k in ("log_rho_min", "log_rho_max", "log_u_min", "log_u_max")})
+        attrs.update(
+            {k: float(getattr(table, k)) for k in ("log_rho_min", "log_rho_max", "log_u_min", "log_u_max")}
+        )
         return xr.Dataset(data, coords=coords, attrs=attrs)
     msg = f"cannot make a Dataset of a {type(table).__name__}"
     raise TypeError(msg)

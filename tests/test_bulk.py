@@ -94,11 +94,15 @@ def test_a_material_column_mixes_materials_in_one_file(tmp_path):
     names = np.where(mat == 100, "Til_iron", "Til_water")
     named = write_inputs(tmp_path, ".parquet", {"material": names, "rho": RHO, "u": U})
     query_file(MaterialSet(), named, tmp_path / "named.parquet")
-    assert np.array_equal(read_outputs(tmp_path / "named.parquet")["P"].astype(np.float64), data["P"].astype(np.float64))
+    assert np.array_equal(
+        read_outputs(tmp_path / "named.parquet")["P"].astype(np.float64), data["P"].astype(np.float64)
+    )
 
 
 def test_unknown_material_in_a_column_lists_it_with_its_count(tmp_path):
-    source = write_inputs(tmp_path, ".npz", {"mat_id": np.r_[np.full(498, 100), 555, 555], "rho": RHO, "u": U})
+    source = write_inputs(
+        tmp_path, ".npz", {"mat_id": np.r_[np.full(498, 100), 555, 555], "rho": RHO, "u": U}
+    )
     with pytest.raises(MaterialError, match=r"555 \(2 rows\)"):
         query_file(MaterialSet(), source, tmp_path / "o.npz")
     assert not (tmp_path / "o.npz").exists()

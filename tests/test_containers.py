@@ -47,8 +47,12 @@ def test_eostool_hdf5_files_open_with_xarray_as_they_are(real_table, tmp_path, n
     path = write_table(table, tmp_path / "table.h5", "hdf5")
     with xr.open_dataset(path, engine="h5netcdf") as dataset:
         assert dataset["P"].attrs["units"] == "Pa"
-        same_table(SesameTable.from_xarray(dataset) if isinstance(table, SesameTable)
-                   else HM80Table.from_xarray(dataset), table)
+        same_table(
+            SesameTable.from_xarray(dataset)
+            if isinstance(table, SesameTable)
+            else HM80Table.from_xarray(dataset),
+            table,
+        )
 
 
 def test_evaluate_gives_a_dataframe_of_the_api_numbers():

@@ -215,21 +215,28 @@ class RowSearch:
         of_bucket = np.repeat(np.arange(rows.size), num_buckets)
         below = np.cumsum(counts) - counts  # nodes in lower buckets (of all segments so far)
         k = below - nodes_before[of_bucket] + first[of_bucket] - 1
+        del below
         base = rows[of_bucket] * n
+        # what the next level needs, taken now so that the big temporaries go before the records come
+        crowded = (rows[of_bucket], k, np.where(distinct >= 2, counts, 0))
+        del of_bucket, distinct, counts
 
         def after(k: IntArray) -> FloatArray:  # the node after k; NaN (never reached) after the last
             return np.where(k < n - 1, self.flat[base + np.minimum(k + 1, n - 1)], np.nan)
 
-        k_2 = self.run_end[base + np.minimum(k + 1, n - 1)]
         records = np.empty(total, dtype=_bucket_dtype(self.dtype))
         records["follow"] = after(k)
+        k_2 = self.run_end[base + np.minimum(k + 1, n - 1)]
         records["follow_2"] = after(k_2)
+        records["cell_2"] = np.clip(k_2, 0, n - 2)
+        del k_2
         cell = np.clip(k, 0, n - 2)
         records["cell"] = cell
-        records["cell_2"] = np.clip(k_2, 0, n - 2)
-        records["low"] = self.flat[base + cell]
-        records["high"] = self.flat[base + cell + 1]
-        crowded = (rows[of_bucket], k, np.where(distinct >= 2, counts, 0))
+        cell += base
+        records["low"] = self.flat[cell]
+        cell += 1
+        records["high"] = self.flat[cell]
+        del cell
         top = num_buckets - 1
         return _Level(low, scale, top, top.astype(self.dtype), offset, records, segment_of, crowded)
 
