@@ -132,7 +132,9 @@ def bench_snapshot() -> list[tuple[str, float, str]]:
     with tempfile.TemporaryDirectory(prefix="eostool-bench-") as folder:
         snap, tables = _snapshot(Path(folder))
         args = ["query", "--snapshot", str(snap), *tables, "-o", f"{folder}/eos.hdf5", "--force"]
-        run_cli([*args, "--chunk-size", "1000"])  # builds the tables' cached copies (not timed)
+        for spec in tables[1::2]:  # the tables' cached HDF5 copies, made before the timed runs
+            key, path = spec.split("=", 1)
+            run_cli(["query", key, "--table", path, "--rho", "5000", "--u", "1e6"])
         label = f"snapshot {PARTICLES:.0e} particles"
         wall_1, cpu_1, peak_1 = run_cli(args)
         rows += [

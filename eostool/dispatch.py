@@ -84,11 +84,7 @@ class MaterialSet:
             except EosToolError as err:
                 problems.append(f"{key} ({int(count)} {what}): {err}")
         if problems:
-            msg = (
-                f"{len(problems)} material(s) cannot be evaluated: "
-                + "; ".join(problems)
-                + ". Give a table per material as ID=FILE"
-            )
+            msg = f"{len(problems)} material(s) cannot be evaluated: " + "; ".join(problems)
             raise MaterialError(msg)
         return found
 

@@ -107,28 +107,10 @@ def evaluate_points(
     return QueryResult(eos.name, {"rho": rho, second: values}, outputs, flags)
 
 
-def parse_values(text: str, name: str) -> NDArray[np.float64]:
-    """A comma-separated list of numbers (``1000,2000`` or ``1e3``) as a float array.
-
-    Raises ValueError with a message that names the option and the offending item.
-    """
-    items = [item.strip() for item in text.split(",")]
-    if not text.strip() or any(not item for item in items):
-        msg = f"--{name} needs numbers separated by commas, got {text!r}"
-        raise ValueError(msg)
-    values = []
-    for item in items:
-        try:
-            values.append(float(item))
-        except ValueError:
-            msg = f"--{name}: {item!r} is not a number"
-            raise ValueError(msg) from None
-    return np.asarray(values, dtype=np.float64)
-
-
 def check_domain(name: str, values: NDArray[np.float64], where: str = "") -> None:
-    """Reject NaN/inf, negative values, and a non-positive density, with a message naming ``name``."""
-    prefix = where or f"--{name}"
+    """Reject NaN/inf, negative values, and a non-positive density, with a message naming ``name``
+    (after ``where``, e.g. ``column rho``, when given)."""
+    prefix = where or name
     bad = ~np.isfinite(values)
     if bad.any():
         msg = f"{prefix}: {name} must be finite, got {values[bad][0]}"

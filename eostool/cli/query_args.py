@@ -15,7 +15,7 @@ import numpy as np
 
 from eostool.dispatch import MaterialSet
 from eostool.errors import OutputExistsError
-from eostool.query import check_domain, parse_values
+from eostool.query import check_domain
 
 #: Output formats of each mode.
 POINT_FORMATS = ("table", "csv", "json", "parquet", "h5", "npz", "npy")
@@ -28,10 +28,29 @@ def values_callback(ctx: click.Context, param: click.Parameter, text: str | None
         return None
     try:
         values = parse_values(text, param.name)
-        check_domain(param.name, values)
+        check_domain(param.name, values, where=f"--{param.name}")
     except ValueError as err:
         raise click.BadParameter(str(err).split(": ", 1)[-1], ctx=ctx, param=param) from None
     return values
+
+
+def parse_values(text: str, name: str) -> np.ndarray:
+    """A comma-separated list of numbers (``1000,2000`` or ``1e3``) as a float array.
+
+    Raises ValueError with a message that names the option and the offending item.
+    """
+    items = [item.strip() for item in text.split(",")]
+    if not text.strip() or any(not item for item in items):
+        msg = f"--{name} needs numbers separated by commas, got {text!r}"
+        raise ValueError(msg)
+    values = []
+    for item in items:
+        try:
+            values.append(float(item))
+        except ValueError:
+            msg = f"--{name}: {item!r} is not a number"
+            raise ValueError(msg) from None
+    return np.asarray(values, dtype=np.float64)
 
 
 def mode_of(material: str | None, o: dict[str, Any]) -> str:

@@ -24,7 +24,7 @@ IN_FLIGHT_PER_WORKER = 2
 def run_on_cluster(tasks: list[Any], address: str) -> Iterator[Any]:
     """Run :func:`eostool.snapshot.run.evaluate_chunk` on each task on the cluster at ``address``;
     results in task order."""
-    distributed = require("distributed", "dask", "--scheduler")
+    distributed = require("distributed", "dask", "running on a Dask cluster")
     from eostool.errors import EosToolError
     from eostool.snapshot.run import evaluate_chunk
 
