@@ -9,6 +9,8 @@ to a temporary name and renamed into place.
 from __future__ import annotations
 
 import contextlib
+import csv
+import io
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -113,7 +115,10 @@ class Sink:
             np.asarray(flag_text(v, self.second), dtype=object) if n == "flags" else v
             for n, v in zip(columns.names, columns.values, strict=True)
         ]
-        data = csv_bytes([text_column(v) for v in values])
+        try:
+            data = csv_bytes([text_column(v) for v in values])
+        except ImportError:  # no pyarrow: Python's csv module, numpy's shortest text of each number
+            data = _csv_bytes_python(values)
         if self._handle is None:
             if self.path is not None:  # closed by the sink's exit stack
                 self._handle = self._stack.enter_context(open(self._tmp, "wb"))  # noqa: SIM115
@@ -192,6 +197,18 @@ class Sink:
             self._tmp.write_text(text, encoding="utf-8")
         else:
             (self.stream or sys.stdout).write(text)
+
+
+def _csv_bytes_python(values: list[Any]) -> bytes:
+    columns = []
+    for column in values:
+        array = _as_numpy(column)
+        columns.append(
+            [str(x) for x in array] if array.dtype.kind == "f" else [str(x) for x in array.tolist()]
+        )
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerows(zip(*columns, strict=True))
+    return out.getvalue().encode()
 
 
 def _as_numpy(values: Any) -> NDArray[Any]:

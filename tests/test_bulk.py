@@ -147,3 +147,23 @@ def test_cli_input_npz_with_material_column_needs_no_material(tmp_path):
     both = CliRunner().invoke(cli, ["query", "Til_iron", "--input", str(source), "-o", str(out), "--force"])
     assert both.exit_code == 1
     assert "give no material" in both.output
+
+
+def test_without_pyarrow_csv_still_works_and_parquet_says_which_extra(tmp_path, monkeypatch):
+    import sys
+
+    from eostool.errors import UnsupportedError
+
+    source = write_inputs(tmp_path, ".csv", {"label": ["a,b"] * RHO.size, "rho": RHO, "u": U})
+    query_file(MaterialSet("Til_iron"), source, tmp_path / "with.csv")
+    for name in [m for m in sys.modules if m == "pyarrow" or m.startswith("pyarrow.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # import pyarrow now raises ImportError
+    query_file(MaterialSet("Til_iron"), source, tmp_path / "without.csv")
+    with_arrow, without = read_outputs(tmp_path / "with.csv"), read_outputs(tmp_path / "without.csv")
+    assert list(without) == list(with_arrow)
+    assert (without["label"] == "a,b").all()
+    for key in ("rho", "u", "P", "c", "T"):
+        assert np.array_equal(without[key].astype(float), with_arrow[key].astype(float))
+    with pytest.raises(UnsupportedError, match=r"pip install 'eostool\[bulk\]'"):
+        query_file(MaterialSet("Til_iron"), source, tmp_path / "o.parquet")
