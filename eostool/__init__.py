@@ -11,8 +11,8 @@ from eostool.formats.registry import write_table
 
 def evaluate(material, rho, u=None, *, T=None, quantities=None, flags=False):  # type: ignore[no-untyped-def]
     """A pandas DataFrame of a material's outputs at (rho, u) or (rho, T), SI units (see
-    :func:`eostool.containers.evaluate`; needs ``eostool[xarray]``)."""
-    from eostool.containers import evaluate as evaluate_frame
+    :func:`eostool.query.evaluate_frame`; needs ``eostool[xarray]``)."""
+    from eostool.query import evaluate_frame
 
     return evaluate_frame(material, rho, u, T=T, quantities=quantities, flags=flags)
 

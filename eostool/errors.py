@@ -6,10 +6,12 @@ them into one-line messages and exit code 1; nothing here knows about click.
 
 from __future__ import annotations
 
+import importlib
 import logging
 import re
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 
 class EosToolError(Exception):
@@ -101,3 +103,12 @@ class FetchError(EosToolError):
 
 class OutputExistsError(EosToolError):
     """An output file already exists and ``force`` was not given."""
+
+
+def require(module: str, extra: str, feature: str) -> Any:
+    """Import an optional dependency, or say in one line which extra installs it."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        msg = f"{feature} needs {module.split('.')[0]}: pip install 'eostool[{extra}]'"
+        raise UnsupportedError(msg) from None

@@ -53,16 +53,12 @@ class SesameTable:
         return int(self.T.shape[0])
 
     def to_xarray(self) -> Any:
-        """This table as an ``xarray.Dataset`` (see :mod:`eostool.containers`)."""
-        from eostool.containers import to_xarray
-
+        """This table as an ``xarray.Dataset`` (see :func:`to_xarray`)."""
         return to_xarray(self)
 
     @classmethod
     def from_xarray(cls, dataset: Any) -> Any:
         """A table from a Dataset made by :meth:`to_xarray` or opened from eostool's HDF5."""
-        from eostool.containers import from_xarray
-
         table = from_xarray(dataset)
         if not isinstance(table, cls):
             msg = f"the Dataset holds a {type(table).__name__}, not a {cls.__name__}"
@@ -116,16 +112,12 @@ class HM80Table:
         return np.linspace(self.log_u_min, self.log_u_max, self.num_u)
 
     def to_xarray(self) -> Any:
-        """This table as an ``xarray.Dataset`` (see :mod:`eostool.containers`)."""
-        from eostool.containers import to_xarray
-
+        """This table as an ``xarray.Dataset`` (see :func:`to_xarray`)."""
         return to_xarray(self)
 
     @classmethod
     def from_xarray(cls, dataset: Any) -> Any:
         """A table from a Dataset made by :meth:`to_xarray` or opened from eostool's HDF5."""
-        from eostool.containers import from_xarray
-
         table = from_xarray(dataset)
         if not isinstance(table, cls):
             msg = f"the Dataset holds a {type(table).__name__}, not a {cls.__name__}"
@@ -167,3 +159,81 @@ class TillotsonParams:
     rho_min: float = 1.0
     rho_max: float = 1.0e5
     name: str = field(default="", compare=False)
+
+
+# ---------------------------------------------------------------------------------------------
+# The ecosystem's containers: a table as an xarray.Dataset and back (xarray is eostool[xarray])
+# ---------------------------------------------------------------------------------------------
+SESAME_UNITS = {"rho": "kg/m^3", "T": "K", "u": "J/kg", "P": "Pa", "c": "m/s", "s": "J/K/kg"}
+HM80_UNITS = {"log_rho": "ln(kg/m^3)", "log_u": "ln(J/kg)", "P": "Pa", "T": "K"}
+
+
+def _common_attrs(table: SesameTable | HM80Table) -> dict[str, Any]:
+    attrs: dict[str, Any] = {
+        "material": table.material or "",
+        "version_date": int(table.version_date),
+        "header": list(table.header),
+    }
+    attrs.update({f"meta_{k}": str(v) for k, v in table.meta.items()})
+    return attrs
+
+
+def to_xarray(table: SesameTable | HM80Table) -> Any:
+    """The table as an ``xarray.Dataset`` (see the module notes)."""
+    from eostool.errors import require
+
+    xr = require("xarray", "xarray", "tables as xarray Datasets")
+    if isinstance(table, SesameTable):
+        coords = {"rho": ("rho", table.rho, {"units": "kg/m^3"}), "T": ("T", table.T, {"units": "K"})}
+        data = {name: (("rho", "T"), getattr(table, name), {"units": SESAME_UNITS[name]}) for name in "uPcs"}
+        return xr.Dataset(data, coords=coords, attrs=_common_attrs(table))
+    if isinstance(table, HM80Table):
+        coords = {
+            "log_rho": ("log_rho", table.log_rho, {"units": HM80_UNITS["log_rho"]}),
+            "log_u": ("log_u", table.log_u, {"units": HM80_UNITS["log_u"]}),
+        }
+        data = {
+            name: (("log_rho", "log_u"), getattr(table, name), {"units": HM80_UNITS[name]}) for name in "PT"
+        }
+        attrs = _common_attrs(table)
+        attrs.update(
+            {k: float(getattr(table, k)) for k in ("log_rho_min", "log_rho_max", "log_u_min", "log_u_max")}
+        )
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+    msg = f"cannot make a Dataset of a {type(table).__name__}"
+    raise TypeError(msg)
+
+
+def from_xarray(dataset: Any) -> SesameTable | HM80Table:
+    """A table from a Dataset of :func:`to_xarray`'s structure (or one opened from eostool's HDF5)."""
+    attrs = dict(dataset.attrs)
+    header = attrs.get("header", ())
+    header = tuple([header] if isinstance(header, str) else [str(h) for h in np.ravel(header)])
+    meta = {k.removeprefix("meta_"): str(v) for k, v in attrs.items() if k.startswith("meta_")}
+    common = {
+        "version_date": int(attrs.get("version_date", 0)),
+        "header": header,
+        "material": str(attrs.get("material", "")) or None,
+        "meta": meta,
+    }
+    names = set(dataset.variables)
+
+    def values(name: str) -> np.ndarray:
+        return np.asarray(dataset[name].values, dtype=np.float64)
+
+    if {"rho", "T", "u", "P", "c", "s"} <= names and "log_u" not in names:
+        data = {k: values(k).T if dataset[k].dims == ("T", "rho") else values(k) for k in "uPcs"}
+        return SesameTable(values("rho"), values("T"), **data, **common)
+    if {"log_rho", "log_u", "P", "T"} <= names:
+        log_rho, log_u = values("log_rho"), values("log_u")
+        grid = {
+            "log_rho_min": float(attrs.get("log_rho_min", log_rho[0])),
+            "log_rho_max": float(attrs.get("log_rho_max", log_rho[-1])),
+            "log_u_min": float(attrs.get("log_u_min", log_u[0])),
+            "log_u_max": float(attrs.get("log_u_max", log_u[-1])),
+        }
+        return HM80Table(**grid, P=values("P"), T=values("T"), **common)
+    msg = "a table Dataset needs rho, T, u, P, c, s (SESAME-style) or log_rho, log_u, P, T (HM80)"
+    from eostool.errors import FormatError
+
+    raise FormatError(msg)

@@ -13,9 +13,10 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from eostool.eos.base import EoS, Flag
 from eostool.errors import EosToolError, FormatError, InputError
@@ -66,6 +67,16 @@ class QueryResult:
         """Each point's flags as ``|``-joined names (empty when none)."""
         assert self.flags is not None
         return [Flag.describe(f, self.second) for f in self.flags.tolist()]
+
+
+def shortest_text(values: NDArray[Any]) -> list[str]:
+    """Each value in its shortest round-trip form in its own precision (float32 or float64)."""
+    try:
+        import pyarrow as pa
+
+        return pa.array(values).cast(pa.string()).to_pylist()
+    except ImportError:
+        return [str(x) for x in values]  # numpy's str of a float32 or float64 is its shortest form
 
 
 def evaluate_points(
@@ -205,8 +216,6 @@ def _text_columns(
 def render_csv(result: QueryResult) -> str:
     """CSV: the input columns, then the outputs (P, c, T, s or P, u, s), then ``flags``; SI units and
     every number in its shortest round-trip form in its precision (float32 results as float32)."""
-    from eostool.bulk import shortest_text
-
     cols = _text_columns(result, shortest_text)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
@@ -217,8 +226,6 @@ def render_csv(result: QueryResult) -> str:
 
 def render_json(result: QueryResult) -> str:
     """JSON: the material, the units and one object per point (null for NaN, flags as a list)."""
-
-    from eostool.bulk import shortest_text
 
     def values(array: NDArray[np.floating]) -> list[float | None]:
         # a float32 value as the double nearest its shortest text: JSON then prints that text
@@ -257,3 +264,35 @@ def render_table(result: QueryResult) -> str:
 
 
 RENDERERS = {"table": render_table, "csv": render_csv, "json": render_json}
+
+
+def evaluate_frame(
+    material: Any,
+    rho: ArrayLike,
+    u: ArrayLike | None = None,
+    *,
+    T: ArrayLike | None = None,
+    quantities: Sequence[str] | None = None,
+    flags: bool = False,
+) -> Any:
+    """A pandas DataFrame of the inputs (rho and u or T) and every output the material gives
+    (P, c, T, s from (rho, u); P, u, s from (rho, T)), plus its ``flags`` names when asked, all SI.
+
+    ``material`` is an EoS from :func:`eostool.material` or anything that names one.
+    """
+    from eostool.api import material as load_material
+    from eostool.errors import require
+
+    pd = require("pandas", "xarray", "results as DataFrames")
+
+    eos = material if isinstance(material, EoS) else load_material(material)
+    if (u is None) == (T is None):
+        raise ValueError("give exactly one of u and T")
+    name, y = ("u", u) if u is not None else ("T", T)
+    rho_a, y_a = (np.ravel(a) for a in np.broadcast_arrays(np.asarray(rho, float), np.asarray(y, float)))
+    result = evaluate_points(eos, rho_a, quantities=quantities, with_flags=flags, **{name: y_a})
+    frame = pd.DataFrame({**result.inputs, **result.outputs})
+    if flags:
+        frame["flags"] = [Flag.describe(f, name) for f in result.flags.tolist()]
+    frame.attrs["material"] = eos.name
+    return frame

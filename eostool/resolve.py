@@ -24,7 +24,6 @@ from eostool.convert.lanl import to_sesame_table
 from eostool.errors import FormatError, MaterialError, TableNotFoundError, UnsupportedError
 from eostool.fetch.datadir import data_dir as data_dir_path
 from eostool.fetch.datadir import find_table
-from eostool.formats import registry
 from eostool.formats.lanl import LanlFile
 from eostool.materials import MaterialInfo
 from eostool.model import HM80Table, SesameTable
@@ -208,7 +207,7 @@ def load_table(path: str | Path, format: str | None = None) -> Any:
 
 @functools.lru_cache(maxsize=16)
 def _load_cached(path: str, size: int, mtime_ns: int, format: str | None) -> Any:
-    from eostool.cache import read_table_cached  # a text table is parsed once, then read from HDF5
+    from eostool.formats.cache import read_table_cached  # a text table is parsed once, then read from HDF5
 
     return read_table_cached(path, format)
 

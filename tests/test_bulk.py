@@ -1,4 +1,4 @@
-"""Points files in and out (``eostool.bulk``, ``eostool.bulk_out``): every format gives the API's numbers."""
+"""Points files in and out (``eostool.bulk``): every format gives the API's numbers."""
 
 from __future__ import annotations
 
@@ -10,11 +10,12 @@ import pytest
 from click.testing import CliRunner
 
 import eostool
-from eostool.bulk import open_points, shortest_text
-from eostool.bulk_out import query_file
+from eostool.bulk.dispatch import MaterialSet
+from eostool.bulk.output import query_file
+from eostool.bulk.points import open_points
 from eostool.cli.main import cli
-from eostool.dispatch import MaterialSet
 from eostool.errors import FormatError, MaterialError
+from eostool.query import shortest_text
 
 RNG = np.random.default_rng(3)
 RHO = RNG.uniform(5000, 12000, 500)

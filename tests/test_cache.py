@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from eostool import cache
 from eostool.eos.sesame import Sesame
+from eostool.formats import cache
 from eostool.formats.registry import read_table
 
 

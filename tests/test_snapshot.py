@@ -8,7 +8,7 @@ import pytest
 from snapshot_helpers import si_values_as_read, write_snapshot
 
 import eostool
-from eostool.dispatch import MaterialSet
+from eostool.bulk.dispatch import MaterialSet
 from eostool.errors import FormatError, MaterialError
 from eostool.snapshot import open_snapshot, query_snapshot
 
@@ -168,7 +168,7 @@ def test_table_materials_and_custom_ids_with_entropies(real_table, tmp_path):
     assert np.array_equal(data["Entropies"][where], custom.entropy(rho_si[where], u_si[where]))
     assert np.isnan(data["Entropies"][~where]).all()
     with h5py.File(out, "r") as f:
-        from eostool.cache import sha256_of
+        from eostool.formats.cache import sha256_of
 
         assert f["EosTables/905"].attrs["sha256"] == sha256_of(table)
 

@@ -9,8 +9,8 @@ from click.testing import CliRunner
 from snapshot_helpers import write_snapshot
 
 import eostool
+from eostool.bulk.dispatch import MaterialSet
 from eostool.cli.main import cli
-from eostool.dispatch import MaterialSet
 from eostool.snapshot import query_snapshot
 
 RNG = np.random.default_rng(5)

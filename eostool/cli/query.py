@@ -116,7 +116,7 @@ def query(material: str | None, **o: Any) -> None:
         done = query_snapshot(o["snapshot"], materials, o["output"], **args.snapshot_options(o))
         args.report(done.rows, o["output"], "particle")
         return
-    from eostool.bulk_out import query_arrays, query_file
+    from eostool.bulk.output import query_arrays, query_file
 
     if mode == "input":
         done = query_file(materials, o["input_path"], o["output"], **args.points_options(o))

@@ -13,7 +13,7 @@ from typing import Any
 import click
 import numpy as np
 
-from eostool.dispatch import MaterialSet
+from eostool.bulk.dispatch import MaterialSet
 from eostool.errors import OutputExistsError
 from eostool.query import check_domain
 

@@ -71,7 +71,7 @@ def vectorised(func: Callable[..., Any]) -> Callable[..., Any]:
 
     def wrapper(self: Any, *args: ArrayLike, **kwargs: Any) -> Any:
         if any(hasattr(a, "__dask_graph__") for a in args):  # dask arrays: the same, block by block
-            from eostool.snapshot.distributed import map_blocks
+            from eostool.eos.lazy import map_blocks
 
             return map_blocks(func.__name__, self, *args, **kwargs)
         arrays, scalar = as_float_arrays(*args)

@@ -18,45 +18,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from eostool.dispatch import MaterialSet, evaluate_mixed, output_dtype
+from eostool.bulk.dispatch import MaterialSet, output_dtype
 from eostool.errors import InputError, OutputExistsError
-from eostool.snapshot.reader import Snapshot, SnapshotFile, material_counts, open_snapshot, read_particles
+from eostool.snapshot.chunks import ChunkResult, ChunkTask, evaluate_chunk
+from eostool.snapshot.reader import Snapshot, material_counts, open_snapshot
 from eostool.snapshot.writer import OUTPUTS, SnapshotWriter
 
 #: Particles per chunk, about 1e6 (some 60 MB of temporaries).
 CHUNK_ROWS = 1 << 20
-
-
-@dataclass(frozen=True)
-class ChunkTask:
-    """Particles start..stop of one snapshot file, and how to evaluate them."""
-
-    file: SnapshotFile
-    start: int
-    stop: int
-    materials: MaterialSet
-    quantities: tuple[str, ...]
-
-
-@dataclass
-class ChunkResult:
-    ids: NDArray[np.int64]
-    material_ids: NDArray[np.int64]
-    outputs: dict[str, NDArray[Any]]
-    flags: NDArray[np.int64]
-
-
-def evaluate_chunk(task: ChunkTask) -> ChunkResult:
-    """Read and evaluate one chunk (in any process: materials are built once per process)."""
-    ids, material_ids, rho, u = read_particles(task.file, task.start, task.stop)
-    keys = np.unique(material_ids)
-    eoses = {str(k): task.materials.eos(k) for k in keys.tolist()}
-    outputs, flags = evaluate_mixed(eoses, material_ids, rho, u, "u", task.quantities, True)
-    dtype = output_dtype(list(eoses.values()))
-    # float32 when the materials of the whole snapshot compute in float32 (decided by the caller)
-    return ChunkResult(ids, material_ids, {q: v.astype(dtype) for q, v in outputs.items()}, flags)
 
 
 @dataclass
@@ -129,7 +99,7 @@ def _tasks(
 def _run(tasks: list[ChunkTask], jobs: int, scheduler: str | None) -> Iterator[ChunkResult]:
     """Results in task order; at most two tasks per worker in flight, so memory stays bounded."""
     if scheduler is not None:
-        from eostool.snapshot.distributed import run_on_cluster
+        from eostool.snapshot.cluster import run_on_cluster
 
         yield from run_on_cluster(tasks, scheduler)
         return

@@ -19,7 +19,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from eostool.dispatch import MaterialSet
+from eostool.bulk.dispatch import MaterialSet
 from eostool.files import atomic_path
 from eostool.snapshot.reader import FACTOR_ATTR, GROUP, UNIT_ATTRS, Snapshot
 
@@ -63,7 +63,7 @@ def _unit_attrs(
 
 def table_provenance(materials: MaterialSet, eoses: dict[str, Any]) -> dict[str, dict[str, str]]:
     """Per material ID: its name, table file and the file's sha256 (empty for analytic materials)."""
-    from eostool.cache import sha256_of
+    from eostool.formats.cache import sha256_of
 
     out = {}
     for key, eos in eoses.items():
@@ -113,12 +113,12 @@ class SnapshotWriter:
             ]
             self._records = np.lib.format.open_memmap(self._tmp, mode="w+", dtype=dtype, shape=(self.total,))
         else:
-            from eostool.bulk_out import Sink
+            from eostool.bulk.output import Sink
 
             self._sink = Sink(self.fmt, None, "u", target=self._tmp)
 
     def _start_hdf5(self, snapshot: Snapshot, provenance: dict[str, dict[str, str]]) -> None:
-        from eostool import __version__
+        from eostool._version import __version__
 
         f, n = self._file, self.total
         header = f.create_group("Header")
@@ -159,7 +159,7 @@ class SnapshotWriter:
             for name in self.columns:
                 self._records[name][self.row : stop] = values[name]
         else:
-            from eostool.bulk_out import Columns
+            from eostool.bulk.output import Columns
 
             self._sink.write(Columns(list(self.columns), [values[n] for n in self.columns]))
         self.row = stop

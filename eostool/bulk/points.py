@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from eostool.errors import FormatError, UnsupportedError
+from eostool.errors import FormatError, require
 from eostool.query import check_domain
 
 #: Rows per chunk, about 1e6: tens of MB of temporaries.
@@ -42,17 +42,6 @@ INPUT_FORMATS = {
     ".hdf5": "h5",
     ".parquet": "parquet",
 }
-
-
-def require(module: str, extra: str, feature: str) -> Any:
-    """Import an optional dependency, or say in one line which extra installs it."""
-    import importlib
-
-    try:
-        return importlib.import_module(module)
-    except ImportError:
-        msg = f"{feature} needs {module.split('.')[0]}: pip install 'eostool[{extra}]'"
-        raise UnsupportedError(msg) from None
 
 
 @dataclass
@@ -299,16 +288,6 @@ def _parquet_chunks(source: PointsSource) -> Iterator[PointsChunk]:
 
 
 # --- text of numbers --------------------------------------------------------------------------------
-def shortest_text(values: NDArray[Any]) -> list[str]:
-    """Each value in its shortest round-trip form in its own precision (float32 or float64)."""
-    try:
-        import pyarrow as pa
-
-        return pa.array(values).cast(pa.string()).to_pylist()
-    except ImportError:
-        return [str(x) for x in values]  # numpy's str of a float32 or float64 is its shortest form
-
-
 def text_column(values: Any) -> Any:
     """A column as a pyarrow string array: numbers in shortest form, text quoted where CSV needs it."""
     import pyarrow as pa

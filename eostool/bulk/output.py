@@ -20,8 +20,16 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from eostool.bulk import CHUNK_ROWS, PointsChunk, csv_bytes, header_line, open_points, require, text_column
-from eostool.dispatch import MaterialSet, evaluate_mixed, output_dtype, quantities_of
+from eostool.bulk.dispatch import MaterialSet, evaluate_mixed, output_dtype, quantities_of
+from eostool.bulk.points import (
+    CHUNK_ROWS,
+    PointsChunk,
+    csv_bytes,
+    header_line,
+    open_points,
+    require,
+    text_column,
+)
 from eostool.eos.base import Flag
 from eostool.errors import InputError, OutputExistsError
 from eostool.files import atomic_path
