@@ -26,9 +26,9 @@ class ChunkTask:
 @dataclass
 class ChunkResult:
     ids: NDArray[np.int64]
-    material_ids: NDArray[np.int64]
+    material_ids: NDArray[np.int32]
     outputs: dict[str, NDArray[Any]]
-    flags: NDArray[np.int64]
+    flags: NDArray[np.int32]
 
 
 def evaluate_chunk(task: ChunkTask) -> ChunkResult:
@@ -39,4 +39,6 @@ def evaluate_chunk(task: ChunkTask) -> ChunkResult:
     outputs, flags = evaluate_mixed(eoses, material_ids, rho, u, "u", task.quantities, True)
     dtype = output_dtype(list(eoses.values()))
     # float32 when the materials of the whole snapshot compute in float32 (decided by the caller)
-    return ChunkResult(ids, material_ids, {q: v.astype(dtype) for q, v in outputs.items()}, flags)
+    # small types: the result travels back from a worker process or a Dask worker
+    outputs = {q: v.astype(dtype) for q, v in outputs.items()}
+    return ChunkResult(ids, material_ids.astype(np.int32), outputs, flags.astype(np.int32))

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from eostool.bulk.dispatch import MaterialSet, output_dtype
-from eostool.errors import InputError, OutputExistsError
+from eostool.errors import OutputExistsError
 from eostool.snapshot.chunks import ChunkResult, ChunkTask, evaluate_chunk
 from eostool.snapshot.reader import Snapshot, material_counts, open_snapshot
 from eostool.snapshot.writer import OUTPUTS, SnapshotWriter
@@ -129,4 +129,4 @@ def _progress(total: int, wanted: bool) -> Any:
     return tqdm(total=total, unit="particle", unit_scale=True, file=sys.stderr, leave=False)
 
 
-__all__ = ["OUTPUTS", "ChunkTask", "InputError", "evaluate_chunk", "query_snapshot"]
+__all__ = ["OUTPUTS", "ChunkTask", "evaluate_chunk", "query_snapshot"]
