@@ -204,3 +204,17 @@ def test_processes_give_the_serial_results_to_the_bit(tmp_path):
     a, _ = read_output(tmp_path / "serial.hdf5")
     b, _ = read_output(tmp_path / "jobs.hdf5")
     assert all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def test_tables_may_be_keyed_by_name_or_id(real_table, tmp_path):
+    table = real_table("swift/SESAME_water_7154.txt")
+    rho, u = RNG.uniform(900, 3000, 50), 10 ** RNG.uniform(5, 7, 50)
+    (snap,) = write_snapshot(tmp_path / "snap.hdf5", rho, u, np.full(50, 302))
+    query_snapshot(snap, MaterialSet(tables={"SESAME_water": str(table)}), tmp_path / "by_name.hdf5")
+    query_snapshot(snap, MaterialSet(tables={"302": str(table)}), tmp_path / "by_id.hdf5")
+    a, _ = read_output(tmp_path / "by_name.hdf5")
+    b, _ = read_output(tmp_path / "by_id.hdf5")
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    water = eostool.material("SESAME_water", table=table)
+    rho_si, u_si = si_values_as_read(snap, "Densities"), si_values_as_read(snap, "InternalEnergies")
+    assert np.array_equal(a["Pressures"], water.pressure(rho_si, u_si).astype(np.float32))

@@ -69,6 +69,11 @@ class MaterialSet:
         """The recipe of the material ``key`` (an ID or a name)."""
         text = str(key).strip()
         table = self.tables.get(text)
+        if table is None:  # tables may be keyed by name where points name IDs, or the other way
+            wanted = _material_id(text)
+            table = next(
+                (t for k, t in self.tables.items() if wanted is not None and _material_id(k) == wanted), None
+            )
         return MaterialSpec(text, table, self.data_dir, self.precision, self.gamma, self.c_v)
 
     def eos(self, key: Any) -> EoS:
@@ -87,6 +92,15 @@ class MaterialSet:
             msg = f"{len(problems)} material(s) cannot be evaluated: " + "; ".join(problems)
             raise MaterialError(msg)
         return found
+
+
+def _material_id(key: str) -> int | None:
+    from eostool import materials
+
+    try:
+        return materials.lookup(key).id
+    except EosToolError:
+        return None
 
 
 def output_dtype(eoses: Sequence[EoS]) -> type[np.floating[Any]]:
