@@ -30,8 +30,8 @@ FILE = click.Path(dir_okay=False, path_type=Path)
     "tables",
     multiple=True,
     metavar="[ID=]FILE",
-    help="Table (or Til_custom parameter) file for MATERIAL, or ID=FILE for a material ID or "
-    "name of a snapshot or points file (repeatable); others come from the data directory.",
+    help="Table (or Til_custom parameter) file for MATERIAL; or ID=FILE (an ID or a name) for the "
+    "materials of a snapshot or points file, repeatable; the others come from the data directory.",
 )
 @material_option
 @click.option("--rho", callback=args.values_callback, metavar="R[,R...]", help="Density, kg/m^3.")
