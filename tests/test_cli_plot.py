@@ -108,7 +108,7 @@ def test_each_kind_draws_from_table_files(tmp_path, hm80_file, rock_file, args):
     result = run(*filled, "--title", "a title", "-o", out)
     assert result.exit_code == 0, result.output
     # coverage: two panels, 0.25 inch taller per table for its legend line
-    assert png_size(out) == ((1000, 510) if args[0] == "coverage" else (640, 480))
+    assert png_size(out) == ((2000, 1020) if args[0] == "coverage" else (1280, 960))  # 200 dpi
 
 
 @needs_formats
@@ -219,12 +219,18 @@ def test_unknown_material_is_a_one_line_error(tmp_path):
         (("map", "X", "-o", "m.jpg"), "suffix must be .png, .svg or .pdf"),
         (("map", "X"), "give -o FILE"),
         (("map", "X", "Y", "-o", "m.png"), "one input per figure"),
-        (("compare", "X", "-o", "m.png"), "compare draws two inputs"),
-        (("isotherms", "X", "--levels", "3", "-o", "m.png"), "--levels: not used by plot isotherms"),
-        (("compare", "X", "Y", "--T-range", "1:2", "-o", "m.png"), "not used by plot compare"),
-        (("map", "X", "--mode", "overlay", "-o", "m.png"), "--mode applies to plot compare"),
-        (("chart", "X", "-o", "m.png"), "Invalid value for 'KIND'"),
-        (("coverage", "X", "--var", "c", "-o", "m.png"), "--var: not used by plot coverage"),
+        (("compare", "X", "-o", "m.png"), "compare draws two or more inputs"),
+        (("compare", "X", "Y", "Z", "--mode", "difference", "-o", "m.png"), "give two inputs, not 3"),
+        (("isotherms", "X", "--levels", "3", "-o", "m.png"), "No such option '--levels'"),
+        (("compare", "X", "Y", "--T-range", "1:2", "-o", "m.png"), "--T-range: not used by plot compare"),
+        (("map", "X", "--mode", "overlay", "-o", "m.png"), "No such option '--mode'"),
+        (("chart", "X", "-o", "m.png"), "No such command 'chart'"),
+        (("coverage", "X", "--var", "c", "-o", "m.png"), "No such option '--var'"),
+        (("isotherms", "X", "--T", "nan", "-o", "m.png"), "finite, non-negative numbers"),
+        (("map", "X", "--levels", "1,1,1", "-o", "m.png"), "distinct, finite level values"),
+        (("map", "X", "--figsize", "6by4", "-o", "m.png"), "WIDTHxHEIGHT"),
+        (("map", "X", "--figsize", "1000x4", "-o", "m.png"), "between 0.5 and 100 inches"),
+        (("map", "X", "--dpi", "5", "-o", "m.png"), "--dpi"),
     ],
 )
 def test_option_misuse_is_exit_2(tmp_path, args, message):
@@ -274,3 +280,50 @@ def test_comparing_with_an_hm80_table_over_rho_T_suggests_rho_u(real_table, tmp_
     result = run("compare", iron, ice, "-o", tmp_path / "c.png")
     assert result.exit_code == 1
     assert "--u values" in result.output
+
+
+# --- output options, overlays, several inputs -----------------------------------------------------
+@needs_formats
+def test_figsize_and_dpi_set_the_png_size_and_a_bad_style_is_one_line(tmp_path, hm80_file):
+    out = tmp_path / "m.png"
+    result = run("map", hm80_file, "--figsize", "4x3", "--dpi", "50", "--style", "ggplot", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert png_size(out) == (200, 150)
+    result = run("map", hm80_file, "--style", "no-such-style", "-o", tmp_path / "n.png")
+    assert result.exit_code == 1
+    assert "unknown style 'no-such-style'" in one_line_error(result)
+    assert not (tmp_path / "n.png").exists()
+
+
+@needs_formats
+def test_compare_draws_three_inputs_in_one_figure(tmp_path, hm80_file, rock_file):
+    third = write_table(hm80_table("HM80_HHe", 0.5), tmp_path / "tables" / "HM80_HHe.txt", "hm80")
+    out = tmp_path / "three.svg"
+    result = run("compare", hm80_file, rock_file, third, "--u", "1e6,1e7", "--yscale", "linear", "-o", out)
+    assert result.exit_code == 0, result.output
+    text = out.read_text()
+    for name in ("HM80_ice.txt", "HM80_rock.txt", "HM80_HHe.txt"):
+        assert name in text  # each input named in the legend
+
+
+@needs_formats
+def test_map_overlays_from_the_command_line(tmp_path, hm80_file):
+    out = tmp_path / "m.png"
+    result = run("map", hm80_file, "--var", "P", "--flags", "--phase", "--no-cold-curve", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes().startswith(MAGIC["png"])
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--levels", "100000"), "100000 contour levels are more than 50"),
+        (("--title", "$x^$"), "not valid matplotlib mathtext"),
+        (("--rho-range", "1e-300:1e300"), "spans 600 decades"),
+    ],
+)
+def test_impossible_map_requests_are_one_line_errors(tmp_path, args, message):
+    result = run("map", "Til_iron", "--u-range", "1e4:1e8", *args, "-o", tmp_path / "m.png")
+    assert result.exit_code == 1, result.output
+    assert message in one_line_error(result)
+    assert not (tmp_path / "m.png").exists()
