@@ -287,8 +287,8 @@ def query_arrays(
 
 def _check_output(output: str | Path | None, force: bool) -> None:
     if output is not None and Path(output).exists() and not force:
-        msg = f"{output} exists; use force to overwrite it"
-        raise OutputExistsError(msg)
+        msg = f"{output} exists; use force=True to overwrite it"
+        raise OutputExistsError(msg, argument="force")
 
 
 def _stream(

@@ -57,8 +57,8 @@ def query_snapshot(
     """
     output = Path(output)
     if output.exists() and not force:
-        msg = f"{output} exists; use force to overwrite it"
-        raise OutputExistsError(msg)
+        msg = f"{output} exists; use force=True to overwrite it"
+        raise OutputExistsError(msg, argument="force")
     snapshot = open_snapshot(path)
     counts = material_counts(snapshot, chunk_rows)
     eoses = materials.check(sorted(counts), [counts[k] for k in sorted(counts)], what="particles")
