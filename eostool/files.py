@@ -226,6 +226,12 @@ def _file_in_the_way(path: Path) -> Path:
     return path.parent
 
 
+def check_output(path: str | Path, *, force: bool = False, inputs: Iterable[str | Path] = ()) -> None:
+    """Refuse ``path`` as an output before any work is done, as :func:`atomic_path` would: not a
+    regular file (device, FIFO, symlink, directory), one of ``inputs``, or existing without ``force``."""
+    _refuse_unsafe_target(Path(path), force, list(inputs))
+
+
 def _make_parent(path: Path) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -75,11 +75,11 @@ def _broken_material(*args, **kwargs):
 
 
 def test_an_unexpected_exception_is_one_line_naming_the_file(monkeypatch, tmp_path):
-    import eostool.cli.query
+    import eostool.cli.query_args
 
     table = tmp_path / "t.txt"
     table.write_text("anything")
-    monkeypatch.setattr(eostool.cli.query, "load_material", _broken_material)
+    monkeypatch.setattr(eostool.cli.query_args, "material_set", _broken_material)
     monkeypatch.delenv("EOSTOOL_DEBUG", raising=False)
     result = CliRunner().invoke(cli, ["query", str(table), "--rho", "1", "--u", "1"])
     assert result.exit_code == 1
@@ -91,9 +91,9 @@ def test_an_unexpected_exception_is_one_line_naming_the_file(monkeypatch, tmp_pa
 
 
 def test_debug_and_eostool_debug_let_the_traceback_through(monkeypatch):
-    import eostool.cli.query
+    import eostool.cli.query_args
 
-    monkeypatch.setattr(eostool.cli.query, "load_material", _broken_material)
+    monkeypatch.setattr(eostool.cli.query_args, "material_set", _broken_material)
     result = CliRunner().invoke(cli, ["--debug", "query", "Til_iron", "--rho", "1", "--u", "1"])
     assert isinstance(result.exception, ZeroDivisionError)
     monkeypatch.setenv("EOSTOOL_DEBUG", "1")
@@ -114,13 +114,13 @@ def test_messages_never_show_temporary_names_or_passwords():
 def test_python_warnings_become_one_eostool_line(monkeypatch):
     import warnings
 
-    import eostool.cli.query
+    import eostool.cli.query_args
 
     def warn_then_fail(*args, **kwargs):
         warnings.warn("something odd\nover two lines", UserWarning, stacklevel=1)
         raise ZeroDivisionError("stop")
 
-    monkeypatch.setattr(eostool.cli.query, "load_material", warn_then_fail)
+    monkeypatch.setattr(eostool.cli.query_args, "material_set", warn_then_fail)
     monkeypatch.delenv("EOSTOOL_DEBUG", raising=False)
     result = CliRunner().invoke(cli, ["query", "Til_iron", "--rho", "1", "--u", "1"])
     lines = result.stderr.splitlines()

@@ -135,7 +135,7 @@ def error_line(err: BaseException, files: list[str] | None = None) -> str:
 def _files_named(ctx: click.Context) -> list[str]:
     """The arguments of the command line that name existing files (for messages that name none)."""
     words = ctx.meta.get("eostool.argv", [])
-    found = []
+    found = [w for w, prev in zip(words[1:], words, strict=False) if prev in ("-o", "--output")]
     for word in dict.fromkeys(words):
         with contextlib.suppress(OSError, ValueError):
             if not word.startswith("-") and Path(word).is_file():
