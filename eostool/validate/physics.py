@@ -133,6 +133,76 @@ def _ratio(numerator: FloatArray, *scales: FloatArray) -> FloatArray:
         return np.where((scale > 0) & np.isfinite(scale), numerator / np.where(scale > 0, scale, 1), np.nan)
 
 
+def _distribution(
+    ctx: Context,
+    check: str,
+    residual: FloatArray,
+    domain: NDArray[np.bool_],
+    two_phase: NDArray[np.bool_],
+    sign_check: bool,
+) -> tuple[NDArray[np.bool_], FloatArray, dict[str, Any]]:
+    """Which single-phase points lie beyond the check's threshold, the magnitudes of the residuals
+    (of the violations, for a sign check) and the statistics a finding reports."""
+    threshold = ctx.limits[check]
+    single = domain & ~two_phase
+    if sign_check:
+        evaluated = single
+        violating = evaluated & ~np.isnan(residual)
+        magnitude = residual[violating]
+        with np.errstate(invalid="ignore"):
+            beyond = violating & (residual >= threshold)
+    else:
+        evaluated = single & np.isfinite(residual)
+        magnitude = np.abs(residual[evaluated])
+        with np.errstate(invalid="ignore"):
+            beyond = evaluated & (np.abs(residual) > threshold)
+    n_eval, n_two, n_beyond = int(evaluated.sum()), int((domain & two_phase).sum()), int(beyond.sum())
+    stats: dict[str, Any] = {
+        "points": n_eval,
+        "two_phase": n_two,
+        "beyond": n_beyond,
+        "fraction_beyond": n_beyond / n_eval if n_eval else 0.0,
+        "threshold": threshold,
+        "max_fraction": ctx.limits["max-fraction"],
+        "not_evaluated": int(domain.size - n_eval - n_two),
+    }
+    if magnitude.size:
+        median, p90 = np.percentile(magnitude, [50, 90])
+        stats.update(median=float(median), p90=float(p90), max=float(magnitude.max()))
+    return beyond, magnitude, stats
+
+
+def _describe(what: str, stats: dict[str, Any], violations: int, sign_check: bool) -> tuple[str, str]:
+    """The message (without place) and the short summary of a distribution finding."""
+    n_eval, n_beyond, threshold = stats["points"], stats["beyond"], stats["threshold"]
+    fraction, max_fraction = stats["fraction_beyond"], stats["max_fraction"]
+    share = f"{100 * fraction:.3g}%, warns above {100 * max_fraction:.3g}%"
+    if sign_check:
+        sizes = (
+            f"relative size median {stats['median']:.2g}, 90th percentile {stats['p90']:.2g}, "
+            f"max {stats['max']:.2g}"
+        )
+        counted = "" if threshold == 0 else f"; {n_beyond} of size {threshold:g} or more"
+        message = (
+            f"{what}: violated at {violations} of {n_eval} single-phase points ({sizes}){counted} ({share})"
+        )
+        summary = (
+            f"violated at {violations} of {n_eval} points ({100 * violations / n_eval:.3g}%),"
+            f" median size {stats['median']:.2g}"
+        )
+        return message, summary
+    message = (
+        f"{what}: |relative residual| median {stats['median']:.2g}, 90th percentile "
+        f"{stats['p90']:.2g}, max {stats['max']:.2g} over {n_eval} single-phase points; "
+        f"{n_beyond} beyond {threshold:g} ({share})"
+    )
+    summary = (
+        f"{100 * fraction:.3g}% of {n_eval} points beyond {threshold:g} "
+        f"(|r| median {stats['median']:.2g}, max {stats['max']:.2g})"
+    )
+    return message, summary
+
+
 def _report(
     ctx: Context,
     check: str,
@@ -149,77 +219,26 @@ def _report(
     For value checks ``residual`` is signed and its magnitude is judged; for sign checks
     (``sign_check``) it is the relative size of a violation, NaN where there is none.
     """
-    threshold = ctx.limits[check]
-    max_fraction = ctx.limits["max-fraction"]
-    single = domain & ~two_phase
-    if sign_check:
-        evaluated = single
-        violating = evaluated & ~np.isnan(residual)
-        magnitude = residual[violating]
-        with np.errstate(invalid="ignore"):
-            beyond = violating & (residual >= threshold)
-    else:
-        evaluated = single & np.isfinite(residual)
-        magnitude = np.abs(residual[evaluated])
-        with np.errstate(invalid="ignore"):
-            beyond = evaluated & (np.abs(residual) > threshold)
-    n_eval = int(evaluated.sum())
-    n_two = int((domain & two_phase).sum())
-    n_beyond = int(beyond.sum())
-    fraction = n_beyond / n_eval if n_eval else 0.0
-    stats: dict[str, Any] = {
-        "points": n_eval,
-        "two_phase": n_two,
-        "beyond": n_beyond,
-        "fraction_beyond": fraction,
-        "threshold": threshold,
-        "max_fraction": max_fraction,
-        "not_evaluated": int(domain.size - n_eval - n_two),
-    }
-    if magnitude.size:
-        median, p90 = np.percentile(magnitude, [50, 90])
-        stats.update(median=float(median), p90=float(p90), max=float(magnitude.max()))
+    beyond, magnitude, stats = _distribution(ctx, check, residual, domain, two_phase, sign_check)
+    n_eval, n_two = stats["points"], stats["two_phase"]
     idx = np.argwhere(beyond).astype(np.intp) + offset
     if not n_eval:
         return Finding(
             check, "info", f"{what}: no single-phase points to evaluate ({n_two} two-phase)", stats=stats
         )
-    severity = "warning" if fraction > max_fraction else "info"
+    severity = "warning" if stats["fraction_beyond"] > stats["max_fraction"] else "info"
     apart = f"; {n_two} two-phase point{'s' if n_two != 1 else ''} counted apart" if n_two else ""
     if sign_check and not magnitude.size:
         message = f"{what}: holds at all {n_eval} single-phase points{apart}"
         return Finding(check, severity, message, stats=stats, summary=f"holds at all {n_eval} points")
     where, line = "", None
-    if n_beyond:
+    if stats["beyond"]:
         scores = np.abs(np.nan_to_num(residual[beyond], nan=0.0))
         worst = idx[int(np.argmax(scores)) :][:1]
         place, line = ctx.places(worst, "P", 1)
         where = f"; worst at {place}"
-    share = f"{100 * fraction:.3g}%, warns above {100 * max_fraction:.3g}%"
-    if sign_check:
-        sizes = (
-            f"relative size median {stats['median']:.2g}, 90th percentile {stats['p90']:.2g}, "
-            f"max {stats['max']:.2g}"
-        )
-        counted = "" if threshold == 0 else f"; {n_beyond} of size {threshold:g} or more"
-        message = (
-            f"{what}: violated at {int(magnitude.size)} of {n_eval} single-phase points "
-            f"({sizes}){counted} ({share}){apart}{where}"
-        )
-        summary = (
-            f"violated at {int(magnitude.size)} of {n_eval} points ({100 * magnitude.size / n_eval:.3g}%),"
-            f" median size {stats['median']:.2g}"
-        )
-    else:
-        message = (
-            f"{what}: |relative residual| median {stats['median']:.2g}, 90th percentile "
-            f"{stats['p90']:.2g}, max {stats['max']:.2g} over {n_eval} single-phase points; "
-            f"{n_beyond} beyond {threshold:g} ({share}){apart}{where}"
-        )
-        summary = (
-            f"{100 * fraction:.3g}% of {n_eval} points beyond {threshold:g} "
-            f"(|r| median {stats['median']:.2g}, max {stats['max']:.2g})"
-        )
+    message, summary = _describe(what, stats, int(magnitude.size), sign_check)
+    message += apart + where
     return Finding(check, severity, message, line=line, indices=idx, stats=stats, summary=summary)
 
 
