@@ -3,6 +3,14 @@
 SWIFT numbers its materials ``material_ID = type * 100 + unit`` (``src/equation_of_state/planetary/``
 ``equation_of_state.h``). Each entry says which evaluation core serves it, which table file SWIFT's
 download script provides for it and which ``version_date`` SWIFT's loader demands in that file.
+
+Sources, all SWIFT v2026.04 (tag v2026.04, ``src/equation_of_state/planetary/``): the IDs from
+``equation_of_state.h`` (``enum eos_planetary_material_id``; 190-199 from
+``eos_planetary_Til_custom_base_id`` = 190 and the ``Til_custom[10]`` of ``struct eos_parameters``;
+900-909 from ``eos_planetary_type_custom`` = 9 and ``custom[10]``); HM80 version dates from
+``hm80.h`` ``set_HM80_HHe`` / ``_ice`` / ``_rock``; SESAME-style ones from ``sesame.h``
+``set_SESAME_iron`` ... ``set_ANEOS_Fe85Si15`` (``set_custom`` sets 0: not checked); file names from
+``examples/Planetary/EoSTables/get_eos_tables.sh``.
 Other modules (query, validate, fetch, plot) read this registry; none of them repeat its facts.
 """
 
@@ -47,6 +55,7 @@ class MaterialInfo:
 
 def _build_registry() -> tuple[MaterialInfo, ...]:
     entries = [
+        # equation_of_state.h: eos_planetary_id_idg_def = 0, eos_planetary_id_Til_iron = 100, ...
         MaterialInfo(0, "idg_def", IDEAL_GAS, description="ideal gas, gamma = 5/3 by default"),
         MaterialInfo(100, "Til_iron", TILLOTSON, description="Tillotson iron (Melosh 1989)"),
         MaterialInfo(101, "Til_granite", TILLOTSON, description="Tillotson granite (Melosh 1989)"),
@@ -69,10 +78,12 @@ def _build_registry() -> tuple[MaterialInfo, ...]:
         ("HM80_ice", "Hubbard & MacFarlane (1980) ice mix"),
         ("HM80_rock", "Hubbard & MacFarlane (1980) rock mix"),
     ]
+    # hm80.h set_HM80_*: version_date = 20230710 for all three
     entries += [
         MaterialInfo(200 + i, name, HM80, f"{name}.txt", 20230710, description=desc)
         for i, (name, desc) in enumerate(hm80)
     ]
+    # sesame.h set_SESAME_iron ... set_ANEOS_Fe85Si15: the version_date of each
     sesame = [
         (300, "SESAME_iron", "SESAME_iron_2140.txt", 20220714, "SESAME 2140 iron"),
         (301, "SESAME_basalt", "SESAME_basalt_7530.txt", 20220714, "SESAME 7530 basalt"),

@@ -46,14 +46,14 @@ SWIFT_RHO_U = [
     ("Til_basalt", 2700, 1e6, 5.39170099e9, 3984.16113, None),
     ("Til_ice", 1293, 3e6, 1.46208486e9, 3149.40308, 1433.33154),
 ]
-# More points, in every state, from a float32 C transcription of SWIFT's eos_tillotson.h
-# (gcc -O2 -ffp-contract=off) that reproduces each number above bit for bit.
+# More points, in every state, from SWIFT v2026.04's own tillotson.h compiled with stub headers
+# (gcc -O2 -ffp-contract=off), which reproduces each number above bit for bit.
 TRANSCRIPTION_RHO_U = [
     ("Til_iron", 20000, 5e7, 1.79016879e12, 15760.2041, 73504.2344),  # compressed, hot
     ("Til_iron", 5000, 3e7, 7.98180557e10, 5810.08105, 66815.1484),  # expanded
-    ("Til_iron", 7000, 5e6, 2.64884163e10, 4857.38721, 11135.8574),  # hybrid
+    ("Til_iron", 7000, 5e6, 3.85009418e10, 5206.71094, 11135.8574),  # hybrid
     ("Til_iron", 150000, 1e9, 2.8737898e14, 73427.7812, 0.0),  # above the cold-curve table
-    ("Til_granite", 2000, 1e7, 7.35398554e9, 4508.99951, 12658.2275),
+    ("Til_granite", 2000, 1e7, 1.77500201e10, 5443.20117, 12658.2275),
     ("Til_granite", 1000, 3e7, 1.50000026e10, 4743.42676, 37974.6836),
     ("Til_water", 500, 3e6, 1.05000371e9, 1889.52771, 716.674622),
     ("Til_water", 950, 1e6, 7.1177248e8, 1571.36536, 238.891541),
@@ -150,12 +150,12 @@ def test_cold_part_is_scaled_between_eta_zero_and_eta_min():
 def test_cold_part_is_zero_below_eta_zero():
     ice = PARAMS["Til_ice"]  # P_min = 0
     assert tillotson_pressure(0.8 * ice.rho_0, 1e5, ice) == 0.0
-    iron = PARAMS["Til_iron"]  # P_min = 0.01: the zero is floored
-    assert tillotson_pressure(0.8 * iron.rho_0, 1e5, iron) == 0.01
+    water = PARAMS["Til_water"]  # P_min = 0.01: the zero is floored
+    assert tillotson_pressure(0.8 * water.rho_0, 1e5, water) == 0.01
     # in the hybrid state only the hot part is left, weighted by (u - u_iv) / (u_cv - u_iv)
-    rho, u = 0.8 * iron.rho_0, 5e6
-    expected = (u - iron.u_iv) / (iron.u_cv - iron.u_iv) * p_hot(iron, rho, u)
-    assert tillotson_pressure(rho, u, iron) == pytest.approx(expected, rel=HAND)
+    rho, u = 0.8 * water.rho_0, 1.5e6
+    expected = (u - water.u_iv) / (water.u_cv - water.u_iv) * p_hot(water, rho, u)
+    assert tillotson_pressure(rho, u, water) == pytest.approx(expected, rel=HAND)
 
 
 def test_eta_exactly_one_in_the_hybrid_range_blends_equal_parts():
@@ -357,8 +357,9 @@ def test_evaluate_gives_the_declared_quantities():
 
 def test_params_are_swift_values_and_hash_by_value():
     iron = PARAMS["Til_iron"]
-    swift = (7800.0, 1.28e11, 2.4e6, 0.925, 0.875)
+    swift = (7800.0, 1.28e11, 2.4e6, 0.0, 0.0)  # tillotson.h set_Til_iron (v2026.04)
     assert (iron.rho_0, iron.A, iron.u_iv, iron.eta_min, iron.eta_zero) == swift
+    assert (PARAMS["Til_water"].eta_min, PARAMS["Til_water"].eta_zero) == (0.925, 0.875)
     assert PARAMS["Til_ice"].P_min == 0.0
     assert replace(iron, name="other") == iron
     assert hash(replace(iron, name="other")) == hash(iron)
@@ -374,7 +375,7 @@ IRON_FILE = """\
 # rho_cold_min rho_cold_max rho_min rho_max
 7800 0.5 1.5 1.28e11 1.05e11
 9.5e6 2.4e6 8.67e6 5 5
-0.925 0.875 0.01 449
+0 0 0.01 449
 100 1e5 1 1e5
 """
 
@@ -424,7 +425,7 @@ def test_params_writer_refuses_to_overwrite_without_force(tmp_path):
         ("# one\n# two\n# three\n", 3, "5 header lines and then 18 numbers"),
         ("", None, "empty file"),
         (IRON_FILE.replace("9.5e6 2.4e6", "9.5e6 2,4e6"), 7, "number for u_iv (J/kg), found '2,4e6'"),
-        (IRON_FILE.replace("0.925 0.875", "0.925 nan"), 8, "expected a number for eta_zero"),
+        (IRON_FILE.replace("\n0 0 0.01", "\n0 nan 0.01"), 8, "expected a number for eta_zero"),
         (IRON_FILE.replace("1.05e11", "1e999"), 6, "B (Pa) must be finite"),
         (IRON_FILE.replace("100 1e5 1 1e5\n", "100 1e5 1\n"), 9, "found 17: rho_max (kg/m^3) is missing"),
         (IRON_FILE.replace("8.67e6", "2.0e6"), 7, "u_cv must be greater than u_iv"),

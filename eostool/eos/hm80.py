@@ -44,13 +44,16 @@ from eostool.eos.bracket import exp, log, precision_dtype
 from eostool.errors import FormatError, MaterialError
 from eostool.model import HM80Table
 
-#: SWIFT's compile-time adiabatic index ``hydro_gamma`` in its default configuration.
+#: SWIFT's compile-time adiabatic index ``hydro_gamma`` in its default configuration (5/3, as
+#: ideal_gas.h set_idg_def says: "set by --with-adiabatic-index, default 5/3").
 HYDRO_GAMMA = 5.0 / 3.0
 
-#: Bulk modulus K (Pa) of each HM80 material; 0 means "ideal-gas sound speed" (``set_HM80_*``).
+#: Bulk modulus K (Pa) of each HM80 material; 0 means "ideal-gas sound speed" (v2026.04 ``hm80.h``,
+#: ``set_HM80_HHe`` / ``set_HM80_ice`` / ``set_HM80_rock``: ``bulk_mod``).
 BULK_MODULUS = {"HM80_HHe": 0.0, "HM80_ice": 2.0e9, "HM80_rock": 3.49e10}
 
-#: Pressure (Pa) that sets the H-He sound speed where sqrt(gamma P / rho) is not positive.
+#: Pressure (Pa) that sets the H-He sound speed where sqrt(gamma P / rho) is not positive
+#: (``hm80.h`` ``set_HM80_*``: ``P_min_for_c_min``; used in ``HM80_soundspeed_from_internal_energy``).
 P_MIN_FOR_C_MIN = {"HM80_HHe": 1.0e3, "HM80_ice": 0.0, "HM80_rock": 0.0}
 
 

@@ -1,7 +1,8 @@
 """The ideal gas of SWIFT's planetary EoS (material 0, ``idg_def``).
 
-Source: SWIFT ``src/equation_of_state/planetary/eos_ideal_gas.h`` (SWIFTSIM/SWIFT, commit 156bb7b6,
-the newest version found). gamma is the adiabatic index (SWIFT's ``hydro_gamma``, 5/3 unless
+Source: SWIFT v2026.04 ``src/equation_of_state/planetary/ideal_gas.h`` (``set_idg_def``: gamma =
+``hydro_gamma``; the ``idg_*`` functions, one per look-up; ``idg_density_from_pressure_and_internal_
+energy`` is rho = P / ((gamma - 1) u), with rho_ref and rho_sph unused). gamma is the adiabatic index (SWIFT's ``hydro_gamma``, 5/3 unless
 configured otherwise). SI units: rho in kg/m^3, u in J/kg, P in Pa, c in m/s.
 
 SWIFT's "entropy" here is the entropic function A = P / rho^gamma (units Pa m^(3 gamma) kg^-gamma),
@@ -34,7 +35,7 @@ __all__ = [
     "ideal_gas_sound_speed_from_pressure",
 ]
 
-DEFAULT_GAMMA = 5.0 / 3.0
+DEFAULT_GAMMA = 5.0 / 3.0  # ideal_gas.h set_idg_def: hydro_gamma, 5/3 unless configured
 
 
 def _apply(formula: Any, x: ArrayLike, y: ArrayLike, gamma: float) -> Any:

@@ -1,9 +1,11 @@
 """The Tillotson equation of state, evaluated as SWIFT's planetary EoS evaluates it.
 
-Source: SWIFT ``src/equation_of_state/planetary/eos_tillotson.h`` (SWIFTSIM/SWIFT commit 3c00f895,
-the newest version found; earlier versions are ``tillotson.h``), after Tillotson (1962), Melosh
-(1989) and Kegerreis et al. (2019, sound speed). SI units: rho in kg/m^3, u in J/kg, P in Pa,
-c in m/s, T in K.
+Source: SWIFT v2026.04 (tag v2026.04, commit 5a63f44e), ``src/equation_of_state/planetary/
+tillotson.h``: ``set_Til_iron`` ... ``set_Til_ice`` (parameters), ``Til_pressure_from_internal_energy``,
+``Til_soundspeed_from_internal_energy``, ``compute_u_cold`` / ``set_Til_u_cold`` /
+``compute_fast_u_cold`` (cold curve), ``Til_temperature_from_internal_energy``,
+``Til_density_from_pressure_and_temperature``; after Tillotson (1962), Melosh (1989) and Kegerreis
+et al. (2019, sound speed). SI units: rho in kg/m^3, u in J/kg, P in Pa, c in m/s, T in K.
 
 Values are computed in float64 except where SWIFT's float32 arithmetic decides the result beyond
 ~1e-6, which is reproduced: eta = rho / rho_0 and nu = 1 / eta - 1 (P nearly cancels near rho_0),
@@ -14,6 +16,11 @@ repeated float32 addition from 100 kg/m^3 (step (1e5 - 100) / 9999, so the last 
 from u = 1e-9 J/kg. The nodes are placed on 100..1e5 kg/m^3 whatever ``rho_cold_min`` and
 ``rho_cold_max`` say; the look-up assumes an even grid on [rho_cold_min, rho_cold_max], as SWIFT
 does. The result matches SWIFT's float32 table bit for bit.
+
+The cut-offs of the compressed part: P_c = 0 below eta_zero and is scaled by (eta - eta_zero) /
+(eta_min - eta_zero) below eta_min. In v2026.04 only water and ice have them (0.925 / 0.875);
+iron, granite and basalt set both to 0, so their P_c is never cut. rho(P, u) is in
+:mod:`eostool.eos.tillotson_density`.
 """
 
 from __future__ import annotations
@@ -53,20 +60,27 @@ _BLOCK = 1 << 15  # points per block in the hot path: keeps temporaries in cache
 _MAX_BISECTIONS = 200
 
 
-#: SWIFT's built-in materials (eos_tillotson.h, without MATERIAL_STRENGTH), by registry name.
+#: SWIFT's built-in materials, by registry name, transcribed from v2026.04 ``tillotson.h``, one
+#: ``set_Til_<name>`` function each (rho_cold_min/max, rho_min/max are 100, 1e5, 1, 1e5 in all five,
+#: the TillotsonParams defaults).
 #: Columns: rho_0, a, b, A, B, u_0, u_iv, u_cv, alpha, beta, eta_min, eta_zero, P_min, C_V.
 # fmt: off
 PARAMS: dict[str, TillotsonParams] = {
     name: TillotsonParams(*values, name=name)  # type: ignore[arg-type]
     for name, values in (
+        # tillotson.h set_Til_iron
         ("Til_iron", (7800.0, 0.5, 1.5, 1.28e11, 1.05e11, 9.5e6, 2.4e6, 8.67e6, 5.0, 5.0,
-                      0.925, 0.875, 0.01, 449.0)),
+                      0.0, 0.0, 0.01, 449.0)),
+        # tillotson.h set_Til_granite
         ("Til_granite", (2680.0, 0.5, 1.3, 1.8e10, 1.8e10, 1.6e7, 3.5e6, 1.8e7, 5.0, 5.0,
-                         0.925, 0.875, 0.01, 790.0)),
+                         0.0, 0.0, 0.01, 790.0)),
+        # tillotson.h set_Til_water
         ("Til_water", (998.0, 0.7, 0.15, 2.18e9, 1.325e10, 7.0e6, 4.19e5, 2.69e6, 10.0, 5.0,
                        0.925, 0.875, 0.01, 4186.0)),
+        # tillotson.h set_Til_basalt
         ("Til_basalt", (2700.0, 0.5, 1.5, 2.67e10, 2.67e10, 4.87e8, 4.72e6, 1.82e7, 5.0, 5.0,
-                        0.925, 0.875, 0.01, 790.0)),
+                        0.0, 0.0, 0.01, 790.0)),
+        # tillotson.h set_Til_ice
         ("Til_ice", (1293.0, 0.3, 0.1, 1.07e10, 6.5e10, 1.0e7, 7.73e5, 3.04e6, 10.0, 5.0,
                      0.925, 0.875, 0.0, 2093.0)),
     )

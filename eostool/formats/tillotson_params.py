@@ -1,6 +1,6 @@
 """SWIFT's parameter file for custom Tillotson materials (IDs 190-199).
 
-Layout, as SWIFT's ``set_Til_custom`` reads it (``eos_tillotson.h``): five header lines that are
+Layout, as SWIFT's ``set_Til_custom`` reads it (SWIFT v2026.04 ``tillotson.h``; ``skip_lines`` is in ``sesame.h``): five header lines that are
 skipped whatever they say, then 18 numbers in SI units, conventionally four lines of them::
 
     rho_0 (kg/m^3)  a  b  A (Pa)  B (Pa)
