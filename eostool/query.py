@@ -21,6 +21,7 @@ from eostool.eos.base import EoS, Flag
 from eostool.errors import EosToolError, FormatError
 
 UNITS = {"rho": "kg/m^3", "u": "J/kg", "T": "K", "P": "Pa", "c": "m/s", "s": "J/K/kg"}
+UNITS.update(rho_ref="kg/m^3", rho_sph="kg/m^3")  # the inputs of rho(P, u): density_points
 NAMES = {
     "rho": "density",
     "u": "specific internal energy",
@@ -28,6 +29,8 @@ NAMES = {
     "P": "pressure",
     "c": "sound speed",
     "s": "specific entropy",
+    "rho_ref": "reference density",
+    "rho_sph": "fall-back density",
 }
 
 
@@ -131,7 +134,7 @@ def check_domain(name: str, values: NDArray[np.float64], where: str = "") -> Non
     if bad.any():
         msg = f"{prefix}: {name} must be finite, got {values[bad][0]}"
         raise ValueError(msg)
-    if name == "rho" and (values <= 0).any():
+    if name in ("rho", "rho_ref") and (values <= 0).any():
         msg = f"{prefix}: density must be positive (kg/m^3), got {values[values <= 0][0]:g}"
         raise ValueError(msg)
     if (values < 0).any():
@@ -269,3 +272,26 @@ def render_table(result: QueryResult) -> str:
 
 
 RENDERERS = {"table": render_table, "csv": render_csv, "json": render_json}
+
+
+def density_points(
+    eos: EoS,
+    P: NDArray[np.float64],
+    u: NDArray[np.float64],
+    rho_ref: NDArray[np.float64],
+    rho_sph: NDArray[np.float64] | None = None,
+    *,
+    with_flags: bool = False,
+) -> QueryResult:
+    """rho (kg/m^3) at the points (P in Pa, u in J/kg), searched from rho_ref (kg/m^3) as SWIFT's
+    gas_density_from_pressure_and_internal_energy does; rho_sph (kg/m^3, default NaN) where SWIFT
+    returns it. 1-D arrays of one length; flags say which edge rule decided each point."""
+    inputs = {"P": P, "u": u, "rho_ref": rho_ref}
+    fallback = np.full(P.shape, np.nan) if rho_sph is None else rho_sph
+    if rho_sph is not None:
+        inputs["rho_sph"] = rho_sph
+    rho = np.asarray(eos.density_from_pressure_internal_energy(P, u, rho_ref, fallback), dtype=np.float64)
+    flags = None
+    if with_flags:
+        flags = np.asarray(eos.density_flags_from_pressure_internal_energy(P, u, rho_ref), dtype=np.int64)
+    return QueryResult(eos.name, inputs, {"rho": rho}, flags)

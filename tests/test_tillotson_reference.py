@@ -40,13 +40,19 @@ def swift_state(name: str, rho: float, u: float, *, cut: bool = True) -> dict[st
         P_c = 0.0
     elif cut and eta < eta_min:
         P_c *= (eta - eta_zero) / (eta_min - eta_zero)
-    c2_c = P_c / rho * (1 + a + b / w) + b * (w - 1) / w**2 * (2 * u - P_c / rho) + (A + B * (eta**2 - 1)) / rho
+    c2_c = (
+        P_c / rho * (1 + a + b / w) + b * (w - 1) / w**2 * (2 * u - P_c / rho) + (A + B * (eta**2 - 1)) / rho
+    )
     e_b, e_a = math.exp(-beta * nu), math.exp(-alpha * nu * nu)
     P_e = a * rho * u + (b * rho * u / w + A * mu * e_b) * e_a
-    c2_e = P_e / rho * (1 + a + b / w * e_a) + (
-        b * rho * u / w**2 / eta**2 * ((2 * u - P_e / rho) / (rho * u_0) + 2 * alpha * nu * w / rho_0)
-        + A / rho_0 * (1 + mu / eta**2 * (beta + 2 * alpha * nu - eta)) * e_b
-    ) * e_a
+    c2_e = (
+        P_e / rho * (1 + a + b / w * e_a)
+        + (
+            b * rho * u / w**2 / eta**2 * ((2 * u - P_e / rho) / (rho * u_0) + 2 * alpha * nu * w / rho_0)
+            + A / rho_0 * (1 + mu / eta**2 * (beta + 2 * alpha * nu - eta)) * e_b
+        )
+        * e_a
+    )
     if eta > 1 or u < u_iv:
         branch, P, c2 = "cold", P_c, c2_c
     elif eta < 1 and u > u_cv:
@@ -111,10 +117,12 @@ def test_pressure_and_sound_speed_follow_swift_where_a_cut_off_decides(name, rho
     if rule == "zero" and branch == "cold":
         assert expected["P"] == SWIFT[name][12]  # P_c = 0, floored at P_min
     if rule == "P_min":
-        assert expected["P_floored"] and m.pressure(rho, u) == SWIFT[name][12]
+        assert expected["P_floored"]
+        assert m.pressure(rho, u) == SWIFT[name][12]
     if rule == "c floor":
         A, rho_0 = SWIFT[name][3], SWIFT[name][0]
-        assert expected["c_floored"] and m.sound_speed(rho, u) == pytest.approx(math.sqrt(A / rho_0), rel=1e-7)
+        assert expected["c_floored"]
+        assert m.sound_speed(rho, u) == pytest.approx(math.sqrt(A / rho_0), rel=1e-7)
 
 
 def test_issue_states_agree_with_swift_numbers():

@@ -20,7 +20,15 @@ from eostool.cli.options import (
 )
 from eostool.errors import OutputExistsError
 from eostool.files import atomic_path
-from eostool.query import RENDERERS, QueryResult, check_domain, evaluate_points, parse_values, read_points_csv
+from eostool.query import (
+    RENDERERS,
+    QueryResult,
+    check_domain,
+    density_points,
+    evaluate_points,
+    parse_values,
+    read_points_csv,
+)
 
 
 def _values(ctx: click.Context, param: click.Parameter, text: str | None) -> np.ndarray | None:
@@ -46,6 +54,13 @@ def _values(ctx: click.Context, param: click.Parameter, text: str | None) -> np.
 @click.option("--rho", callback=_values, metavar="R[,R...]", help="Density, kg/m^3.")
 @click.option("--u", "u", callback=_values, metavar="U[,U...]", help="Specific internal energy, J/kg.")
 @click.option("--T", "T", callback=_values, metavar="T[,T...]", help="Temperature, K.")
+@click.option("--P", "P", callback=_values, metavar="P[,P...]", help="Pressure, Pa: find rho from (P, u).")
+@click.option(
+    "--rho-ref", callback=_values, metavar="R[,R...]", help="With --P: density to search from, kg/m^3."
+)
+@click.option(
+    "--rho-sph", callback=_values, metavar="R[,R...]", help="With --P: density where no root is found."
+)
 @click.option("--grid", is_flag=True, help="Evaluate every combination of the --rho and --u/--T values.")
 @click.option(
     "--input",
@@ -86,6 +101,9 @@ def query(
     rho: np.ndarray | None,
     u: np.ndarray | None,
     T: np.ndarray | None,
+    P: np.ndarray | None,
+    rho_ref: np.ndarray | None,
+    rho_sph: np.ndarray | None,
     grid: bool,
     input_path: Path | None,
     quantities: str | None,
@@ -108,7 +126,16 @@ def query(
     $ eostool query Til_iron --rho 7800 --u 1e6
     $ eostool query ANEOS_iron --rho 7000,8000 --T 2000 --format csv
     $ eostool query SESAME_iron --table SESAME_iron_2140.txt --input points.csv --flags -o out.csv
+
+    With --P, --u and --rho-ref it finds rho instead, as SWIFT's
+    gas_density_from_pressure_and_internal_energy does (rho_sph, or nan, where it finds none):
+
+    \b
+    $ eostool query Til_granite --P 1e9 --u 1e6 --rho-ref 2700 --flags
     """
+    density = _density_inputs(P, u, rho_ref, rho_sph, rho, T, input_path, grid)
+    if density is not None:
+        rho, u = density[2], density[1]  # rho_ref stands in for rho in the checks below
     if input_path is not None:
         if rho is not None or u is not None or T is not None:
             raise click.UsageError("give either --input or --rho with --u/--T, not both")
@@ -148,6 +175,9 @@ def query(
         c_v=c_v,
         precision=precision,
     )
+    if density is not None:
+        _render(density_points(eos, *density, with_flags=with_flags), fmt, output, force)
+        return
     chosen = [q.strip() for q in quantities.split(",")] if quantities else None
     available = eos.quantities_rho_u if second == "u" else eos.quantities_rho_T
     if chosen and any(q not in available for q in chosen):
@@ -162,6 +192,10 @@ def query(
     )
     result.extra, result.order = extra, order
     _warn_about_non_finite(result, eos)
+    _render(result, fmt, output, force)
+
+
+def _render(result: QueryResult, fmt: str | None, output: Path | None, force: bool) -> None:
     if fmt is None:
         suffix = output.suffix.lower() if output is not None else ""
         fmt = {".csv": "csv", ".json": "json"}.get(suffix, "table")
@@ -173,6 +207,30 @@ def query(
         tmp.write_text(text, encoding="utf-8")
     points = "point" if len(result) == 1 else "points"
     click.echo(f"wrote {len(result)} {points} to {output}", err=True)
+
+
+def _density_inputs(
+    P: np.ndarray | None,
+    u: np.ndarray | None,
+    rho_ref: np.ndarray | None,
+    rho_sph: np.ndarray | None,
+    rho: np.ndarray | None,
+    T: np.ndarray | None,
+    input_path: Path | None,
+    grid: bool,
+) -> tuple[np.ndarray, ...] | None:
+    """(P, u, rho_ref[, rho_sph]) broadcast to one length when --P asks for rho(P, u), else None."""
+    if P is None and rho_ref is None and rho_sph is None:
+        return None
+    if P is None or u is None or rho_ref is None:
+        raise click.UsageError("finding rho needs --P, --u and --rho-ref (and optionally --rho-sph)")
+    if rho is not None or T is not None or input_path is not None or grid:
+        raise click.UsageError("--P finds rho from (P, u): give no --rho, --T, --input or --grid with it")
+    given = [a for a in (P, u, rho_ref, rho_sph) if a is not None]
+    sizes = {a.size for a in given} - {1}
+    if len(sizes) > 1:
+        raise click.UsageError("--P, --u, --rho-ref and --rho-sph need lists of one length or single values")
+    return tuple(np.ascontiguousarray(a) for a in np.broadcast_arrays(*given))
 
 
 def _warn_about_non_finite(result: QueryResult, eos: object) -> None:

@@ -31,6 +31,10 @@ class Flag(enum.IntFlag):
     Y_ABOVE = 8  #: u (or T, or s) above the table's range at that density: extrapolated
     LOWEST_T_FALLBACK = 16  #: the lowest-T values were used (u below the row minimum, or P falls with T)
     FLOOR = 32  #: a floor or cut-off fixed the value (Tillotson P_min or c floor, HM80 P = 0 for u <= 0)
+    # rho(P, u) searches (density_from_pressure_internal_energy): SWIFT returns rho_sph silently
+    INPUT_EDGE = 64  #: no search: P <= P_min (Tillotson; P <= 0 for tables) or u = 0 (u <= 0 for tables)
+    NO_ROOT = 128  #: the search found no root in its range
+    BEYOND_TABLE = 256  #: SWIFT's search would read a density row outside the table; eostool stops there
 
     @classmethod
     def describe(cls, value: int, y: str = "u") -> str:
@@ -148,6 +152,38 @@ class EoS:
         """Bitwise :class:`Flag` values (int array) for the (rho, T) look-ups at each point."""
         arrays, _ = as_float_arrays(rho, T)
         return np.zeros(arrays[0].shape, dtype=np.int64)
+
+    # --- rho(P, u): SWIFT's gas_density_from_pressure_and_internal_energy ---------------------------
+    def density_from_pressure_internal_energy(
+        self, P: ArrayLike, u: ArrayLike, rho_ref: ArrayLike, rho_sph: ArrayLike = np.nan
+    ) -> Any:
+        """Density rho (kg/m^3) where P(rho, u) = P (Pa) at u (J/kg), searched from rho_ref (kg/m^3)
+        as SWIFT searches; rho_sph (kg/m^3) where SWIFT returns it (no search, or no root; NaN by
+        default, so that those points show). Which rule decided each point:
+        :meth:`density_flags_from_pressure_internal_energy`."""
+        return self._density_call(P, u, rho_ref, rho_sph, 0)
+
+    def density_flags_from_pressure_internal_energy(
+        self, P: ArrayLike, u: ArrayLike, rho_ref: ArrayLike
+    ) -> Any:
+        """Bitwise :class:`Flag` values of :meth:`density_from_pressure_internal_energy`:
+        INPUT_EDGE (no search), NO_ROOT (rho_sph returned), BEYOND_TABLE (search cut at the table)."""
+        return self._density_call(P, u, rho_ref, np.nan, 1)
+
+    def _density_call(
+        self, P: ArrayLike, u: ArrayLike, rho_ref: ArrayLike, rho_sph: ArrayLike, which: int
+    ) -> Any:
+        arrays, scalar = as_float_arrays(P, u, rho_ref, rho_sph)
+        shape = arrays[0].shape
+        flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
+        result = self._density_search(*flat)[which].reshape(shape)
+        return result.item() if scalar else result
+
+    def _density_search(
+        self, P: FloatArray, u: FloatArray, rho_ref: FloatArray, rho_sph: FloatArray
+    ) -> tuple[FloatArray, Any]:
+        """(rho, flags) for 1-D inputs of one size; each model that SWIFT searches implements it."""
+        raise self._unsupported("rho(P, u) (SWIFT's gas_density_from_pressure_and_internal_energy)")
 
     # --- many quantities at once ---------------------------------------------------------------
     def evaluate(

@@ -2,8 +2,8 @@
 
 Source: SWIFT v2026.04 ``src/equation_of_state/planetary/ideal_gas.h`` (``set_idg_def``: gamma =
 ``hydro_gamma``; the ``idg_*`` functions, one per look-up; ``idg_density_from_pressure_and_internal_
-energy`` is rho = P / ((gamma - 1) u), with rho_ref and rho_sph unused). gamma is the adiabatic index (SWIFT's ``hydro_gamma``, 5/3 unless
-configured otherwise). SI units: rho in kg/m^3, u in J/kg, P in Pa, c in m/s.
+energy`` is rho = P / ((gamma - 1) u), with rho_ref and rho_sph unused). gamma is the adiabatic
+index (SWIFT's ``hydro_gamma``, 5/3 unless configured otherwise). SI units: rho in kg/m^3, u in J/kg, P in Pa, c in m/s.
 
 SWIFT's "entropy" here is the entropic function A = P / rho^gamma (units Pa m^(3 gamma) kg^-gamma),
 not a specific entropy in J/K/kg; the functions below keep SWIFT's meaning and say so. SWIFT's
@@ -126,6 +126,15 @@ class IdealGas(EoS):
                 raise MaterialError(msg)
             self.quantities_rho_u = ("P", "c", "T")
             self.quantities_rho_T = ("P", "u")
+
+    def _density_search(
+        self, P: FloatArray, u: FloatArray, rho_ref: FloatArray, rho_sph: FloatArray
+    ) -> tuple[FloatArray, Any]:
+        """rho = P / ((gamma - 1) u), SWIFT's idg_density_from_pressure_and_internal_energy: no
+        search and no edge rule (rho_ref and rho_sph are unused), so no flags."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rho = P / (self.gamma - 1.0) / u
+        return rho, np.zeros(P.shape, dtype=np.int64)
 
     def _need_c_v(self, what: str) -> float:
         if self.c_v is None:

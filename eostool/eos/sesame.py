@@ -556,6 +556,13 @@ class Sesame(EoS):
 
         return self._on_points(rho, T, compute)
 
+    def _density_search(
+        self, P: FloatArray, u: FloatArray, rho_ref: FloatArray, rho_sph: FloatArray
+    ) -> tuple[FloatArray, Any]:
+        from eostool.eos.sesame_density import sesame_density_search  # SWIFT's rho(P, u) search
+
+        return sesame_density_search(self.prepared, P, u, rho_ref, rho_sph)
+
     @vectorised
     def density_from_pressure_temperature(self, P: ArrayLike, T: ArrayLike) -> Any:
         """Density rho (kg/m^3) from P (Pa) and T (K): SWIFT's

@@ -585,6 +585,13 @@ class Tillotson(EoS):
         """Density rho (kg/m^3) from P (Pa) and T (K) by SWIFT's bisection; NaN if out of range."""
         return _density_from_pressure_temperature(P, T, self.params)
 
+    def _density_search(
+        self, P: FloatArray, u: FloatArray, rho_ref: FloatArray, rho_sph: FloatArray
+    ) -> tuple[FloatArray, Any]:
+        from eostool.eos.tillotson_density import tillotson_density_search
+
+        return tillotson_density_search(P, u, rho_ref, rho_sph, self.params)
+
     @vectorised
     def flags_rho_T(self, rho: FloatArray, T: FloatArray) -> Any:
         """Per point, bitwise: FLOOR where P(rho, T) was raised to P_min; RHO_BELOW / RHO_ABOVE
