@@ -3,7 +3,8 @@
 Source: SWIFT v2026.04 ``src/equation_of_state/planetary/ideal_gas.h`` (``set_idg_def``: gamma =
 ``hydro_gamma``; the ``idg_*`` functions, one per look-up; ``idg_density_from_pressure_and_internal_
 energy`` is rho = P / ((gamma - 1) u), with rho_ref and rho_sph unused). gamma is the adiabatic
-index (SWIFT's ``hydro_gamma``, 5/3 unless configured otherwise). SI units: rho in kg/m^3, u in J/kg, P in Pa, c in m/s.
+index (SWIFT's ``hydro_gamma``, 5/3 unless configured otherwise). SI units: rho in kg/m^3, u in
+J/kg, P in Pa, c in m/s.
 
 SWIFT's "entropy" here is the entropic function A = P / rho^gamma (units Pa m^(3 gamma) kg^-gamma),
 not a specific entropy in J/K/kg; the functions below keep SWIFT's meaning and say so. SWIFT's

@@ -1,7 +1,8 @@
 """SWIFT's parameter file for custom Tillotson materials (IDs 190-199).
 
 Layout, as SWIFT's ``set_Til_custom`` reads it (SWIFT v2026.04 ``tillotson.h``; its ``skip_lines``
-is in ``sesame.h``): five header lines that are skipped whatever they say, then 18 numbers in SI units, conventionally four lines of them::
+is in ``sesame.h``): five header lines that are skipped whatever they say, then 18 numbers
+in SI units, conventionally four lines of them::
 
     rho_0 (kg/m^3)  a  b  A (Pa)  B (Pa)
     u_0 (J/kg)  u_iv (J/kg)  u_cv (J/kg)  alpha  beta
