@@ -9,6 +9,7 @@ import logging
 import numpy as np
 import pytest
 
+from eostool.convert.core import default_lanl_material_id
 from eostool.convert.lanl import fill_invalid, from_sesame_table, reference_state, to_sesame_table
 from eostool.errors import FormatError, MaterialError, UnsupportedError
 from eostool.formats import lanl, stewart
@@ -200,7 +201,7 @@ def test_several_materials_need_a_choice():
         to_sesame_table(both)
     assert to_sesame_table(both, 88).meta["material_id"] == "88"
     with pytest.raises(MaterialError, match=r"no material 5 .*77, 88"):
-        both.to_sesame_table(5)
+        to_sesame_table(both, 5)
 
 
 def test_material_without_301_is_unsupported():
@@ -235,7 +236,8 @@ def test_reference_state_of_a_linear_isotherm():
 def test_swift_to_lanl_to_swift_keeps_u_P_and_s(tmp_path):
     original = to_sesame_table(hand_case())
     path = tmp_path / "back.ses"
-    lanl.write(original, path)  # a SesameTable is converted first, with its meta's material ID
+    material_id = default_lanl_material_id(original)  # the one its meta records
+    lanl.write(from_sesame_table(original, material_id), path)
     again = lanl.read(path)
     assert again.material_ids == [77]
     assert again.material().table_ids == [101, 201, 301]
@@ -320,6 +322,6 @@ def test_stewart_std_and_ext_convert_end_to_end(tmp_path):
     text += f" RECORD     TYPE =  301     NWDS = {words.size:8d}\n"
     text += "\n".join("".join(f"{w:16.8E}" for w in words[p : p + 5]) for p in range(0, words.size, 5))
     (tmp_path / "NEW-SESAME-STD.TXT").write_text(text)
-    table = stewart.read(tmp_path / "NEW-SESAME-STD.TXT").to_sesame_table()
+    table = to_sesame_table(stewart.read(tmp_path / "NEW-SESAME-STD.TXT"))
     assert table.header[0] == "# Material Stewart_77"
     np.testing.assert_allclose(table.s, 0.1e6 / T[None, :] * np.ones((3, 1)), rtol=1e-7)
