@@ -180,3 +180,36 @@ def test_a_stewart_table_written_as_lanl_keeps_every_digit(std_and_ext, tmp_path
     assert back.table_ids == [201, 301]
     np.testing.assert_array_equal(back.record(301).words, source.material().record(301).words)
     np.testing.assert_array_equal(back.record(201).words, source.material().record(201).words)
+
+
+def test_an_END_line_closes_the_file_as_pyko_water_tables_have_it(tmp_path):
+    plain = tmp_path / "NEW-SESAME-STD.TXT"
+    plain.write_text(stewart_text(5000, [P, U, A]))
+    ended = tmp_path / "h2o_table_v8.3bNT.txt"
+    ended.write_text(stewart_text(5000, [P, U, A]) + "\n END\n")
+    a, b = stewart.read(plain, use_ext=False), stewart.read(ended)
+    for table_id in (201, 301):
+        np.testing.assert_array_equal(
+            a.materials[5000].record(table_id).words, b.materials[5000].record(table_id).words
+        )
+
+
+def test_an_END_file_is_evaluated_by_query(tmp_path):
+    from click.testing import CliRunner
+
+    from eostool.cli.main import cli
+
+    path = tmp_path / "h2o_table_v8.3bNT.txt"
+    path.write_text(stewart_text(5000, [P, U, A]) + "\n END\n")
+    # at the grid node rho = 10 g/cm^3, T = 1e4 K: P = 10 * 1e4 * 1e-3 - 1 = 99 GPa
+    result = CliRunner().invoke(cli, ["query", str(path), "--rho", "10000", "--T", "1e4", "--format", "csv"])
+    assert result.exit_code == 0, result.output
+    P_Pa = float(result.output.splitlines()[1].split(",")[2])
+    assert P_Pa == pytest.approx(99.0e9, rel=1e-6)
+
+
+def test_text_after_the_records_that_is_not_END_is_an_error(tmp_path):
+    path = tmp_path / "NEW-SESAME-STD.TXT"
+    path.write_text(stewart_text(5000, [P, U, A]) + "\n ENDE\n")
+    with pytest.raises(FormatError, match=r"or ' END', found 'ENDE'"):
+        stewart.read(path)

@@ -15,7 +15,9 @@ counts. Words are 16 characters wide, five to a line, no mask; the last line of 
 short and the file may end without a line end. The spacing of the INDEX and RECORD lines differs
 between writers, so those are matched loosely. The STD 301 table holds P (GPa), U (MJ/kg) and A
 (MJ/kg, sometimes all zero); the EXT 301 table holds S (MJ/K/kg), c_s (cm/s), c_v (MJ/K/kg) and the
-ANEOS phase flag (KPA) on the same grid. The 201 words are kept as written (Stewart's tools put
+ANEOS phase flag (KPA) on the same grid. A line ``END`` closes the file where some writers put one
+(the five-phase water table ``h2o_table_v8.3bNT.txt`` published with pyko does); what follows it is
+not read. The 201 words are kept as written (Stewart's tools put
 K0REF in dyn/cm^2 and T0REF where LANL has the exchange coefficient).
 """
 
@@ -42,6 +44,7 @@ EXT_NAME = "NEW-SESAME-EXT.TXT"
 EXT_QUANTITIES = ("s", "c_s", "c_v", "phase")
 _INDEX_RE = re.compile(r"^\s*INDEX\s+MATID\s*=\s*(-?\d+)\s+NWDS\s*=\s*(\d+)\s*$", re.IGNORECASE)
 _RECORD_RE = re.compile(r"^\s*RECORD\s+TYPE\s*=\s*(\d+)\s+NWDS\s*=\s*(\d+)\s*$", re.IGNORECASE)
+_END_RE = re.compile(r"^\s*END\s*$", re.IGNORECASE)
 
 
 def _number_text(value: float) -> str:
@@ -67,9 +70,11 @@ def _parse(path: Path) -> tuple[int, FloatArray, list[tuple[int, FloatArray, int
         if not line.strip():
             i += 1
             continue
+        if _END_RE.match(line):
+            break
         match = _RECORD_RE.match(line)
         if not match:
-            msg = f"expected ' RECORD  TYPE = ...  NWDS = ...', found {line.strip()[:48]!r}"
+            msg = f"expected ' RECORD  TYPE = ...  NWDS = ...' or ' END', found {line.strip()[:48]!r}"
             raise FormatError(msg, path, i + 1)
         table_id, nwds = int(match.group(1)), int(match.group(2))
         what = f"table {table_id}"
