@@ -27,7 +27,7 @@ from eostool.fetch.datadir import find_table
 from eostool.formats import registry
 from eostool.formats.lanl import LanlFile
 from eostool.materials import MaterialInfo
-from eostool.model import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable, TillotsonParams
 
 #: Tables are evaluated in SWIFT's own float32 unless float64 is asked for.
 DEFAULT_PRECISION = "float32"
@@ -135,9 +135,12 @@ def _data_dir_table(info: MaterialInfo, data_dir: str | Path | None) -> Path | N
 
 def material_of_file(path: str | Path, hint: str | int | None = None) -> MaterialInfo:
     """The material a table file holds: ``hint`` if given, else its file name, else the table's own
-    ``# Material`` line; a SESAME-style table of unknown material is ``custom_0``."""
+    ``# Material`` line; a SESAME-style table of unknown material is ``custom_0``, a Tillotson
+    parameter file ``Til_custom_0``. A hint naming a material that reads no file is an error."""
     if hint is not None:
-        return materials.lookup(hint)
+        info = materials.lookup(hint)
+        _refuse_table_for_analytic(info)
+        return info
     path = Path(path)
     if not path.exists():
         raise FormatError("no such file", path)
@@ -145,6 +148,8 @@ def material_of_file(path: str | Path, hint: str | int | None = None) -> Materia
     if found is not None:
         return found
     loaded = load_table(path)
+    if isinstance(loaded, TillotsonParams):  # SWIFT's set_Til_custom parameter file
+        return materials.lookup("Til_custom_0")
     if isinstance(loaded, SesameTable | HM80Table) and loaded.material:
         return materials.lookup(loaded.material)
     if isinstance(loaded, HM80Table):
@@ -173,7 +178,10 @@ def classify_inputs(
 ) -> tuple[str, list[str]]:
     """What the inputs of a conversion are: ``("files", inputs)`` for files, globs and directories;
     ``("tabulate", [name])`` for one material name when grids are given; ``("fetched", [path])`` for a
-    tabulated material, which stands for its table in the data directory."""
+    tabulated material, which stands for its table in the data directory. A Tillotson parameter
+    file is a material too: with grids it is ``("tabulate", [path])``."""
+    if tabulating and len(inputs) == 1 and is_tillotson_params(inputs[0]):
+        return "tabulate", [inputs[0]]
     if (
         len(inputs) != 1
         or Path(inputs[0]).exists()
@@ -194,6 +202,17 @@ def classify_inputs(
         )
         raise UnsupportedError(msg, argument=("rho_grid", "T_grid", "u_grid"))
     return "fetched", [str(resolve(info.name, data_dir=data_dir).path)]
+
+
+def is_tillotson_params(path: str | Path) -> bool:
+    """Whether ``path`` is a file that holds SWIFT custom Tillotson parameters (by content)."""
+    path = Path(path)
+    if not path.is_file():
+        return False
+    try:
+        return registry.detect(path).name == "tillotson_params"
+    except FormatError:
+        return False
 
 
 def load_table(path: str | Path, format: str | None = None) -> Any:

@@ -411,6 +411,16 @@ def test_params_file_round_trips(tmp_path, name):
     assert read_tillotson_params(write_tillotson_params(odd, tmp_path / "odd.txt")) == odd
 
 
+def test_params_file_values_are_read_as_fscanf_takes_them(tmp_path):
+    # %f takes hexadecimal floats, inf and nan, and the longest number at the start of a word
+    text = IRON_FILE.replace("7800 0.5 1.5", "0x1.e78p12 0.5 1.5").replace("1.05e11", "inf")
+    text = text.replace("\n100 1e5 1 1e5", "\n100 1e5 1 1e5-7")
+    params = read_tillotson_params(write(tmp_path, text))
+    assert params.rho_0 == 7800.0
+    assert params.B == float("inf")
+    assert params.rho_max == 1e5  # SWIFT stops after the 18th number: "-7" is never read
+
+
 def test_params_writer_refuses_to_overwrite_without_force(tmp_path):
     path = write_tillotson_params(PARAMS["Til_ice"], tmp_path / "ice.txt")
     with pytest.raises(OutputExistsError):
@@ -422,18 +432,15 @@ def test_params_writer_refuses_to_overwrite_without_force(tmp_path):
 @pytest.mark.parametrize(
     ("text", "line", "words"),
     [
-        ("# one\n# two\n# three\n", 3, "5 header lines and then 18 numbers"),
+        ("# one\n# two\n# three\n", 3, "the file ends inside the header before rho_0"),
         ("", None, "empty file"),
-        (IRON_FILE.replace("9.5e6 2.4e6", "9.5e6 2,4e6"), 7, "number for u_iv (J/kg), found '2,4e6'"),
-        (IRON_FILE.replace("\n0 0 0.01", "\n0 nan 0.01"), 8, "expected a number for eta_zero"),
-        (IRON_FILE.replace("1.05e11", "1e999"), 6, "B (Pa) must be finite"),
-        (IRON_FILE.replace("100 1e5 1 1e5\n", "100 1e5 1\n"), 9, "found 17: rho_max (kg/m^3) is missing"),
-        (IRON_FILE.replace("8.67e6", "2.0e6"), 7, "u_cv must be greater than u_iv"),
-        (IRON_FILE.replace("\n100 1e5", "\n100 50"), 9, "rho_cold_max must be greater than rho_cold_min"),
-        (IRON_FILE.replace("\n7800 ", "\n-7800 "), 6, "rho_0 must be > 0"),
+        (IRON_FILE.replace("9.5e6 2.4e6", "9.5e6 2,4e6"), 7, "%f cannot read ',4e6' as u_cv (J/kg)"),
+        (IRON_FILE.replace("\n0 0 0.01", "\n0 x 0.01"), 8, "cannot read 'x' as eta_zero"),
+        (IRON_FILE.replace("100 1e5 1 1e5\n", "100 1e5 1\n"), 9, "found 17"),
     ],
 )
 def test_params_file_errors_name_the_file_line_and_value(tmp_path, text, line, words):
+    # where SWIFT's fscanf stops; what the values mean is eostool validate's (test_validate_tillotson)
     path = write(tmp_path, text)
     with pytest.raises(FormatError) as caught:
         read_tillotson_params(path)

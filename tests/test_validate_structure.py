@@ -49,7 +49,8 @@ def test_clean_sesame_table_is_ok_and_loads_as_a_custom_table(tmp_path):
     assert report.material_id is None
     assert "as a custom table" in report.summary()
     assert set(report.checks) == set(CHECKS)
-    assert all(status == "run" for status in report.checks.values())
+    # every check of SESAME-style tables ran (the Tillotson parameter-file checks do not apply)
+    assert all(status == "run" for c, status in report.checks.items() if "swift" in CHECKS[c].kinds)
     assert exit_status([report]) == 0
 
 

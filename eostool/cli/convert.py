@@ -118,6 +118,14 @@ def _check_file_options(p: dict[str, Any], fmt: str) -> None:
         )
 
 
+def _write_params_file(p: dict[str, Any]) -> None:
+    from eostool.convert.tillotson import write_params_file
+
+    if len(p["inputs"]) != 1 or p["output"] is None:
+        raise click.UsageError("--to tillotson-params writes one Tillotson material: give it and -o FILE")
+    click.echo(str(write_params_file(p["inputs"][0], p["output"], force=p["force"])))
+
+
 def _tabulate(name: str, fmt: str, p: dict[str, Any]) -> None:
     request = _tabulation(name, fmt, p)
     output = p["output"] or request.default_output(fmt, p["out_dir"])
@@ -174,10 +182,11 @@ def _render(results: list[conv.Outcome], *, dry_run: bool, quiet: bool) -> bool:
 @click.option(
     "--to",
     "to",
-    type=click.Choice((*conv.WRITABLE_FORMATS, conv.TEXT)),
+    type=click.Choice((*conv.WRITABLE_FORMATS, conv.TEXT, "tillotson-params")),
     default=None,
     help="Output format: swift (SWIFT SESAME-style (rho, T) text), hm80 (HM80 text), text (either, "
-    "by the table's kind), hdf5, lanl (LANL SESAME ASCII). Default: from the -o suffix (.h5/.hdf5 "
+    "by the table's kind), hdf5, lanl (LANL SESAME ASCII), tillotson-params (a Tillotson material as "
+    "a Til_custom parameter file). Default: from the -o suffix (.h5/.hdf5 "
     "hdf5, .ses lanl, .txt text; a trailing .gz gzips the output).",
 )
 @click.option(
@@ -265,7 +274,11 @@ def convert(ctx: click.Context, **params: Any) -> None:
     $ eostool convert matr_009999.ses --to swift --material-id 9999 -o he.txt
     $ eostool convert SESAME_iron_2140.txt --to hm80 --u-grid 1e4:1e9:100 --hm80-material HM80_rock
     $ eostool convert Til_iron --to swift --rho-grid 780:31200:40 --T-grid 100:1e5:32 -o iron.txt
+    $ eostool convert Til_granite --to tillotson-params -o my_til.txt
     """
+    if params["to"] == "tillotson-params":
+        _write_params_file(params)
+        return
     fmt = _check_usage(params)
     tabulating = any(params[g] for g in ("rho_grid", "T_grid", "u_grid"))
     try:

@@ -425,7 +425,8 @@ class Tabulation:
     def default_output(self, fmt: str, out_dir: str | Path | None = None) -> Path:
         """``<material>_custom.txt`` or ``<material>_hm80.txt`` (or the format's suffix) in ``out_dir``."""
         kind = "custom" if self.rho_T is not None else "hm80"
-        return Path(out_dir or ".") / f"{self.name}_{kind}{OUTPUT_SUFFIXES[fmt]}"
+        stem = Path(self.name).stem  # a Tillotson parameter file tabulates as its file's stem
+        return Path(out_dir or ".") / f"{stem}_{kind}{OUTPUT_SUFFIXES[fmt]}"
 
 
 def tabulate_named(request: Tabulation, eos: EoS, output: str | Path, options: ConvertOptions) -> Outcome:

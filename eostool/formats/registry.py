@@ -19,7 +19,7 @@ from typing import Any
 from eostool.errors import FormatError
 from eostool.files import atomic_path, read_head
 
-KNOWN_FORMATS = ("swift", "hm80", "hdf5", "lanl", "stewart")
+KNOWN_FORMATS = ("swift", "hm80", "hdf5", "lanl", "stewart", "tillotson_params")
 
 
 @dataclass(frozen=True)

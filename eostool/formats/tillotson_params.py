@@ -9,19 +9,24 @@ in SI units, conventionally four lines of them::
     eta_min  eta_zero  P_min (Pa)  C_V (J/K/kg)
     rho_cold_min (kg/m^3)  rho_cold_max (kg/m^3)  rho_min (kg/m^3)  rho_max (kg/m^3)
 
-SWIFT reads the numbers with ``fscanf``, so line breaks between them do not matter and anything
-after the 18th is ignored; eostool reads them the same way but is stricter about each token (a
-whole decimal number, finite) and about values that make the EoS unusable, and names the line.
+SWIFT reads the numbers with ``fscanf("%f ...")`` in four calls (5, 5, 4 and 4 numbers, each count
+checked), so line breaks between them do not matter and anything after the 18th is ignored. Each
+``%f`` skips white space and takes the longest prefix that reads as a C float (decimal, hexadecimal,
+``inf``, ``nan``), so ``1.5-3`` is two numbers and ``2,4e6`` is 2 followed by a failure. eostool
+reads the file with exactly that grammar (:func:`scan_tillotson_params`); what the values mean is
+checked by ``eostool validate`` (:mod:`eostool.validate.tillotson`), not here.
 """
 
 from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 from eostool.errors import EosToolError, FormatError
 from eostool.files import atomic_path, read_bytes
+from eostool.formats.registry import FormatSpec
 from eostool.model import TillotsonParams
 
 HEADER_LINES = 5
@@ -50,8 +55,13 @@ FIELDS: tuple[tuple[str, str], ...] = (
 #: Numbers on each conventional line (5, 5, 4, 4).
 LINE_GROUPS = (5, 5, 4, 4)
 
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-_C_SPACE = re.compile(r"[ \t\n\v\f\r]+")  # what C's isspace() skips between numbers
+#: What C's strtod (and so fscanf's %f) takes at the start of the input: hexadecimal first, as C does.
+_C_FLOAT = re.compile(
+    r"[+-]?(?:0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?\d+)?"
+    r"|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
+    r"|[iI][nN][fF](?:[iI][nN][iI][tT][yY])?|[nN][aA][nN](?:\([0-9A-Za-z_]*\))?)"
+)
+_C_SPACE = re.compile(r"[ \t\n\v\f\r]*")  # what C's isspace() skips before a conversion
 
 
 def _describe(index: int) -> str:
@@ -59,58 +69,107 @@ def _describe(index: int) -> str:
     return name if unit == "-" else f"{name} ({unit})"
 
 
-def read_tillotson_params(path: str | Path) -> TillotsonParams:
-    """Read a SWIFT custom-Tillotson parameter file into :class:`TillotsonParams` (SI units).
+@dataclass(frozen=True)
+class Scan:
+    """What SWIFT's set_Til_custom reads from a parameter file.
 
-    Raises :class:`FormatError` naming the file and line for a missing header, a token that is not
-    a number, too few numbers, or values that make the EoS unusable (rho_0, u_0 or C_V <= 0,
-    u_cv <= u_iv, rho_cold_max <= rho_cold_min, rho_min <= 0 or rho_max <= rho_min).
+    ``values`` are the numbers fscanf took, in file order, and ``lines`` the 1-based line each
+    starts on; ``error`` is None when all 18 were read, else (message, line) of where SWIFT stops
+    with "Failed to read the Tillotson EoS file". ``ignored`` counts the non-blank lines after the
+    18th number (SWIFT never reads them); ``header_lines`` is how many header lines there were.
+    """
+
+    values: tuple[float, ...]
+    lines: tuple[int, ...]
+    error: tuple[str, int | None] | None
+    ignored: int
+    header_lines: int
+
+
+def _c_float(token: str) -> float:
+    text = token.lower()
+    if "x" in text:
+        return float.fromhex(token)
+    if text.lstrip("+-").startswith("nan"):
+        return math.nan
+    return float(token)  # Python reads inf, infinity and overflowing decimals as C does (inf)
+
+
+def scan_tillotson_params(text: str) -> Scan:
+    """Read ``text`` as SWIFT's set_Til_custom does: skip 5 lines (each up to a '\\n'), then four
+    fscanf calls of 5, 5, 4, 4 ``%f`` conversions. Never raises; see :class:`Scan`."""
+    pos, header = 0, 0
+    while header < HEADER_LINES:
+        nl = text.find("\n", pos)
+        if nl < 0:
+            pos = len(text)
+            break
+        pos, header = nl + 1, header + 1
+    values: list[float] = []
+    lines: list[int] = []
+    error = None
+    for size in LINE_GROUPS:
+        for _ in range(size):
+            pos = _C_SPACE.match(text, pos).end()  # type: ignore[union-attr]
+            line = text.count("\n", 0, pos) + 1
+            match = _C_FLOAT.match(text, pos)
+            if match is None:
+                expected = _describe(len(values))
+                if pos >= len(text):
+                    in_header = header < HEADER_LINES
+                    what = "the file ends inside the header" if in_header else "the file ends"
+                    msg = (
+                        f"{what} before {expected}: SWIFT needs {len(FIELDS)} numbers after "
+                        f"{HEADER_LINES} header lines, found {len(values)}"
+                    )
+                    error = (msg, lines[-1] if lines else (header or None))
+                else:
+                    found = text[pos:].split(None, 1)[0][:24]
+                    error = (f"fscanf's %f cannot read {found!r} as {expected}", line)
+                break
+            values.append(_c_float(match.group()))
+            lines.append(line)
+            pos = match.end()
+        if error is not None:
+            break
+    rest = text[pos:].split("\n")[1:] if error is None else []
+    ignored = sum(1 for extra in rest if extra.strip())
+    if error is None and text[pos:].split("\n")[0].strip():
+        ignored += 1
+    return Scan(tuple(values), tuple(lines), error, ignored, header)
+
+
+def read_tillotson_params(path: str | Path) -> TillotsonParams:
+    """Read a SWIFT custom-Tillotson parameter file into :class:`TillotsonParams` (SI units), as
+    SWIFT's set_Til_custom reads it (see :func:`scan_tillotson_params`).
+
+    Raises :class:`FormatError` naming the file and line where SWIFT would fail to read it. Values
+    are taken as SWIFT takes them; ``eostool validate`` says whether they make sense.
     """
     path = Path(path)
     text = read_bytes(path).decode("latin-1")
-    lines = text.split("\n")  # SWIFT's skip_line stops at '\n' only
-    if len(lines) <= HEADER_LINES:
-        complete = text.count("\n")
-        msg = (
-            f"expected {HEADER_LINES} header lines and then {len(FIELDS)} numbers, "
-            f"but the file ends after line {complete}"
-            if text
-            else "empty file"
-        )
-        raise FormatError(msg, path, complete or None)
-    values: list[float] = []
-    where: list[int] = []
-    last_line = HEADER_LINES + 1
-    for number, line in enumerate(lines[HEADER_LINES:], start=HEADER_LINES + 1):
-        for token in _C_SPACE.split(line):
-            if not token:
-                continue
-            if len(values) == len(FIELDS):
-                break
-            expected = _describe(len(values))
-            if not _NUMBER.fullmatch(token):
-                msg = f"expected a number for {expected}, found {token!r}"
-                raise FormatError(msg, path, number)
-            value = float(token)
-            if not math.isfinite(value):
-                msg = f"{expected} must be finite, found {token!r}"
-                raise FormatError(msg, path, number)
-            values.append(value)
-            where.append(number)
-        if _C_SPACE.sub("", line):
-            last_line = number
-        if len(values) == len(FIELDS):
-            break
-    if len(values) < len(FIELDS):
-        layout = " / ".join(" ".join(name for name, _ in _groups()[i]) for i in range(4))
-        msg = (
-            f"expected {len(FIELDS)} numbers after the {HEADER_LINES} header lines "
-            f"({layout}), found {len(values)}: {_describe(len(values))} is missing"
-        )
-        raise FormatError(msg, path, last_line)
-    params = TillotsonParams(*values, name=path.stem)
-    _check_usable(params, path, dict(zip((f for f, _ in FIELDS), where, strict=True)))
-    return params
+    if not text:
+        raise FormatError("empty file", path)
+    scan = scan_tillotson_params(text)
+    if scan.error is not None:
+        raise FormatError(scan.error[0], path, scan.error[1])
+    return TillotsonParams(*scan.values, name=path.stem)
+
+
+def looks_like_tillotson_params(head: bytes) -> bool:
+    """Whether a file's first bytes are a parameter file: five lines of text that are not numbers,
+    then 18 numbers and nothing else numeric (a SESAME-style, HM80, LANL or Stewart table has
+    other header lines, or far more numbers)."""
+    text = head.decode("latin-1", "replace")
+    scan = scan_tillotson_params(text)
+    if scan.error is not None:
+        return False
+    header = text.split("\n")[:HEADER_LINES]
+    if any(_C_FLOAT.fullmatch(line.strip()) for line in header if line.strip()):
+        return False  # a header of bare numbers is some other table
+    after = text.split("\n")[scan.lines[-1] :]
+    tail = " ".join(after).split()
+    return not tail or _C_FLOAT.fullmatch(tail[0]) is None
 
 
 def _groups() -> list[tuple[tuple[str, str], ...]]:
@@ -121,28 +180,17 @@ def _groups() -> list[tuple[tuple[str, str], ...]]:
     return groups
 
 
-def _check_usable(p: TillotsonParams, path: Path, line_of: dict[str, int]) -> None:
-    problems = (
-        ("rho_0", p.rho_0 > 0, "rho_0 must be > 0"),
-        ("u_0", p.u_0 > 0, "u_0 must be > 0"),
-        ("C_V", p.C_V > 0, "C_V must be > 0"),
-        ("u_cv", p.u_cv > p.u_iv, "u_cv must be greater than u_iv"),
-        ("rho_cold_max", p.rho_cold_max > p.rho_cold_min, "rho_cold_max must be greater than rho_cold_min"),
-        ("rho_min", p.rho_min > 0, "rho_min must be > 0"),
-        ("rho_max", p.rho_max > p.rho_min, "rho_max must be greater than rho_min"),
-    )
-    for field, ok, message in problems:
-        if not ok:
-            raise FormatError(message, path, line_of[field])
-
-
 def _format_number(value: float) -> str:
-    """The shortest %g text that reads back (as a double) to exactly ``value``."""
+    """The shortest text that reads back (as a double) to exactly ``value``: ``%g`` with the fewest
+    digits, or the plain decimal when that is shorter (``2680``, not ``2.68e+03``)."""
+    text = repr(value)
     for digits in range(1, 18):
-        text = f"{value:.{digits}g}"
-        if float(text) == value:
-            return text
-    return repr(value)
+        candidate = f"{value:.{digits}g}"
+        if float(candidate) == value:
+            text = candidate
+            break
+    plain = repr(value).removesuffix(".0")
+    return plain if len(plain) <= len(text) and "e" not in plain else text
 
 
 def default_header(params: TillotsonParams) -> list[str]:
@@ -178,3 +226,24 @@ def write_tillotson_params(
     with atomic_path(path, force=force) as tmp:
         tmp.write_text(text, encoding="latin-1")
     return path
+
+
+def _identify(path: Path, head: bytes) -> bool:
+    return looks_like_tillotson_params(head)
+
+
+def _write(params: TillotsonParams, path: Path, **options: object) -> None:
+    """The registry's writer: the registry has made ``path`` a fresh temporary name."""
+    header = options.get("header")
+    write_tillotson_params(params, path, force=True, header=header)  # type: ignore[arg-type]
+
+
+SPEC = FormatSpec(
+    name="tillotson_params",
+    description="SWIFT custom Tillotson parameter file (Til_custom_0..9, IDs 190-199)",
+    suffixes=(),
+    identify=_identify,
+    read=read_tillotson_params,
+    write=_write,
+    table_types=(TillotsonParams,),
+)

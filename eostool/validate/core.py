@@ -16,7 +16,7 @@ from eostool.errors import EosToolError, FormatError
 from eostool.formats.registry import table_files_in
 from eostool.materials import MaterialInfo
 from eostool.model import HM80Table, SesameTable
-from eostool.validate import structure
+from eostool.validate import structure, tillotson
 from eostool.validate.findings import (
     CHECKS,
     HM80,
@@ -222,6 +222,8 @@ class _Validation:
     def _recognise(self, data: bytes) -> Context | None:
         content = structure.sniff(data)
         self._head = data[:16]
+        if self._is_tillotson(data):
+            return self._tillotson(data)
         if content == "swift-like":
             return self._text(data)
         spec = self._detect(content)
@@ -322,6 +324,26 @@ class _Validation:
                 swift_fails=True,
             )
         )
+
+    # -- custom Tillotson parameter files (eostool.validate.tillotson) ----------------------------------
+    def _is_tillotson(self, data: bytes) -> bool:
+        if self.info is not None and self.info.kind != materials.TILLOTSON:
+            return False
+        return (self.info is not None and self.info.user_file) or tillotson.looks_like_params(data)
+
+    def _tillotson(self, data: bytes) -> None:
+        """Check a parameter file as SWIFT reads it; it holds no table, so no table check runs."""
+        info = self.info or materials.lookup("Til_custom_0")
+        self.report.format = tillotson.FORMAT
+        self.report.material, self.report.material_id = info.name, info.id
+        if not info.user_file:
+            msg = f"{info.name} is built into SWIFT and reads no file; a parameter file is Til_custom_0..9"
+            self.findings.append(Finding("format", "error", msg, swift_fails=True))
+        findings, _ = tillotson.check_params(data)
+        self.findings.extend(findings)
+        for check in ("format", tillotson.READ, tillotson.PHYSICS):
+            self.statuses[check] = "run"
+        self._skipped = "a Tillotson parameter file holds no table"
 
     # -- SWIFT text ---------------------------------------------------------------------------------
     def _text(self, data: bytes) -> Context | None:
@@ -483,6 +505,8 @@ class _Validation:
         for check, info in CHECKS.items():
             if kind in (SESAME, HM80) and kind not in info.kinds:
                 status = f"not applicable to {_KIND_TEXT[kind]} tables"
+            elif kind == tillotson.FORMAT and kind not in info.kinds:
+                status = "not applicable to a Tillotson parameter file"
             elif check not in self.chosen:
                 status = "not selected"
             else:

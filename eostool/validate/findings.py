@@ -27,6 +27,7 @@ _RANK = {"error": 0, "warning": 1, "info": 2}
 
 SESAME = "swift"
 HM80 = "hm80"
+TILLOTSON = "tillotson_params"  # a custom Tillotson parameter file (eostool.validate.tillotson)
 #: What each format name stands for, in messages.
 FORMAT_NAMES = {
     SESAME: "SESAME-style text",
@@ -34,6 +35,7 @@ FORMAT_NAMES = {
     "hdf5": "eostool HDF5",
     "lanl": "LANL SESAME",
     "stewart": "Stewart SESAME",
+    TILLOTSON: "Tillotson parameter file",
 }
 
 
@@ -114,6 +116,18 @@ def _catalogue() -> dict[str, CheckInfo]:
         ),
         ("cv-positive", "physics", both, "(du/dT)_rho > 0 (HM80: T rises with u at fixed rho)"),
         ("s-monotonic-T", "physics", (SESAME,), "s rises with T at each rho"),
+        (
+            "tillotson-read",
+            "structure",
+            (TILLOTSON,),
+            "a Til_custom parameter file as SWIFT reads it: 5 header lines, then 18 numbers fscanf takes",
+        ),
+        (
+            "tillotson-physics",
+            "physics",
+            (TILLOTSON,),
+            "rho_0, A, B, u_0, C_V > 0, u_iv < u_cv, 0 <= eta_zero <= eta_min <= 1, P_min >= 0",
+        ),
     ]
     return {r[0]: CheckInfo(*r) for r in rows}
 
@@ -276,7 +290,7 @@ class FileReport:
     @property
     def swift_loads(self) -> bool:
         """Whether SWIFT v2026.04 would load the table the file holds (see docs/validation.md)."""
-        return self.format in (SESAME, HM80) and not self.swift_blockers
+        return self.format in (SESAME, HM80, TILLOTSON) and not self.swift_blockers
 
     @property
     def worst(self) -> Finding | None:
@@ -296,7 +310,7 @@ class FileReport:
         swift = f"SWIFT {SWIFT_VERSION}"
         if self.format is None:
             return f"{swift} cannot read it"
-        if self.format not in (SESAME, HM80):
+        if self.format not in (SESAME, HM80, TILLOTSON):
             target = HM80 if isinstance(self.table, HM80Table) else SESAME
             what = FORMAT_NAMES.get(self.format, self.format)
             return (
