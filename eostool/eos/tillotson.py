@@ -235,8 +235,9 @@ class _F32:
     """The parameters the cold curve depends on, as float32 scalars, as SWIFT holds them."""
 
     def __init__(self, p: TillotsonParams):
-        for name in _COLD_FIELDS:
-            setattr(self, name, np.float32(getattr(p, name)))
+        with np.errstate(over="ignore"):  # beyond float32: inf, as SWIFT's fscanf("%f") reads it
+            for name in _COLD_FIELDS:
+                setattr(self, name, np.float32(getattr(p, name)))
 
 
 def _pressure_f32(x: Any, u: Any, q: Any) -> Any:
@@ -417,7 +418,8 @@ def _cold_lookup(rho: FloatArray, p: TillotsonParams) -> tuple[FloatArray, Float
 
 # --- T, u(rho, T), P(rho, T), rho(P, T) ----------------------------------------------------------
 def _temperature(rho: FloatArray, u: FloatArray, p: TillotsonParams) -> FloatArray:
-    T = (u - _cold_lookup(rho, p)[0]) / p.C_V
+    with np.errstate(divide="ignore", invalid="ignore"):  # C_V = 0 (a custom file): inf, as in SWIFT
+        T = (u - _cold_lookup(rho, p)[0]) / p.C_V
     return np.where(T < 0.0, 0.0, T)
 
 

@@ -37,7 +37,7 @@ from urllib.parse import quote, urlsplit
 from urllib.request import url2pathname
 
 from eostool import materials
-from eostool.errors import EosToolError, FetchError
+from eostool.errors import EosToolError, FetchError, MaterialError
 from eostool.fetch.datadir import data_dir, find_file
 from eostool.fetch.manifest import (
     MISSING,
@@ -578,22 +578,50 @@ def _check_structure(entry: ManifestEntry, tmp: Path, where: str) -> None:
 # SWIFT parameter-file lines
 
 
+def _params_item(item: str | int) -> tuple[materials.MaterialInfo, Path | None]:
+    """(material, file) for one ``--swift-params`` item: NAME, ID, NAME=FILE or a table file name."""
+    text = str(item).strip()
+    if "=" in text:
+        name, file = (part.strip() for part in text.split("=", 1))
+        info = materials.lookup(name)
+        if not info.needs_file or not file:
+            what = "reads no file" if not info.needs_file else "needs a file after '='"
+            msg = f"{text!r}: {info.name} {what}; NAME=FILE names the file of a tabulated or custom material"
+            raise MaterialError(msg)
+        return info, Path(file)
+    published = materials.by_table_file(text)
+    if published is not None:
+        return published, Path(text) if Path(text).is_file() else None
+    return materials.lookup(text), None
+
+
 def swift_params_lines(names: Iterable[str | int], directory: str | Path | None = None) -> list[str]:
     """The ``EoS:`` parameter lines SWIFT needs to use these materials (names or IDs).
 
     Table files are given by absolute path in the data directory; a table that is not there yet
-    is still named, with a warning. Parameter names follow SWIFT's
-    ``src/equation_of_state/planetary/equation_of_state.h`` (``planetary_use_<name>``,
-    ``planetary_<name>_table_file``, ``planetary_Til_custom_<i>_param_file``). Every name is
-    looked up before anything is said, so an unknown one raises :class:`MaterialError` alone.
+    is still named, with a warning. ``NAME=FILE`` (``Til_custom_0=my_til.txt``, ``custom_3=t.txt``,
+    ``ANEOS_iron=mine.txt``) names the file for a material, and a published table's file name
+    (``SESAME_iron_2140.txt``) stands for its material, with that file when it exists here.
+    Parameter names follow SWIFT's ``src/equation_of_state/planetary/equation_of_state.h``
+    (``eos_init``: ``planetary_use_<name>``, ``planetary_<name>_table_file``,
+    ``planetary_Til_custom_<i>_param_file``). Every name is looked up before anything is said, so
+    an unknown one raises :class:`MaterialError` alone.
     """
     base = data_dir(directory)
-    chosen = list({info.id: info for info in map(materials.lookup, names)}.values())
+    chosen: dict[int, tuple[materials.MaterialInfo, Path | None]] = {}
+    for item in names:
+        info, given = _params_item(item)
+        chosen[info.id] = (info, given)
     lines: list[str] = []
-    for info in chosen:
+    for info, given in chosen.values():
         lines.append(f"planetary_use_{info.name}: 1")
-        if info.user_file:
-            key = "param_file" if info.kind == materials.TILLOTSON else "table_file"
+        key = "param_file" if info.kind == materials.TILLOTSON else "table_file"
+        if given is not None:
+            path = Path(os.path.abspath(given))
+            if not path.is_file():
+                logger.warning("%s does not exist (yet); SWIFT will look for it there", path)
+            lines.append(f"planetary_{info.name}_{key}: {path}")
+        elif info.user_file:
             lines.append(f"planetary_{info.name}_{key}: FILE  # the file you provide")
         elif info.table_file is not None:
             path = Path(os.path.abspath(base / info.table_file))
