@@ -66,7 +66,8 @@ def test_validate_says_swift_loads_a_good_parameter_file(granite_file):
     report = validate_file(granite_file)
     assert report.format == "tillotson_params"
     assert (report.material, report.material_id) == ("Til_custom_0", 190)
-    assert report.swift_loads and report.status == "ok"
+    assert report.swift_loads
+    assert report.status == "ok"
     assert report.checks["tillotson-read"] == report.checks["tillotson-physics"] == "run"
     result = run("validate", str(granite_file))
     assert result.exit_code == 0, result.output
