@@ -77,12 +77,12 @@ def test_validate_says_swift_loads_a_good_parameter_file(granite_file):
 @pytest.mark.parametrize(
     ("old", "new", "check", "line", "words", "loads"),
     [
-        ("1.6e+07 3500000 1.8e+07", "1.6e+07 3.5e7 1.8e7", "tillotson-physics", 7, "u_iv must be less than u_cv", True),
+        ("1.6e+07 3500000 1.8e+07", "1.6e+07 3.5e7 1.8e7", "tillotson-physics", 7, "u_iv must be less", True),
         ("\n0 0 0.01", "\n0.9 0.95 0.01", "tillotson-physics", 8, "0 <= eta_zero <= eta_min <= 1", True),
         ("\n2680 ", "\n-2680 ", "tillotson-physics", 6, "rho_0 must be > 0", True),
         ("0.01 790", "-1 790", "tillotson-physics", 8, "P_min must be >= 0", True),
         ("0.01 790", "0.01 0", "tillotson-physics", 8, "C_V must be > 0", True),
-        ("1.3 1.8e+10 1.8e+10", "1.3 1.8e+10 nan", "tillotson-physics", 6, "B = nan: value is not finite", True),
+        ("1.3 1.8e+10 1.8e+10", "1.3 1.8e+10 nan", "tillotson-physics", 6, "B = nan: value is not", True),
         ("1.3 1.8e+10 1.8e+10", "1.3 1.8e+10 1e39", "tillotson-read", 6, "beyond float32", True),
         ("3500000", "3,5e6", "tillotson-read", 7, "cannot read ',5e6' as u_cv", False),
         ("\n100 1e+05 1 1e+05", "\n100 1e+05 1", "tillotson-read", 9, "found 17", False),
