@@ -101,6 +101,8 @@ OPTION_NAMES = {
     "u_grid": "--u-grid",
     "hm80_material": "--hm80-material",
     "data_dir": "--data-dir",
+    "c_v": "--cv",
+    "gamma": "--gamma",
 }
 
 
@@ -117,3 +119,39 @@ def complete_material_or_file(ctx: click.Context, param: click.Parameter, incomp
 
     names = [n for n in material_names() if n.lower().startswith(incomplete.lower())]
     return [CompletionItem(n) for n in names] + [CompletionItem(incomplete, type="file")]
+
+
+curve_format_option = click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "csv", "json"]),
+    default=None,
+    help="Output format (default: from the -o suffix, .csv or .json, else table).",
+)
+
+points_option = click.option(
+    "-n",
+    "num_points",
+    type=click.IntRange(min=1),
+    default=100,
+    show_default=True,
+    help="Number of states (rows), geometrically spaced in density.",
+)
+
+#: The shock commands' options (hugoniot, isentrope, plot hugoniot), for messages.
+OPTION_NAMES.update(
+    {
+        "rho0": "--rho0",
+        "T0": "--T0",
+        "u0": "--u0",
+        "rho_max": "--rho-max",
+        "P_max": "--P-max",
+        "rho_min": "--rho-min",
+        "P_min": "--P-min",
+        "rho": "--rho",
+        "T": "--T",
+        "u": "--u",
+        "n": "-n",
+        "method": "--method",
+    }
+)

@@ -31,10 +31,10 @@ class Flag(enum.IntFlag):
     Y_ABOVE = 8  #: u (or T, or s) above the table's range at that density: extrapolated
     LOWEST_T_FALLBACK = 16  #: the lowest-T values were used (u below the row minimum, or P falls with T)
     FLOOR = 32  #: a floor or cut-off fixed the value (Tillotson P_min or c floor, HM80 P = 0 for u <= 0)
-    # rho(P, u) searches (density_from_pressure_internal_energy): SWIFT returns rho_sph silently
-    INPUT_EDGE = 64  #: no search: P <= P_min (Tillotson; P <= 0 for tables) or u = 0 (u <= 0 for tables)
-    NO_ROOT = 128  #: the search found no root in its range
-    BEYOND_TABLE = 256  #: SWIFT's search would read a density row outside the table; eostool stops there
+    NO_ROOT = 64  #: no state in the model's range meets the condition asked (a Hugoniot or isentrope
+    #: point; a rho(P, u) search that returns rho_sph, as SWIFT does silently)
+    INPUT_EDGE = 128  #: rho(P, u): no search, P <= P_min (Tillotson; P <= 0 tables) or u = 0 (u <= 0 tables)
+    BEYOND_TABLE = 256  #: rho(P, u): SWIFT's search would read a density row outside the table; eostool stops
 
     @classmethod
     def describe(cls, value: int, y: str = "u") -> str:
