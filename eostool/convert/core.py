@@ -29,7 +29,7 @@ from eostool.eos.base import EoS
 from eostool.errors import EosToolError, OutputExistsError, UnsupportedError
 from eostool.formats.lanl import LanlFile
 from eostool.formats.registry import detect, read_table, write_table
-from eostool.model import HM80Table, SesameTable
+from eostool.model import HM80Table, SesameTable, TillotsonParams
 
 log = logging.getLogger("eostool.convert")
 
@@ -271,6 +271,12 @@ def coerce(obj: Any, to: str, options: ConvertOptions) -> tuple[Any, str, list[s
     kind = type(obj)
     target = _TEXT_FORMAT.get(kind, to) if to == TEXT else to
     convert = _CONVERSIONS.get((kind, target))
+    if convert is None and kind is TillotsonParams:  # a model, not a table: it tabulates
+        msg = (
+            "a Tillotson parameter file holds a model, not a table: tabulate it with rho_grid= and T_grid= "
+            "(SWIFT table) or u_grid= (HM80), or write it again with to=tillotson-params"
+        )
+        raise UnsupportedError(msg, argument=("rho_grid", "T_grid", "u_grid", "to"))
     if convert is None:
         why = _WHY_NOT.get((kind, target), "eostool has no such conversion")
         fits = " or ".join(f"to={fit}" for fit in targets_of(kind)) or "nothing"
