@@ -132,3 +132,43 @@ def test_issue_states_agree_with_swift_numbers():
     assert granite.pressure(2400.0, 1e6) == pytest.approx(2.41030989e9, rel=RTOL)
     assert granite.sound_speed(2400.0, 1e6) == pytest.approx(2969.70679, rel=RTOL)
     assert eostool.material("Til_iron").sound_speed(1.0, 1e6) == pytest.approx(4050.95752, rel=RTOL)
+
+
+# The same states through SWIFT v2026.04's own tillotson.h, compiled with stub headers
+# (gcc -O2 -ffp-contract=off; float32 inputs and results): (name, rho, u, P, c, T)
+SWIFT_C = [
+    ("Til_iron", 3745.39, 5.97282e06, 0.00999999978, 4050.95752, 13302.4941),
+    ("Til_iron", 6000.0, 1e06, 0.00999999978, 4050.95752, 2227.17139),
+    ("Til_iron", 6500.0, 4e06, 2.07993631e10, 4636.63184, 8908.68555),
+    ("Til_iron", 4000.0, 5e07, 1.00150706e11, 6190.20459, 111358.578),
+    ("Til_iron", 1.0, 1e06, 0.00999999978, 4050.95752, 2227.17139),
+    ("Til_granite", 2400.0, 1e06, 2.41030989e09, 2969.70679, 1265.82275),
+    ("Til_granite", 2300.0, 1e07, 2.51041014e10, 5892.42871, 12658.2275),
+    ("Til_granite", 1500.0, 3e07, 2.28724285e10, 5175.21094, 37974.6836),
+    ("Til_granite", 1000.0, 1e06, 0.00999999978, 2591.60522, 1265.82275),
+    ("Til_granite", 10.0, 100000.0, 0.00999999978, 2591.60522, 126.582275),
+    ("Til_basalt", 2450.0, 1e06, 2.64754534e09, 3494.92969, 1265.82275),
+    ("Til_basalt", 2400.0, 1e07, 4.38758932e10, 8167.47363, 12658.2275),
+    ("Til_basalt", 1500.0, 3e07, 2.47847997e10, 6920.25391, 37974.6836),
+    ("Til_basalt", 100.0, 1e06, 0.00999999978, 3144.6604, 1265.82275),
+    ("Til_water", 898.2, 300000.0, 70755024, 1477.96106, 71.6674652),
+    ("Til_water", 848.3, 200000.0, 0.00999999978, 1477.96106, 47.7783089),
+    ("Til_water", 898.2, 1.5e06, 730101696, 1477.96106, 358.337311),
+    ("Til_water", 798.4, 1.5e06, 401503968, 1477.96106, 358.337311),
+    ("Til_water", 958.08, 1e06, 727616576, 1636.19922, 238.891541),
+    ("Til_water", 500.0, 5e06, 1.75000448e09, 2439.3396, 1194.45776),
+    ("Til_water", 948.1, 100000.0, 4491888, 1477.96106, 23.8891544),
+    ("Til_ice", 1163.7, 300000.0, 0, 2876.68701, 143.33493),
+    ("Til_ice", 1099.05, 500000.0, 0, 2876.68701, 238.891541),
+    ("Til_ice", 1163.7, 2e06, 280143008, 2876.68701, 955.566162),
+    ("Til_ice", 905.1, 2e06, 272536544, 2876.68701, 955.566162),
+    ("Til_ice", 700.0, 5e06, 1.05004467e09, 2876.68701, 2388.91553),
+]
+
+
+@pytest.mark.parametrize(("name", "rho", "u", "P", "c", "T"), SWIFT_C)
+def test_cut_off_states_agree_with_swifts_c_code(name, rho, u, P, c, T):
+    m = eostool.material(name)
+    assert m.pressure(rho, u) == pytest.approx(P, rel=2e-5)
+    assert m.sound_speed(rho, u) == pytest.approx(c, rel=2e-5)
+    assert m.temperature(rho, u) == pytest.approx(T, rel=2e-5)

@@ -80,11 +80,14 @@ from eostool.model import SesameTable
 IntArray = NDArray[np.intp]
 ComplexArray = NDArray[np.complexfloating[Any, Any]]
 
-#: SWIFT starts its search for the smallest positive values from FLT_MAX.
+#: SWIFT starts its search for the smallest positive values from FLT_MAX (v2026.04 sesame.h,
+#: prepare_table_SESAME: ``mat->u_tiny = FLT_MAX``, ...).
 FLT_MAX = float(np.finfo(np.float32).max)
-#: The tiny values are this fraction of the smallest positive table value.
+#: The tiny values are this fraction of the smallest positive table value (prepare_table_SESAME:
+#: ``mat->u_tiny *= 1e-3f``, likewise P, c, s).
 TINY_FRACTION = 1e-3
-#: A zero first rho or T becomes this fraction of the second one.
+#: A zero first rho or T becomes this fraction of the second one (load_table_SESAME:
+#: ``table_log_rho[0] = table_log_rho[1] * 1e-5``).
 FIRST_ZERO_FRACTION = 1e-5
 #: About how many buckets the bracket search of the rho and T grids uses.
 GRID_BUCKETS = 1 << 15

@@ -51,13 +51,14 @@ __all__ = [
     "tillotson_temperature",
 ]
 
-#: Number of cold-curve nodes and of Euler steps per node (SWIFT's ``N``).
+#: Number of cold-curve nodes and of Euler steps per node (SWIFT's ``N``, tillotson.h
+#: set_Til_u_cold and compute_u_cold: ``const int N = 10000``).
 N_COLD = 10000
-_COLD_NODE_MIN = 100.0  # SWIFT builds the nodes here, whatever rho_cold_min says
-_COLD_NODE_MAX = 1.0e5
-_U_COLD_START = 1e-9  # J/kg, the value each node's integration starts from
+_COLD_NODE_MIN = 100.0  # set_Til_u_cold: rho_min = 100.f, whatever rho_cold_min says
+_COLD_NODE_MAX = 1.0e5  # set_Til_u_cold: rho_max = 100000.f
+_U_COLD_START = 1e-9  # J/kg, compute_u_cold: u_cold = 1e-9, where each node's integration starts
 _BLOCK = 1 << 15  # points per block in the hot path: keeps temporaries in cache
-_MAX_BISECTIONS = 200
+_MAX_BISECTIONS = 200  # Til_density_from_pressure_and_temperature: max_counter = 200
 
 
 #: SWIFT's built-in materials, by registry name, transcribed from v2026.04 ``tillotson.h``, one
