@@ -1,5 +1,5 @@
-"""What ``validate`` says SWIFT would load, eostool's readers read, and the other way round: over the
-real tables, the bundled ones and a custom Tillotson parameter file."""
+"""What ``validate`` says SWIFT would load, eostool reads (query, convert, plot), and the other way
+round: over the real tables, the bundled ones and a custom Tillotson parameter file."""
 
 from __future__ import annotations
 
@@ -59,6 +59,10 @@ def test_bundled_tables_validate_read_and_convert_alike(path, tmp_path):
     assert result.exit_code == 0, result.output
     assert validate_file(out).swift_loads is (out.suffix == ".txt")
     assert evaluates(out)
+    figure = tmp_path / "map.png"
+    result = CliRunner().invoke(cli, ["plot", "map", str(path), "-o", str(figure)])
+    assert result.exit_code == 0, result.output
+    assert figure.read_bytes()[:4] == b"\x89PNG"
 
 
 @pytest.mark.parametrize("path", real(), ids=lambda p: p.name)
@@ -75,6 +79,8 @@ def test_a_parameter_file_validates_and_reads_alike(tmp_path):
         == 0
     )
     agree(path)
+    figure = tmp_path / "map.png"
+    assert CliRunner().invoke(cli, ["plot", "map", str(path), "-o", str(figure)]).exit_code == 0
     path.write_text(path.read_text().replace("3500000", "3;5e6"))  # fscanf stops there
     agree(path)
     assert not validate_file(path).swift_loads
