@@ -86,7 +86,7 @@ def detect(path: str | Path) -> FormatSpec:
             return matches[0]
     msg = (
         "not a table eostool recognises: expected SWIFT SESAME-style or HM80 text, eostool HDF5, "
-        "LANL SESAME ASCII or Stewart SESAME (docs/formats.md)"
+        "LANL SESAME ASCII, Stewart SESAME or a SWIFT Tillotson parameter file (docs/formats.md)"
     )
     raise FormatError(msg, path)
 
