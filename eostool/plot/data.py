@@ -8,28 +8,20 @@ c m/s, s J/K/kg). Planes are ``"rho-T"`` and ``"rho-u"``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from pathlib import Path
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from eostool import materials
 from eostool.eos.base import EoS
-from eostool.errors import EosToolError, MaterialError, UnsupportedError
+from eostool.errors import UnsupportedError
 from eostool.model import FloatArray, HM80Table, SesameTable
-from eostool.resolve import (
-    DEFAULT_PRECISION,
-    Source,
-    build_eos,
-    evaluable_table,
-    load_table,
-    looks_like_path,
-    table_path,
-)
-from eostool.resolve import resolve as resolve_input
+from eostool.plot import regions
+from eostool.plot.sources import PlotError, PlotSource, resolve, table_file
+
+__all__ = ["PlotError", "PlotSource", "resolve", "table_file"]  # re-exported: the figures use them
 
 Range = tuple[float, float] | None
 Window = tuple[float, float, float, float]  # rho_min, rho_max, y_min, y_max
@@ -39,6 +31,8 @@ RHO_U = "rho-u"
 PLANES = (RHO_T, RHO_U)
 VARIABLES = ("P", "u", "c", "s", "T")
 DEFAULT_RESOLUTION = 160
+MAX_DECADES = 60  #: the widest range a log axis is asked to show
+MAX_LEVELS = 50  #: more contour lines than this are unreadable: refused
 
 #: Windows for models without a table: wide enough for planetary conditions.
 ANALYTIC_RHO = (1e1, 3e4)
@@ -51,98 +45,6 @@ RHO_T_METHODS = {
     "u": "internal_energy_from_temperature",
     "s": "entropy_from_temperature",
 }
-
-
-class PlotError(EosToolError):
-    """A figure that cannot be drawn as asked: a range outside the table, a variable it lacks, ..."""
-
-
-# --- sources -----------------------------------------------------------------------------------
-@dataclass(eq=False)
-class PlotSource:
-    """What a figure draws: a label, the table (if any) and the EoS that evaluates it (built lazily)."""
-
-    label: str
-    table: SesameTable | HM80Table | None = None
-    material: str | None = None
-    _eos: EoS | None = None
-    _build: Callable[[], EoS] | None = field(default=None, repr=False)
-
-    @property
-    def eos(self) -> EoS:
-        """The evaluation core for this source (built on first use)."""
-        if self._eos is None:
-            self._eos = self._build() if self._build is not None else _eos_of_table(self)
-        return self._eos
-
-
-def _eos_of_table(src: PlotSource) -> EoS:
-    """The evaluation core of an in-memory table (SWIFT's float32, as material() uses)."""
-    if src.table is None:
-        msg = f"{src.label}: nothing to evaluate"
-        raise PlotError(msg)
-    info = materials.lookup(src.material) if src.material else None
-    if isinstance(src.table, HM80Table) and (info is None or info.kind != materials.HM80):
-        msg = (
-            f"{src.label}: cannot tell which HM80 material this is (its sound speed depends "
-            "on it); give it as material=HM80_ice, HM80_rock or HM80_HHe"
-        )
-        raise MaterialError(msg, argument="material")
-    info = info or materials.lookup("custom_0")
-    return build_eos(Source(src.label, info, None, _table=src.table), precision=DEFAULT_PRECISION)
-
-
-def resolve(
-    source: Any,
-    *,
-    table: str | Path | None = None,
-    material: str | None = None,
-    data_dir: str | Path | None = None,
-) -> PlotSource:
-    """A :class:`PlotSource` from an EoS, a table, a file path or a material name (or ID).
-
-    ``table`` is the table (or Tillotson parameter) file for a material name; ``material`` names the
-    material an existing file holds when its name and header do not say (HM80 sound speeds need it).
-    Names and files are resolved by :func:`eostool.resolve.resolve`, as every command resolves them.
-    """
-    if isinstance(source, PlotSource):
-        return source
-    if isinstance(source, SesameTable | HM80Table):
-        return PlotSource(source.material or type(source).__name__, source, source.material)
-    if isinstance(source, EoS):
-        return PlotSource(source.name, _table_of_eos(source), source.name, _eos=source)
-    try:
-        found = resolve_input(source, table, material=material, data_dir=data_dir)
-    except MaterialError:
-        if not (table is None and looks_like_path(source) and Path(source).is_file()):
-            raise
-        loaded = evaluable_table(load_table(source), Path(source))  # drawn; evaluating it says why not
-        return PlotSource(Path(source).name, loaded, None)
-    if found.path is None:
-        eos = build_eos(found)
-        return PlotSource(eos.name, None, eos.name, _eos=eos)
-    loaded = found.table() if found.info.kind != materials.TILLOTSON else None
-    label = found.label if table is None else found.info.name
-    return PlotSource(label, loaded, found.info.name, _build=lambda: build_eos(found))
-
-
-def _table_of_eos(eos: EoS) -> SesameTable | HM80Table | None:
-    for name in ("table", "_table"):
-        found = getattr(eos, name, None)
-        if isinstance(found, SesameTable | HM80Table):
-            return found
-    return None
-
-
-def table_file(source: Any, table: str | Path | None = None, data_dir: str | Path | None = None) -> Path:
-    """The file behind a table source: ``table`` if given, the path itself, or the table of a
-    material name in the data directory (else TableNotFoundError, saying how to get it)."""
-    if table is not None:
-        return Path(table)
-    if not isinstance(source, str | int | Path):
-        msg = "findings needs a table file to validate, or a report"
-        raise PlotError(msg)
-    return table_path(source, data_dir)
 
 
 # --- checks ------------------------------------------------------------------------------------
@@ -160,6 +62,10 @@ def check_range(name: str, value: Range) -> Range:
     lo, hi = float(value[0]), float(value[1])
     if not (np.isfinite(lo) and np.isfinite(hi)) or lo <= 0 or hi <= lo:
         msg = f"{name} range {lo:g}:{hi:g} must be two positive numbers, min < max (log axes)"
+        raise PlotError(msg)
+    decades = np.log10(hi) - np.log10(lo)
+    if decades > MAX_DECADES:
+        msg = f"{name} range {lo:g}:{hi:g} spans {decades:.0f} decades; a figure shows at most {MAX_DECADES}"
         raise PlotError(msg)
     return lo, hi
 
@@ -279,6 +185,11 @@ def node_window(x: FloatArray, y: FloatArray, rho_range: Range, y_range: Range) 
 def evaluate(eos: EoS, var: str, plane: str, rho: ArrayLike, y: ArrayLike) -> FloatArray:
     """``var`` from the evaluation core at (rho, T) or (rho, u) points (broadcast together)."""
     methods = RHO_T_METHODS if plane == RHO_T else RHO_U_METHODS
+    if plane == RHO_T and var == "c" and "u" in getattr(eos, "quantities_rho_T", ()):
+        # c over (rho, T): SWIFT's c(rho, u) at u(rho, T), as a particle at that state would get it
+        with np.errstate(all="ignore"):
+            u = np.asarray(eos.internal_energy_from_temperature(rho, y), dtype=np.float64)
+            return np.asarray(eos.sound_speed(np.broadcast_to(rho, u.shape), u), dtype=np.float64)
     if var not in methods:
         pair = "(rho, T)" if plane == RHO_T else "(rho, u)"
         msg = f"{eos.name}: {var} is not evaluated from {pair}; choose one of {', '.join(methods)}"
@@ -347,12 +258,18 @@ def contour_levels(
     """Contour values: given ones as they are, or ``levels`` of them inside (vmin, vmax), at powers of
     ten when the range holds enough decades (else evenly spaced, in log when ``log``)."""
     if not isinstance(levels, int | np.integer):
-        chosen = np.sort(np.asarray(levels, dtype=np.float64))
+        chosen = np.unique(np.asarray(levels, dtype=np.float64))
+        if chosen.size > MAX_LEVELS or not np.all(np.isfinite(chosen)):
+            msg = f"contour levels must be finite and at most {MAX_LEVELS}"
+            raise PlotError(msg)
         if log and np.any(chosen <= 0):
             raise PlotError("contour levels on a log colour scale must be positive")
         return chosen
     if levels < 1:
         raise PlotError("the number of contour levels must be at least 1")
+    if levels > MAX_LEVELS:
+        msg = f"{levels} contour levels are more than {MAX_LEVELS}; give fewer"
+        raise PlotError(msg)
     if not log:
         return np.linspace(vmin, vmax, int(levels) + 2)[1:-1]
     decades = 10.0 ** np.arange(np.ceil(np.log10(vmin)), np.floor(np.log10(vmax)) + 1)
@@ -388,6 +305,17 @@ def curve_kind(src: PlotSource, T: Sequence[float] | None, u: Sequence[float] | 
     if u is not None:
         return "u"
     return "T" if isinstance(src.table, SesameTable) else "u"
+
+
+def default_curve_values(src: PlotSource, kind: str, nodes: FloatArray) -> list[float]:
+    """Round temperatures (or energies) spanning the table's default window (see
+    :func:`eostool.plot.regions.round_values`), each moved onto a node within 1 % (and labelled
+    with the node's value)."""
+    values = table_values(src.table, RHO_T if kind == "T" else RHO_U, "P")
+    x_nodes = table_nodes(src.table, RHO_T if kind == "T" else RHO_U)[0]  # type: ignore[index]
+    cols = regions.default_node_window(x_nodes, nodes, values)[1] if values is not None else nodes > 0
+    span = nodes[cols & (nodes > 0)]
+    return regions.snap_to_nodes(regions.round_values(float(span.min()), float(span.max())), nodes)
 
 
 def pick_nodes(values: FloatArray, count: int = 5) -> list[float]:
@@ -431,7 +359,11 @@ def curves(
         if not keep.any():
             msg = f"{src.label}: no table nodes in the rho range {rho_range}"
             raise PlotError(msg)
-        chosen = pick_nodes(y_nodes) if chosen is None else chosen
+        shown = tabulated if tabulated is not None else table_values(src.table, plane, "P")
+        if rho_range is None and shown is not None:
+            keep &= regions.default_node_window(rho_nodes, y_nodes, shown)[0]
+        if chosen is None:
+            chosen = default_curve_values(src, kind, y_nodes)
         rho = rho_nodes[keep]
     else:
         if chosen is None:
