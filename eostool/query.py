@@ -13,9 +13,10 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from eostool.eos.base import EoS, Flag
 from eostool.errors import EosToolError, FormatError, InputError
@@ -72,6 +73,16 @@ class QueryResult:
         return [Flag.describe(f, self.second) for f in self.flags.tolist()]
 
 
+def shortest_text(values: NDArray[Any]) -> list[str]:
+    """Each value in its shortest round-trip form in its own precision (float32 or float64)."""
+    try:
+        import pyarrow as pa
+
+        return pa.array(values).cast(pa.string()).to_pylist()
+    except ImportError:
+        return [str(x) for x in values]  # numpy's str of a float32 or float64 is its shortest form
+
+
 def evaluate_points(
     eos: EoS,
     rho: NDArray[np.float64],
@@ -98,8 +109,10 @@ def evaluate_points(
         )
         raise EosToolError(msg)
     kwargs = {"u": values} if second == "u" else {"T": values}
-    outputs = {
-        k: np.asarray(v, dtype=np.float64) for k, v in eos.evaluate(rho, quantities=chosen, **kwargs).items()
+    dtype = np.float32 if getattr(eos, "precision", None) == "float32" else np.float64
+    outputs = {  # float32 results as float32: their text is then their shortest float32 form
+        k: np.asarray(v, dtype=np.float64).astype(dtype)
+        for k, v in eos.evaluate(rho, quantities=chosen, **kwargs).items()
     }
     flags = None
     if with_flags:
@@ -109,28 +122,10 @@ def evaluate_points(
     return QueryResult(eos.name, {"rho": rho, second: values}, outputs, flags)
 
 
-def parse_values(text: str, name: str) -> NDArray[np.float64]:
-    """A comma-separated list of numbers (``1000,2000`` or ``1e3``) as a float array.
-
-    Raises ValueError with a message that names the option and the offending item.
-    """
-    items = [item.strip() for item in text.split(",")]
-    if not text.strip() or any(not item for item in items):
-        msg = f"--{name} needs numbers separated by commas, got {text!r}"
-        raise ValueError(msg)
-    values = []
-    for item in items:
-        try:
-            values.append(float(item))
-        except ValueError:
-            msg = f"--{name}: {item!r} is not a number"
-            raise ValueError(msg) from None
-    return np.asarray(values, dtype=np.float64)
-
-
 def check_domain(name: str, values: NDArray[np.float64], where: str = "") -> None:
-    """Reject NaN/inf, negative values, and a non-positive density, with a message naming ``name``."""
-    prefix = where or f"--{name}"
+    """Reject NaN/inf, negative values, and a non-positive density, with a message naming ``name``
+    (after ``where``, e.g. ``column rho``, when given)."""
+    prefix = where or name
     bad = ~np.isfinite(values)
     if bad.any():
         msg = f"{prefix}: {name} must be finite, got {values[bad][0]}"
@@ -206,15 +201,17 @@ def _numeric_column(name: str, cells: list[str], path: Path) -> NDArray[np.float
     return values
 
 
-def _text_columns(result: QueryResult, number: Callable[[float], str]) -> list[tuple[str, list[str]]]:
+def _text_columns(
+    result: QueryResult, number: Callable[[NDArray[np.floating]], list[str]]
+) -> list[tuple[str, list[str]]]:
     """(name, cells) for every column: inputs in input order, outputs, then flags when asked for."""
     cols = []
     for name in result.input_names():
         if name in result.extra:
             cols.append((name, result.extra[name]))
         else:
-            cols.append((name, [number(x) for x in result.inputs[name].tolist()]))
-    cols += [(k, [number(x) for x in v.tolist()]) for k, v in result.outputs.items()]
+            cols.append((name, number(result.inputs[name])))
+    cols += [(k, number(v)) for k, v in result.outputs.items()]
     if result.flags is not None:
         cols.append(("flags", result.flag_names()))
     return cols
@@ -222,8 +219,8 @@ def _text_columns(result: QueryResult, number: Callable[[float], str]) -> list[t
 
 def render_csv(result: QueryResult) -> str:
     """CSV: the input columns, then the outputs (P, c, T, s or P, u, s), then ``flags``; SI units and
-    every digit of the float64 result."""
-    cols = _text_columns(result, repr)
+    every number in its shortest round-trip form in its precision (float32 results as float32)."""
+    cols = _text_columns(result, shortest_text)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([name for name, _ in cols])
@@ -234,17 +231,15 @@ def render_csv(result: QueryResult) -> str:
 def render_json(result: QueryResult) -> str:
     """JSON: the material, the units and one object per point (null for NaN, flags as a list)."""
 
-    def value(x: float) -> float | None:
-        return x if math.isfinite(x) else None
+    def values(array: NDArray[np.floating]) -> list[float | None]:
+        # a float32 value as the double nearest its shortest text: JSON then prints that text
+        shown = [float(t) for t in shortest_text(array)] if array.dtype == np.float32 else array.tolist()
+        return [x if math.isfinite(x) else None for x in shown]
 
     columns: dict[str, list[object]] = {}
     for name in result.input_names():
-        columns[name] = (
-            list(result.extra[name])
-            if name in result.extra
-            else [value(x) for x in result.inputs[name].tolist()]
-        )
-    columns.update({k: [value(x) for x in v.tolist()] for k, v in result.outputs.items()})
+        columns[name] = list(result.extra[name]) if name in result.extra else values(result.inputs[name])
+    columns.update({k: values(v) for k, v in result.outputs.items()})
     if result.flags is not None:
         columns["flags"] = [names.split("|") if names else [] for names in result.flag_names()]
     points = [dict(zip(columns, row, strict=True)) for row in zip(*columns.values(), strict=True)]
@@ -259,7 +254,7 @@ def render_json(result: QueryResult) -> str:
 def render_table(result: QueryResult) -> str:
     """An aligned text table with units in the header; 9 significant digits."""
     cols = []
-    for name, cells in _text_columns(result, lambda x: f"{x:.9g}"):
+    for name, cells in _text_columns(result, lambda a: [f"{x:.9g}" for x in a.tolist()]):
         if name in UNITS:
             name = f"{name} [{UNITS[name]}]"
         if name == "flags":
@@ -273,6 +268,38 @@ def render_table(result: QueryResult) -> str:
 
 
 RENDERERS = {"table": render_table, "csv": render_csv, "json": render_json}
+
+
+def evaluate_frame(
+    material: Any,
+    rho: ArrayLike,
+    u: ArrayLike | None = None,
+    *,
+    T: ArrayLike | None = None,
+    quantities: Sequence[str] | None = None,
+    flags: bool = False,
+) -> Any:
+    """A pandas DataFrame of the inputs (rho and u or T) and every output the material gives
+    (P, c, T, s from (rho, u); P, u, s from (rho, T)), plus its ``flags`` names when asked, all SI.
+
+    ``material`` is an EoS from :func:`eostool.material` or anything that names one.
+    """
+    from eostool.api import material as load_material
+    from eostool.errors import require
+
+    pd = require("pandas", "xarray", "results as DataFrames")
+
+    eos = material if isinstance(material, EoS) else load_material(material)
+    if (u is None) == (T is None):
+        raise ValueError("give exactly one of u and T")
+    name, y = ("u", u) if u is not None else ("T", T)
+    rho_a, y_a = (np.ravel(a) for a in np.broadcast_arrays(np.asarray(rho, float), np.asarray(y, float)))
+    result = evaluate_points(eos, rho_a, quantities=quantities, with_flags=flags, **{name: y_a})
+    frame = pd.DataFrame({**result.inputs, **result.outputs})
+    if flags:
+        frame["flags"] = [Flag.describe(f, name) for f in result.flags.tolist()]
+    frame.attrs["material"] = eos.name
+    return frame
 
 
 def density_points(
