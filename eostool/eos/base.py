@@ -67,6 +67,16 @@ def as_float_arrays(*values: ArrayLike) -> tuple[list[FloatArray], bool]:
         raise InputError(msg) from None
 
 
+def on_arrays(func: Callable[..., Any], values: tuple[ArrayLike, ...], *extra: Any) -> Any:
+    """``func(*arrays, *extra)`` on ``values`` as broadcast float64 arrays: arrays in, arrays out, and a
+    Python float (or int, for flags) when every value is a scalar."""
+    arrays, scalar = as_float_arrays(*values)
+    result = func(*arrays, *extra)
+    if scalar:
+        return result.item() if isinstance(result, np.ndarray | np.generic) else result
+    return result
+
+
 def vectorised(func: Callable[..., Any]) -> Callable[..., Any]:
     """Decorate a method ``f(self, a, b, ...)`` that works on broadcast float64 arrays.
 
@@ -78,11 +88,7 @@ def vectorised(func: Callable[..., Any]) -> Callable[..., Any]:
             from eostool.eos.lazy import map_blocks
 
             return map_blocks(func.__name__, self, *args, **kwargs)
-        arrays, scalar = as_float_arrays(*args)
-        result = func(self, *arrays, **kwargs)
-        if scalar:  # a Python float (or int, for flags) for scalar inputs
-            return result.item() if isinstance(result, np.ndarray | np.generic) else result
-        return result
+        return on_arrays(lambda *arrays: func(self, *arrays, **kwargs), args)
 
     wrapper.__name__ = func.__name__
     wrapper.__qualname__ = func.__qualname__

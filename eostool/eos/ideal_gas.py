@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from eostool.eos.base import EoS, FloatArray, as_float_arrays, vectorised
+from eostool.eos.base import EoS, FloatArray, on_arrays, vectorised
 from eostool.errors import MaterialError
 
 __all__ = [
@@ -39,64 +39,58 @@ __all__ = [
 DEFAULT_GAMMA = 5.0 / 3.0  # ideal_gas.h set_idg_def: hydro_gamma, 5/3 unless configured
 
 
-def _apply(formula: Any, x: ArrayLike, y: ArrayLike, gamma: float) -> Any:
-    (a, b), scalar = as_float_arrays(x, y)
-    result = np.asarray(formula(a, b, float(gamma)), dtype=np.float64)
-    return result.item() if scalar else result
-
-
 def ideal_gas_pressure(rho: ArrayLike, u: ArrayLike, gamma: float = DEFAULT_GAMMA) -> Any:
     """P = (gamma - 1) u rho (Pa) from rho (kg/m^3) and u (J/kg)."""
-    return _apply(lambda r, v, g: (g - 1.0) * v * r, rho, u, gamma)
+    return on_arrays(lambda r, v, g: (g - 1.0) * v * r, (rho, u), float(gamma))
 
 
 def ideal_gas_sound_speed(rho: ArrayLike, u: ArrayLike, gamma: float = DEFAULT_GAMMA) -> Any:
     """c = sqrt(gamma (gamma - 1) u) (m/s) from u (J/kg); independent of rho (kg/m^3)."""
-    return _apply(lambda r, v, g: np.sqrt(v * g * (g - 1.0)), rho, u, gamma)
+    return on_arrays(lambda r, v, g: np.sqrt(v * g * (g - 1.0)), (rho, u), float(gamma))
 
 
 def ideal_gas_entropy(rho: ArrayLike, u: ArrayLike, gamma: float = DEFAULT_GAMMA) -> Any:
     """SWIFT's entropic function A = (gamma - 1) u rho^(1 - gamma) from rho (kg/m^3), u (J/kg)."""
-    return _apply(lambda r, v, g: (g - 1.0) * v * r ** (1.0 - g), rho, u, gamma)
+    return on_arrays(lambda r, v, g: (g - 1.0) * v * r ** (1.0 - g), (rho, u), float(gamma))
 
 
 def ideal_gas_internal_energy_from_entropy(rho: ArrayLike, A: ArrayLike, gamma: float = DEFAULT_GAMMA) -> Any:
     """u = A rho^(gamma - 1) / (gamma - 1) (J/kg) from rho (kg/m^3) and SWIFT's entropic A."""
-    return _apply(lambda r, a, g: a * r ** (g - 1.0) / (g - 1.0), rho, A, gamma)
+    return on_arrays(lambda r, a, g: a * r ** (g - 1.0) / (g - 1.0), (rho, A), float(gamma))
 
 
 def ideal_gas_pressure_from_entropy(rho: ArrayLike, A: ArrayLike, gamma: float = DEFAULT_GAMMA) -> Any:
     """P = A rho^gamma (Pa) from rho (kg/m^3) and SWIFT's entropic function A."""
-    return _apply(lambda r, a, g: a * r**g, rho, A, gamma)
+    return on_arrays(lambda r, a, g: a * r**g, (rho, A), float(gamma))
 
 
 def ideal_gas_entropy_from_pressure(rho: ArrayLike, P: ArrayLike, gamma: float = DEFAULT_GAMMA) -> Any:
     """SWIFT's entropic function A = P rho^-gamma from rho (kg/m^3) and P (Pa)."""
-    return _apply(lambda r, p, g: p * r ** (-g), rho, P, gamma)
+    return on_arrays(lambda r, p, g: p * r ** (-g), (rho, P), float(gamma))
 
 
 def ideal_gas_sound_speed_from_entropy(rho: ArrayLike, A: ArrayLike, gamma: float = DEFAULT_GAMMA) -> Any:
     """c = sqrt(gamma rho^(gamma - 1) A) (m/s) from rho (kg/m^3) and SWIFT's entropic A."""
-    return _apply(lambda r, a, g: np.sqrt(g * r ** (g - 1.0) * a), rho, A, gamma)
+    return on_arrays(lambda r, a, g: np.sqrt(g * r ** (g - 1.0) * a), (rho, A), float(gamma))
 
 
 def ideal_gas_internal_energy_from_pressure(
     rho: ArrayLike, P: ArrayLike, gamma: float = DEFAULT_GAMMA
 ) -> Any:
     """u = P / ((gamma - 1) rho) (J/kg) from rho (kg/m^3) and P (Pa)."""
-    return _apply(lambda r, p, g: p / (g - 1.0) / r, rho, P, gamma)
+    return on_arrays(lambda r, p, g: p / (g - 1.0) / r, (rho, P), float(gamma))
 
 
 def ideal_gas_sound_speed_from_pressure(rho: ArrayLike, P: ArrayLike, gamma: float = DEFAULT_GAMMA) -> Any:
     """c = sqrt(gamma P / rho) (m/s) from rho (kg/m^3) and P (Pa)."""
-    return _apply(lambda r, p, g: np.sqrt(g * p / r), rho, P, gamma)
+    return on_arrays(lambda r, p, g: np.sqrt(g * p / r), (rho, P), float(gamma))
 
 
 def ideal_gas_density_from_pressure_internal_energy(
     P: ArrayLike, u: ArrayLike, gamma: float = DEFAULT_GAMMA
 ) -> Any:
     """rho = P / ((gamma - 1) u) (kg/m^3) from P (Pa) and u (J/kg)."""
-    return _apply(lambda p, v, g: p / (g - 1.0) / v, P, u, gamma)
+    return on_arrays(lambda p, v, g: p / (g - 1.0) / v, (P, u), float(gamma))
 
 
 class IdealGas(EoS):

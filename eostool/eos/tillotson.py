@@ -32,7 +32,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from eostool.eos.base import EoS, Flag, as_float_arrays, vectorised
+from eostool.eos.base import EoS, Flag, as_float_arrays, on_arrays, vectorised
 from eostool.model import FloatArray, TillotsonParams
 
 __all__ = [
@@ -467,23 +467,17 @@ def _density_from_pressure_temperature(P: FloatArray, T: FloatArray, p: Tillotso
 
 
 # --- public functions ------------------------------------------------------------------------------
-def _public(func: Any, x: ArrayLike, y: ArrayLike, params: TillotsonParams) -> Any:
-    (a, b), scalar = as_float_arrays(x, y)
-    result = func(a, b, params)
-    return result.item() if scalar else result
-
-
 def tillotson_pressure(rho: ArrayLike, u: ArrayLike, params: TillotsonParams) -> Any:
     """Pressure P (Pa) from rho (kg/m^3) and u (J/kg): compressed, expanded and hybrid states,
     eta_zero / eta_min cut-offs of the compressed part, floored at P_min (SWIFT's
     Til_pressure_from_internal_energy)."""
-    return _public(_pressure, rho, u, params)
+    return on_arrays(_pressure, (rho, u), params)
 
 
 def tillotson_sound_speed(rho: ArrayLike, u: ArrayLike, params: TillotsonParams) -> Any:
     """Sound speed c (m/s) from rho (kg/m^3) and u (J/kg), Kegerreis et al. (2019) as in SWIFT,
     with c^2 floored at A / rho_0."""
-    return _public(_sound_speed, rho, u, params)
+    return on_arrays(_sound_speed, (rho, u), params)
 
 
 def tillotson_cold_internal_energy(rho: ArrayLike, params: TillotsonParams) -> Any:
@@ -495,23 +489,23 @@ def tillotson_cold_internal_energy(rho: ArrayLike, params: TillotsonParams) -> A
 
 def tillotson_temperature(rho: ArrayLike, u: ArrayLike, params: TillotsonParams) -> Any:
     """Temperature T = max(0, (u - u_cold(rho)) / C_V) (K) from rho (kg/m^3) and u (J/kg)."""
-    return _public(_temperature, rho, u, params)
+    return on_arrays(_temperature, (rho, u), params)
 
 
 def tillotson_internal_energy_from_temperature(rho: ArrayLike, T: ArrayLike, params: TillotsonParams) -> Any:
     """u = u_cold(rho) + C_V T (J/kg) from rho (kg/m^3) and T (K), as SWIFT's P(rho, T) uses it."""
-    return _public(_internal_energy_from_temperature, rho, T, params)
+    return on_arrays(_internal_energy_from_temperature, (rho, T), params)
 
 
 def tillotson_pressure_from_temperature(rho: ArrayLike, T: ArrayLike, params: TillotsonParams) -> Any:
     """Pressure P (Pa) from rho (kg/m^3) and T (K): P(rho, u_cold(rho) + C_V T)."""
-    return _public(_pressure_from_temperature, rho, T, params)
+    return on_arrays(_pressure_from_temperature, (rho, T), params)
 
 
 def tillotson_density_from_pressure_temperature(P: ArrayLike, T: ArrayLike, params: TillotsonParams) -> Any:
     """Density rho (kg/m^3) from P (Pa) and T (K) by SWIFT's bisection; NaN where P is above
     P(rho_max, T)."""
-    return _public(_density_from_pressure_temperature, P, T, params)
+    return on_arrays(_density_from_pressure_temperature, (P, T), params)
 
 
 def _flags(rho: FloatArray, u: FloatArray, p: TillotsonParams) -> Any:
