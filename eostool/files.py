@@ -6,9 +6,9 @@ existing target that is not a regular file (a device, a FIFO, a symlink) is neve
 an input of the same command.
 
 Inputs are read only from regular files (``/dev/zero`` or a FIFO would never end). Decompressed
-content is capped at :func:`max_bytes` (``$EOSTOOL_MAX_BYTES``, default 2 GiB), and a reader compares
-the counts a header claims with the bytes there are (:func:`check_claimed_size`) before it
-allocates anything.
+content is capped at :func:`max_bytes` (``$EOSTOOL_MAX_BYTES``, default 2 GiB), and so is what a
+request would allocate (:func:`check_allocation`); the text grammar compares the counts a header
+claims with the bytes there are before it allocates anything.
 """
 
 from __future__ import annotations
@@ -73,33 +73,6 @@ def _human(size: float) -> str:
         if size >= scale:
             return f"{size / scale:.3g} {unit}"
     return f"{int(size)} bytes"
-
-
-def check_claimed_size(
-    path: str | Path,
-    n_values: int,
-    min_bytes_per_value: int,
-    available: int | None = None,
-    line: int | None = None,
-) -> None:
-    """Refuse a header whose counts need more bytes than the file has, before anything is allocated.
-
-    ``n_values`` numbers of at least ``min_bytes_per_value`` bytes each (a digit and a separator make
-    2 for text) must fit in ``available`` bytes (default: the file's size on disk). Raises
-    :class:`FormatError` naming the file (and ``line``, where the counts are).
-    """
-    if available is None:
-        try:
-            available = os.stat(path).st_size
-        except OSError:
-            return  # the reader reports an unreadable file itself
-    needed = n_values * min_bytes_per_value
-    if n_values < 0 or needed > available:
-        msg = (
-            f"the header claims {n_values} values (at least {_human(needed)}), "
-            f"but the file has only {_human(available)}"
-        )
-        raise FormatError(msg, path, line)
 
 
 def check_allocation(count: int, bytes_per_item: int, what: str) -> None:

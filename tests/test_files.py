@@ -12,7 +12,6 @@ from eostool.files import (
     DEFAULT_MAX_BYTES,
     atomic_path,
     check_allocation,
-    check_claimed_size,
     max_bytes,
     read_bytes,
     read_head,
@@ -139,15 +138,6 @@ def test_only_regular_files_are_read(tmp_path, path):
     for read in (read_bytes, read_head):
         with pytest.raises(FormatError, match="not a regular file"):
             read(path)
-
-
-def test_claimed_counts_are_compared_with_the_bytes_there_are(tmp_path):
-    table = tmp_path / "t.txt"
-    table.write_bytes(b"1 " * 50)
-    check_claimed_size(table, 50, 2)  # 50 numbers of two bytes fit in 100 bytes
-    with pytest.raises(FormatError, match=r"claims 51 values .* only 100 bytes") as caught:
-        check_claimed_size(table, 51, 2, line=14)
-    assert caught.value.line == 14
 
 
 def test_an_allocation_above_the_cap_is_refused(monkeypatch):
