@@ -109,79 +109,86 @@ def _points(mask: NDArray[np.bool_]) -> NDArray[np.intp]:
 # --- grids -----------------------------------------------------------------------------------------
 
 
+def _hm80_grid_findings(ctx: Context, table: HM80Table) -> list[Finding]:
+    """An HM80 table's ln rho and ln u bounds must increase."""
+    findings = []
+    for name, low, high, n in (
+        ("ln rho", table.log_rho_min, table.log_rho_max, table.num_rho),
+        ("ln u", table.log_u_min, table.log_u_max, table.num_u),
+    ):
+        if np.isfinite(low) and np.isfinite(high) and high > low:
+            continue
+        message = (
+            f"the {name} grid must increase: expected {name}_max > {name}_min, found {low:g} to {high:g} "
+            f"({n} nodes)"
+        )
+        findings.append(
+            Finding(
+                "grid-monotonic",
+                "error",
+                message,
+                line=ctx.line("log_rho" if name == "ln rho" else "log_u", 0),
+                indices=_points(np.ones(table.P.shape, dtype=bool)),
+                stats={"min": low, "max": high},
+            )
+        )
+    return findings
+
+
+def _grid_problems(name: str, grid: FloatArray) -> tuple[list[str], NDArray[np.bool_]]:
+    """What is wrong with a SESAME-style grid (non-finite, non-positive but a first zero, not
+    increasing), and which entries."""
+    problems = []
+    bad = np.zeros(grid.shape, dtype=bool)
+    nonfinite = np.flatnonzero(~np.isfinite(grid))
+    if nonfinite.size:
+        more = f" ({nonfinite.size} entries)" if nonfinite.size > 1 else ""
+        problems.append(f"{name}[{nonfinite[0]}] is {grid[nonfinite[0]]}{more}")
+        bad[nonfinite] = True
+    nonpositive = np.flatnonzero(grid <= 0)
+    nonpositive = nonpositive[nonpositive > 0] if grid.size and grid[0] == 0 else nonpositive
+    if nonpositive.size:
+        k = nonpositive[0]
+        more = f" ({nonpositive.size} entries)" if nonpositive.size > 1 else ""
+        problems.append(f"{name}[{k}] = {grid[k]:.6g} is not positive{more}")
+        bad[nonpositive] = True
+    with np.errstate(invalid="ignore"):
+        falls = np.flatnonzero(np.diff(grid) <= 0) + 1
+    if falls.size:
+        k = falls[0]
+        more = f" ({falls.size} places)" if falls.size > 1 else ""
+        problems.append(f"{name}[{k}] = {grid[k]:.6g} <= {name}[{k - 1}] = {grid[k - 1]:.6g}{more}")
+        bad[falls] = True
+    return problems, bad
+
+
 def check_grid_monotonic(ctx: Context) -> list[Finding]:
     """Grids strictly increasing and positive but for a first zero (HM80: ln bounds increasing)."""
     table = ctx.table
     if isinstance(table, HM80Table):
-        findings = []
-        for name, low, high, n in (
-            ("ln rho", table.log_rho_min, table.log_rho_max, table.num_rho),
-            ("ln u", table.log_u_min, table.log_u_max, table.num_u),
-        ):
-            if not (np.isfinite(low) and np.isfinite(high) and high > low):
-                axis = 0 if name == "ln rho" else 1
-                idx = _points(np.ones(table.P.shape, dtype=bool))
-                findings.append(
-                    Finding(
-                        "grid-monotonic",
-                        "error",
-                        f"the {name} grid must increase: expected "
-                        f"{name}_max > {name}_min, found {low:g} to {high:g} ({n} nodes)",
-                        line=ctx.line("log_rho" if axis == 0 else "log_u", 0),
-                        indices=idx,
-                        stats={"min": low, "max": high},
-                    )
-                )
-        return findings
+        return _hm80_grid_findings(ctx, table)
     findings = []
-    shape = table.u.shape
     for axis, name, grid in ((0, "rho", table.rho), (1, "T", table.T)):
-        problems = []
-        bad = np.zeros(grid.shape, dtype=bool)
-        nonfinite = np.flatnonzero(~np.isfinite(grid))
-        if nonfinite.size:
-            problems.append(
-                f"{name}[{nonfinite[0]}] is {grid[nonfinite[0]]}"
-                + (f" ({nonfinite.size} entries)" if nonfinite.size > 1 else "")
+        problems, bad = _grid_problems(name, grid)
+        if not problems:
+            continue
+        where = np.flatnonzero(bad)
+        mask = np.zeros(table.u.shape, dtype=bool)
+        if axis == 0:
+            mask[where, :] = True
+        else:
+            mask[:, where] = True
+        findings.append(
+            Finding(
+                "grid-monotonic",
+                "error",
+                f"expected {name} strictly increasing and positive but for a first zero; found "
+                + "; ".join(problems),
+                line=ctx.line(name, int(where[0])),
+                indices=_points(mask),
+                stats={"entries": [int(k) for k in where[:100]], "num_entries": int(where.size)},
             )
-            bad[nonfinite] = True
-        nonpositive = np.flatnonzero(grid <= 0)
-        nonpositive = nonpositive[nonpositive > 0] if grid.size and grid[0] == 0 else nonpositive
-        if nonpositive.size:
-            k = nonpositive[0]
-            problems.append(
-                f"{name}[{k}] = {grid[k]:.6g} is not positive"
-                + (f" ({nonpositive.size} entries)" if nonpositive.size > 1 else "")
-            )
-            bad[nonpositive] = True
-        with np.errstate(invalid="ignore"):
-            step = np.diff(grid)
-        falls = np.flatnonzero(step <= 0) + 1
-        if falls.size:
-            k = falls[0]
-            problems.append(
-                f"{name}[{k}] = {grid[k]:.6g} <= {name}[{k - 1}] = {grid[k - 1]:.6g}"
-                + (f" ({falls.size} places)" if falls.size > 1 else "")
-            )
-            bad[falls] = True
-        if problems:
-            where = np.flatnonzero(bad)
-            mask = np.zeros(shape, dtype=bool)
-            if axis == 0:
-                mask[where, :] = True
-            else:
-                mask[:, where] = True
-            findings.append(
-                Finding(
-                    "grid-monotonic",
-                    "error",
-                    f"expected {name} strictly increasing and positive but "
-                    f"for a first zero; found " + "; ".join(problems),
-                    line=ctx.line(name, int(where[0])),
-                    indices=_points(mask),
-                    stats={"entries": [int(k) for k in where[:100]], "num_entries": int(where.size)},
-                )
-            )
+        )
     return findings
 
 
