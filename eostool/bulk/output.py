@@ -24,6 +24,8 @@ from eostool.bulk.dispatch import MaterialSet, evaluate_mixed, output_dtype, qua
 from eostool.bulk.points import (
     CHUNK_ROWS,
     PointsChunk,
+    arrow_of,
+    arrow_text,
     csv_bytes,
     header_line,
     open_points,
@@ -119,19 +121,29 @@ class Sink:
         self._stack.__exit__(RuntimeError, RuntimeError("aborted"), None)
 
     def _write_csv(self, columns: Columns) -> None:
-        values = [
-            np.asarray(flag_text(v, self.second), dtype=object) if n == "flags" else v
-            for n, v in zip(columns.names, columns.values, strict=True)
-        ]
         try:
-            data = csv_bytes([text_column(v) for v in values])
+            text = [
+                self._flag_column(v) if n == "flags" else text_column(v)
+                for n, v in zip(columns.names, columns.values, strict=True)
+            ]
+            data = csv_bytes(text)
         except ImportError:  # no pyarrow: Python's csv module, numpy's shortest text of each number
+            values = [
+                np.asarray(flag_text(v, self.second), dtype=object) if n == "flags" else v
+                for n, v in zip(columns.names, columns.values, strict=True)
+            ]
             data = _csv_bytes_python(values)
         if self._handle is None:
             if self.path is not None:  # closed by the sink's exit stack
                 self._handle = self._stack.enter_context(open(self._tmp, "wb"))  # noqa: SIM115
             self._emit(header_line(columns.names))
         self._emit(data)
+
+    def _flag_column(self, flags: NDArray[np.int64]) -> Any:
+        """The flags as a pyarrow column of their names, each distinct value described once."""
+        unique, inverse = np.unique(flags, return_inverse=True)
+        names = [Flag.describe(int(v), self.second) for v in unique]
+        return text_column(arrow_text(names)).take(arrow_of(inverse.astype(np.int32)))
 
     def _emit(self, data: bytes) -> None:
         if self.path is not None:

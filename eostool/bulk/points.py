@@ -168,11 +168,11 @@ def _csv_chunks(source: PointsSource) -> Iterator[PointsChunk]:
 
 
 def _chunk_from_arrow(source: PointsSource, batch: Any, start: int) -> PointsChunk:
-    rho = batch.column("rho").to_numpy(zero_copy_only=False)
-    y = batch.column(source.second).to_numpy(zero_copy_only=False)
+    rho = numpy_of(batch.column("rho"))
+    y = numpy_of(batch.column(source.second))
     keys = None
     if source.material_column is not None:
-        keys = batch.column(source.material_column).to_numpy(zero_copy_only=False)
+        keys = numpy_of(batch.column(source.material_column))
     extra = {name: batch.column(name) for name in source.extra_names}
     return PointsChunk(start, rho, y, keys, extra)
 
@@ -287,6 +287,52 @@ def _parquet_chunks(source: PointsSource) -> Iterator[PointsChunk]:
         start += batch.num_rows
 
 
+# --- between numpy and pyarrow, without pyarrow's pandas import (a second of start-up) --------------
+def numpy_of(array: Any) -> NDArray[Any]:
+    """A pyarrow array (no nulls) as numpy: numbers are views of its buffer, text an object array."""
+    import pyarrow as pa
+
+    if isinstance(array, pa.ChunkedArray):
+        array = array.combine_chunks()
+    if pa.types.is_integer(array.type) or pa.types.is_floating(array.type):
+        dtype = np.dtype(array.type.to_pandas_dtype())
+        return np.frombuffer(
+            array.buffers()[1], dtype=dtype, count=len(array), offset=array.offset * dtype.itemsize
+        )
+    return np.asarray(array.to_pylist(), dtype=object)
+
+
+def arrow_of(values: NDArray[Any]) -> Any:
+    """A numpy array of numbers as a pyarrow array sharing its memory (``pa.array`` would import
+    pandas to ask whether it is a Series)."""
+    import pyarrow as pa
+
+    values = np.ascontiguousarray(values)
+    return pa.Array.from_buffers(pa.from_numpy_dtype(values.dtype), values.size, [None, pa.py_buffer(values)])
+
+
+def arrow_text(cells: list[str]) -> Any:
+    """A list of str as a pyarrow string array, built from its bytes and offsets."""
+    import pyarrow as pa
+
+    encoded = [c.encode() for c in cells]
+    offsets = np.zeros(len(encoded) + 1, dtype=np.int32)
+    np.cumsum([len(b) for b in encoded], out=offsets[1:])
+    data = b"".join(encoded)
+    return pa.Array.from_buffers(pa.string(), len(encoded), [None, pa.py_buffer(offsets), pa.py_buffer(data)])
+
+
+def repeated_text(text: str, count: int) -> Any:
+    """A pyarrow string array of ``count`` copies of ``text``."""
+    import pyarrow as pa
+
+    data = text.encode()
+    offsets = np.arange(count + 1, dtype=np.int32) * np.int32(len(data))
+    return pa.Array.from_buffers(
+        pa.string(), count, [None, pa.py_buffer(offsets), pa.py_buffer(data * count)]
+    )
+
+
 # --- text of numbers --------------------------------------------------------------------------------
 def text_column(values: Any) -> Any:
     """A column as a pyarrow string array: numbers in shortest form, text quoted where CSV needs it."""
@@ -299,7 +345,9 @@ def text_column(values: Any) -> Any:
     else:
         values = np.asarray(values)
         is_text = values.dtype.kind in "OSU"
-        array = pa.array(values.astype(str) if is_text else values).cast(pa.string())
+        array = (
+            arrow_text([str(v) for v in values.tolist()]) if is_text else arrow_of(values).cast(pa.string())
+        )
     if is_text:  # numbers never need quotes
         needs = pc.match_substring_regex(array, '[",\r\n]')
         if pc.any(needs).as_py():
@@ -313,8 +361,10 @@ def csv_bytes(columns: list[Any]) -> bytes:
     import pyarrow as pa
     import pyarrow.compute as pc
 
-    rows = pc.binary_join_element_wise(*columns, ",")
-    rows = pc.binary_join_element_wise(rows, "\n", "")
+    count = len(columns[0])
+    # the separators as arrays: a Python string would make pyarrow import pandas
+    rows = pc.binary_join_element_wise(*columns, repeated_text(",", count))
+    rows = pc.binary_join_element_wise(rows, repeated_text("\n", count), repeated_text("", count))
     if isinstance(rows, pa.ChunkedArray):
         rows = rows.combine_chunks()
     offset_type = np.int64 if rows.type == pa.large_string() else np.int32

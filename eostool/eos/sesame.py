@@ -88,6 +88,8 @@ TINY_FRACTION = 1e-3
 FIRST_ZERO_FRACTION = 1e-5
 #: About how many buckets the bracket search of the rho and T grids uses.
 GRID_BUCKETS = 1 << 15
+#: Buckets per node of the ln u and ln s row searches (see :class:`RowSearch`).
+U_BUCKETS_PER_NODE = 1.0
 #: Points evaluated at a time: small enough for the temporaries to stay in cache.
 BLOCK = 1 << 15
 
@@ -241,8 +243,10 @@ class Sesame(EoS):
     @functools.cached_property
     def _u_cells(self) -> RowSearch:
         """The bracket search of ln u along T, built on the first (rho, u) look-up: building its
-        buckets costs about as much as reading a large table, and (rho, T) look-ups never need it."""
-        return RowSearch(self.prepared.log_u)
+        buckets costs about as much as reading a large table, and (rho, T) look-ups never need it.
+        One bucket per node: on ANEOS_iron (836 x 812) it builds in about half the time and 3/4 of
+        the memory of two, and look-ups are as fast (the results are the same for any number)."""
+        return RowSearch(self.prepared.log_u, U_BUCKETS_PER_NODE)
 
     @functools.cached_property
     def _log_u_pairs(self) -> ComplexArray:
@@ -254,7 +258,7 @@ class Sesame(EoS):
 
     @functools.cached_property
     def _s_cells(self) -> RowSearch:
-        return RowSearch(self.prepared.log_s)
+        return RowSearch(self.prepared.log_s, U_BUCKETS_PER_NODE)
 
     @functools.cached_property
     def _c_tables(self) -> tuple[ComplexArray, ComplexArray]:
