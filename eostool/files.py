@@ -13,6 +13,7 @@ import tempfile
 import zlib
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 from eostool.errors import FormatError, OutputExistsError
 
@@ -100,18 +101,59 @@ def read_buffer(path: str | Path, pad: int = 0) -> tuple[bytearray, int, bool]:
     gzipped = buf[:2] == GZIP_MAGIC
     if gzipped:
         try:
-            data = gzip.decompress(memoryview(buf)[:size])
+            buf = gunzip(memoryview(buf)[:size])
         except (OSError, EOFError, zlib.error) as err:  # BadGzipFile is an OSError
             msg = (
                 f"not a valid gzip file: it starts like gzip but does not decompress ({err}); "
                 "is it truncated?"
             )
             raise FormatError(msg, path) from err
-        size = len(data)
-        buf = bytearray(size + pad)
-        buf[:size] = data
+        size = len(buf)
+        buf += b" " * pad
     buf[size:] = b" " * (len(buf) - size)
     return buf, size, gzipped
+
+
+def _inflater() -> Any:
+    """The zlib-compatible module to inflate with: ``isal.isal_zlib`` (Intel's ISA-L, about twice as
+    fast; the optional extra ``eostool[bulk]``) when installed, else Python's ``zlib``."""
+    try:
+        from isal import isal_zlib
+    except ImportError:
+        return zlib
+    return isal_zlib
+
+
+def gunzip(data: memoryview | bytes, block: int = 1 << 20) -> bytearray:
+    """The content of gzip ``data`` (every member, each checked against its CRC-32 and size), built
+    in one growing buffer a block at a time rather than as a whole copy of the decompressed bytes.
+
+    Raises ``zlib.error`` for a corrupt stream and EOFError for a truncated one, as gzip does.
+    """
+    inflate = _inflater()
+    view = memoryview(data)
+    # the last member's size, mod 2**32, ends the file: for one member, the buffer's exact size
+    size = int.from_bytes(view[-4:], "little") if view.nbytes >= 18 else 0
+    out = bytearray(min(size, 1032 * view.nbytes))  # deflate expands at most 1032-fold
+    filled = 0
+    while view.nbytes:
+        member = inflate.decompressobj(31)  # wbits 16 + 15: a gzip header and trailer
+        try:
+            for start in range(0, view.nbytes, block):
+                piece = member.decompress(view[start : start + block])
+                out[filled : filled + len(piece)] = piece  # grows the buffer past its end
+                filled += len(piece)
+                if member.eof:
+                    break
+        except inflate.error as err:  # ISA-L's own error type, as zlib's
+            raise zlib.error(str(err)) from None
+        if not member.eof:
+            raise EOFError("Compressed file ended before the end-of-stream marker was reached")
+        view = memoryview(member.unused_data)
+        if view.nbytes and bytes(view).strip(b"\0") == b"":  # gzip's trailing zero padding
+            break
+    del out[filled:]
+    return out
 
 
 def is_unreadable(err: FormatError) -> bool:

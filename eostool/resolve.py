@@ -20,7 +20,6 @@ from pathlib import Path
 from typing import Any
 
 from eostool import materials
-from eostool.convert.lanl import to_sesame_table
 from eostool.errors import FormatError, MaterialError, TableNotFoundError, UnsupportedError
 from eostool.fetch.datadir import data_dir as data_dir_path
 from eostool.fetch.datadir import find_table
@@ -218,6 +217,9 @@ def evaluable_table(loaded: Any, path: Path | None = None) -> SesameTable | HM80
     if isinstance(loaded, SesameTable | HM80Table):
         return loaded
     if isinstance(loaded, LanlFile):
+        # imported here: eostool.convert (its batch runner, multiprocessing) costs every start-up 0.1 s
+        from eostool.convert.lanl import to_sesame_table
+
         return to_sesame_table(loaded)
     msg = f"cannot evaluate a {type(loaded).__name__}: eostool evaluates SESAME-style and HM80 tables"
     raise FormatError(msg, path)

@@ -351,7 +351,8 @@ def text_column(values: Any) -> Any:
     if is_text:  # numbers never need quotes
         needs = pc.match_substring_regex(array, '[",\r\n]')
         if pc.any(needs).as_py():
-            quoted = pc.binary_join_element_wise('"', pc.replace_substring(array, '"', '""'), '"', "")
+            quote, empty = repeated_text('"', len(array)), repeated_text("", len(array))
+            quoted = pc.binary_join_element_wise(quote, pc.replace_substring(array, '"', '""'), quote, empty)
             array = pc.if_else(needs, quoted, array)
     return array
 
