@@ -66,8 +66,10 @@ def test_read_buffer_pads_the_gunzipped_content_with_spaces(inflater, tmp_path):
     path = tmp_path / "t.txt.gz"
     path.write_bytes(gzip.compress(data))
     buf, size, gzipped = read_buffer(path, pad=7)
-    assert gzipped and size == len(data)
-    assert bytes(buf[:size]) == data and bytes(buf[size:]) == b" " * 7
+    assert gzipped
+    assert size == len(data)
+    assert bytes(buf[:size]) == data
+    assert bytes(buf[size:]) == b" " * 7
 
 
 def test_read_buffer_names_the_file_of_a_truncated_gzip(inflater, tmp_path):

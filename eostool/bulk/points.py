@@ -158,7 +158,8 @@ def _csv_chunks(source: PointsSource) -> Iterator[PointsChunk]:
     read.skip_rows = 1
     start = 0
     try:
-        for batch in pa_csv.open_csv(source.path, read_options=read, convert_options=options):
+        batches = pa_csv.open_csv(source.path, read_options=read, convert_options=options, memory_pool=pool())
+        for batch in batches:
             if any(batch.column(name).null_count for name in ("rho", source.second)):
                 raise pa.ArrowInvalid("empty number")
             yield _chunk_from_arrow(source, batch, start)
@@ -287,6 +288,14 @@ def _parquet_chunks(source: PointsSource) -> Iterator[PointsChunk]:
         start += batch.num_rows
 
 
+def pool() -> Any:
+    """The memory pool of the CSV reader and writer: the system allocator, which gives freed chunks
+    back (pyarrow's default, mimalloc, keeps about 30 MB more of them for 1e6 rows)."""
+    import pyarrow as pa
+
+    return pa.system_memory_pool()
+
+
 # --- between numpy and pyarrow, without pyarrow's pandas import (a second of start-up) --------------
 def numpy_of(array: Any) -> NDArray[Any]:
     """A pyarrow array (no nulls) as numpy: numbers are views of its buffer, text an object array."""
@@ -341,12 +350,14 @@ def text_column(values: Any) -> Any:
 
     if isinstance(values, pa.ChunkedArray | pa.Array):
         is_text = pa.types.is_string(values.type) or pa.types.is_large_string(values.type)
-        array = values.cast(pa.string())
+        array = values.cast(pa.string(), memory_pool=pool())
     else:
         values = np.asarray(values)
         is_text = values.dtype.kind in "OSU"
         array = (
-            arrow_text([str(v) for v in values.tolist()]) if is_text else arrow_of(values).cast(pa.string())
+            arrow_text([str(v) for v in values.tolist()])
+            if is_text
+            else arrow_of(values).cast(pa.string(), memory_pool=pool())
         )
     if is_text:  # numbers never need quotes
         needs = pc.match_substring_regex(array, '[",\r\n]')
@@ -364,8 +375,9 @@ def csv_bytes(columns: list[Any]) -> bytes:
 
     count = len(columns[0])
     # the separators as arrays: a Python string would make pyarrow import pandas
-    rows = pc.binary_join_element_wise(*columns, repeated_text(",", count))
-    rows = pc.binary_join_element_wise(rows, repeated_text("\n", count), repeated_text("", count))
+    rows = pc.binary_join_element_wise(*columns, repeated_text(",", count), memory_pool=pool())
+    ends = repeated_text("\n", count), repeated_text("", count)
+    rows = pc.binary_join_element_wise(rows, *ends, memory_pool=pool())
     if isinstance(rows, pa.ChunkedArray):
         rows = rows.combine_chunks()
     offset_type = np.int64 if rows.type == pa.large_string() else np.int32

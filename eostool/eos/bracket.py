@@ -21,6 +21,7 @@ float32 value and round it to float32, which is correctly rounded and so almost 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -116,7 +117,8 @@ class _Level:
     offset: IntArray  # the segment's first bucket
     records: NDArray[np.void]
     segment_of: IntArray | None  # the segment number of each bucket of the level above, or -1
-    crowded: tuple[IntArray, IntArray, IntArray] | None  # per bucket: row, k, nodes if >= 2 values, else 0
+    # the buckets holding two or more distinct values: their numbers, rows, k and node counts
+    crowded: tuple[IntArray, IntArray, IntArray, IntArray] | None
 
 
 class RowSearch:
@@ -146,10 +148,6 @@ class RowSearch:
         self.dtype = table.dtype
         self.num_rows, self.n = num_rows, n = table.shape
         self.flat = table.ravel()
-        pairs = np.empty((num_rows, n - 1), dtype=complex_dtype(dtype))
-        pairs.real = table[:, :-1]
-        pairs.imag = table[:, 1:]
-        self.pairs = pairs.ravel()
         with np.errstate(invalid="ignore"):
             self.fast = bool(np.isfinite(table).all() and (np.diff(table, axis=1) >= 0).all())
         if not self.fast:
@@ -158,7 +156,9 @@ class RowSearch:
         is_end = np.ones(table.shape, dtype=bool)
         is_end[:, :-1] = table[:, 1:] != table[:, :-1]
         ends = np.where(is_end, np.arange(n), n)
-        self.run_end = np.minimum.accumulate(ends[:, ::-1], axis=1)[:, ::-1].ravel()
+        del is_end
+        self.run_end = np.minimum.accumulate(ends[:, ::-1], axis=1)[:, ::-1].ravel().astype(np.int32)
+        del ends
         first = np.zeros(num_rows, dtype=np.intp)
         per_node = min(buckets_per_node, self.MAX_BUCKETS / table.size)
         top = self._level(np.arange(num_rows), first, first + n - 1, per_node, None)
@@ -168,18 +168,26 @@ class RowSearch:
         self.low_scale.real = top.low
         self.low_scale.imag = top.scale
         while len(self.levels) < self.MAX_LEVELS:
-            rows, k, count = self.levels[-1].crowded
-            keep = np.flatnonzero(count)
-            if not keep.size:
+            at, rows, k, count = self.levels[-1].crowded
+            if not at.size:
                 break
-            segment_of = np.full(count.size, -1, dtype=np.int32)  # fewer than MAX_BUCKETS segments
-            segment_of[keep] = np.arange(keep.size)
+            # fewer than MAX_BUCKETS segments
+            segment_of = np.full(self.levels[-1].records.size, -1, dtype=np.int32)
+            segment_of[at] = np.arange(at.size)
             per_node = min(1.0, self.MAX_BUCKETS / count.sum())
-            self.levels.append(
-                self._level(rows[keep], k[keep] + 1, k[keep] + count[keep], per_node, segment_of)
-            )
+            self.levels.append(self._level(rows, k + 1, k + count, per_node, segment_of))
         # what told the next level where to go is not needed by queries (a third of the memory)
         self.levels = [dataclasses.replace(level, crowded=None) for level in self.levels]
+
+    @functools.cached_property
+    def pairs(self) -> NDArray[np.complexfloating[Any, Any]]:
+        """Each cell's two values (v[i], v[i + 1]) as one complex number, row after row: made when
+        the bisection first needs them (the buckets rarely leave a point to it)."""
+        table = self.flat.reshape(self.num_rows, self.n)
+        pairs = np.empty((self.num_rows, self.n - 1), dtype=complex_dtype(self.dtype))
+        pairs.real = table[:, :-1]
+        pairs.imag = table[:, 1:]
+        return pairs.ravel()
 
     def _level(
         self, rows: IntArray, first: IntArray, last: IntArray, per_node: float, segment_of: Any
@@ -217,8 +225,10 @@ class RowSearch:
         k = below - nodes_before[of_bucket] + first[of_bucket] - 1
         del below
         base = rows[of_bucket] * n
-        # what the next level needs, taken now so that the big temporaries go before the records come
-        crowded = (rows[of_bucket], k, np.where(distinct >= 2, counts, 0))
+        # what the next level needs (only for its crowded buckets), taken now so that the big
+        # temporaries go before the records come
+        at = np.flatnonzero(distinct >= 2)
+        crowded = (at, rows[of_bucket[at]], k[at], counts[at])
         del of_bucket, distinct, counts
 
         def after(k: IntArray) -> FloatArray:  # the node after k; NaN (never reached) after the last
