@@ -24,6 +24,7 @@ from common import real_table
 
 IRON, FORSTERITE = "swift/ANEOS_iron_S20.txt.gz", "swift/ANEOS_forsterite_S19.txt.gz"
 ROWS = 1_000_000
+TEXT_BLOCK = 1 << 15  # rows of CSV text made at a time, about what one 1 MB block of input holds
 PARTICLES = int(float(os.environ.get("EOSTOOL_BENCH_PARTICLES", "1e7")))
 EOSTOOL = [sys.executable, "-m", "eostool"]
 
@@ -62,7 +63,8 @@ def _points_csv(folder: Path) -> tuple[Path, np.ndarray, np.ndarray]:
 
 
 def bench_query_input_csv() -> list[tuple[str, float, str]]:
-    """``eostool query ANEOS_iron --input pts.csv -o out.csv`` on 1e6 rows, against the API."""
+    """``eostool query ANEOS_iron --input pts.csv -o out.csv`` on 1e6 rows, against the API, and where
+    the CLI's time goes: start-up imports, the cached table, the ln u buckets, the text of the numbers."""
     import pyarrow.csv as pa_csv
 
     import eostool
@@ -76,21 +78,43 @@ def bench_query_input_csv() -> list[tuple[str, float, str]]:
         iron.evaluate(rho[:10], u[:10])  # the buckets, built on the first look-up
         evaluate = best_cpu_time(lambda: iron.evaluate(rho, u), 3)
         parse = best_cpu_time(lambda: pa_csv.read_csv(points), 3)
+        outputs = iron.evaluate(rho, u)
+        text = best_cpu_time(lambda: _csv_text(rho, u, outputs), 3)
         args = ["query", "ANEOS_iron", "--table", str(table), "--input", str(points), "-o", f"{folder}/o.csv"]
         run_cli([*args, "--force"])  # warm: the table's cached HDF5 copy exists
-        wall, cpu, peak = min(run_cli([*args, "--force"]) for _ in range(3))
+        runs = [run_cli([*args, "--force"]) for _ in range(3)]
+    cpu, peak = min(r[1] for r in runs), min(r[2] for r in runs)
+    label = "query --input 1e6 CSV rows"
     return [
-        ("query --input 1e6 CSV rows: CLI wall time", wall, "s"),
-        ("query --input 1e6 CSV rows: CLI CPU time", cpu, "s"),
-        ("query --input 1e6 CSV rows: API evaluate (P, c, T, s), CPU", evaluate, "s"),
-        ("query --input 1e6 CSV rows: pyarrow CSV parse, CPU", parse, "s"),
-        (
-            "query --input 1e6 CSV rows: CLI CPU / (API + parse) (target <= 1.5)",
-            cpu / (evaluate + parse),
-            "x",
-        ),
-        ("query --input 1e6 CSV rows: CLI peak memory (target <= 300)", peak, "MB"),
+        (f"{label}: CLI wall time (best of 3)", min(r[0] for r in runs), "s"),
+        (f"{label}: CLI CPU time (best of 3)", cpu, "s"),
+        (f"{label}: API evaluate (P, c, T, s), CPU", evaluate, "s"),
+        (f"{label}: pyarrow CSV parse, CPU", parse, "s"),
+        (f"{label}: CLI CPU / (API + parse) (target <= 1.5)", cpu / (evaluate + parse), "x"),
+        (f"{label}: CLI peak memory (best of 3, target <= 300)", peak, "MB"),
+        (f"{label}: of which start-up imports, CPU", _startup_cpu(), "s"),
+        (f"{label}: of which shortest-text CSV of 6 columns, CPU", text, "s"),
     ]
+
+
+def _csv_text(rho: np.ndarray, u: np.ndarray, outputs: dict[str, np.ndarray]) -> bytes:
+    """The CSV body the CLI writes: inputs as float64, outputs as float32, shortest round-trip text."""
+    from eostool.bulk.points import csv_bytes, text_column
+
+    columns = [rho, u, *(v.astype(np.float32) for v in outputs.values())]
+    return b"".join(
+        csv_bytes([text_column(c[i : i + TEXT_BLOCK]) for c in columns]) for i in range(0, ROWS, TEXT_BLOCK)
+    )
+
+
+def _startup_cpu() -> float:
+    """CPU time (s) of the imports of ``eostool query --input``, the best of 3 fresh processes."""
+    code = (
+        "import time; t = time.process_time(); import eostool.cli.main, eostool.cli.query, "
+        "eostool.bulk.output, pyarrow.csv, pyarrow.compute; print(time.process_time() - t)"
+    )
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, check=True) for _ in range(3)]
+    return min(float(r.stdout) for r in runs)
 
 
 def _snapshot(folder: Path) -> tuple[Path, list[str]]:
@@ -187,7 +211,7 @@ def bench_aneos_text_and_cached_load() -> list[tuple[str, float, str]]:
         run(cached_env)  # writes the copy
         cached = min(run(cached_env) for _ in range(3))
     return [
-        ("ANEOS_iron material() from gzipped text, cache off (CPU)", text[0], "s"),
+        ("ANEOS_iron material() from gzipped text, cache off (CPU, target <= 0.3)", text[0], "s"),
         ("ANEOS_iron material() from the cached HDF5 copy (CPU, target <= 0.3)", cached[0], "s"),
         ("ANEOS_iron first (rho, u) look-up, ln u buckets built (CPU)", cached[1], "s"),
     ]
