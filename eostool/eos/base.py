@@ -31,7 +31,10 @@ class Flag(enum.IntFlag):
     Y_ABOVE = 8  #: u (or T, or s) above the table's range at that density: extrapolated
     LOWEST_T_FALLBACK = 16  #: the lowest-T values were used (u below the row minimum, or P falls with T)
     FLOOR = 32  #: a floor or cut-off fixed the value (Tillotson P_min or c floor, HM80 P = 0 for u <= 0)
-    NO_ROOT = 64  #: no state in the model's range meets the condition asked (a Hugoniot or isentrope point)
+    NO_ROOT = 64  #: no state in the model's range meets the condition asked (a Hugoniot or isentrope
+    #: point; a rho(P, u) search that returns rho_sph, as SWIFT does silently)
+    INPUT_EDGE = 128  #: rho(P, u): no search, P <= P_min (Tillotson; P <= 0 tables) or u = 0 (u <= 0 tables)
+    BEYOND_TABLE = 256  #: rho(P, u): SWIFT's search would read a density row outside the table; eostool stops
 
     @classmethod
     def describe(cls, value: int, y: str = "u") -> str:
@@ -64,6 +67,16 @@ def as_float_arrays(*values: ArrayLike) -> tuple[list[FloatArray], bool]:
         raise InputError(msg) from None
 
 
+def on_arrays(func: Callable[..., Any], values: tuple[ArrayLike, ...], *extra: Any) -> Any:
+    """``func(*arrays, *extra)`` on ``values`` as broadcast float64 arrays: arrays in, arrays out, and a
+    Python float (or int, for flags) when every value is a scalar."""
+    arrays, scalar = as_float_arrays(*values)
+    result = func(*arrays, *extra)
+    if scalar:
+        return result.item() if isinstance(result, np.ndarray | np.generic) else result
+    return result
+
+
 def vectorised(func: Callable[..., Any]) -> Callable[..., Any]:
     """Decorate a method ``f(self, a, b, ...)`` that works on broadcast float64 arrays.
 
@@ -75,11 +88,7 @@ def vectorised(func: Callable[..., Any]) -> Callable[..., Any]:
             from eostool.eos.lazy import map_blocks
 
             return map_blocks(func.__name__, self, *args, **kwargs)
-        arrays, scalar = as_float_arrays(*args)
-        result = func(self, *arrays, **kwargs)
-        if scalar:  # a Python float (or int, for flags) for scalar inputs
-            return result.item() if isinstance(result, np.ndarray | np.generic) else result
-        return result
+        return on_arrays(lambda *arrays: func(self, *arrays, **kwargs), args)
 
     wrapper.__name__ = func.__name__
     wrapper.__qualname__ = func.__qualname__
@@ -155,6 +164,38 @@ class EoS:
         """Bitwise :class:`Flag` values (int array) for the (rho, T) look-ups at each point."""
         arrays, _ = as_float_arrays(rho, T)
         return np.zeros(arrays[0].shape, dtype=np.int64)
+
+    # --- rho(P, u): SWIFT's gas_density_from_pressure_and_internal_energy ---------------------------
+    def density_from_pressure_internal_energy(
+        self, P: ArrayLike, u: ArrayLike, rho_ref: ArrayLike, rho_sph: ArrayLike = np.nan
+    ) -> Any:
+        """Density rho (kg/m^3) where P(rho, u) = P (Pa) at u (J/kg), searched from rho_ref (kg/m^3)
+        as SWIFT searches; rho_sph (kg/m^3) where SWIFT returns it (no search, or no root; NaN by
+        default, so that those points show). Which rule decided each point:
+        :meth:`density_flags_from_pressure_internal_energy`."""
+        return self._density_call(P, u, rho_ref, rho_sph, 0)
+
+    def density_flags_from_pressure_internal_energy(
+        self, P: ArrayLike, u: ArrayLike, rho_ref: ArrayLike
+    ) -> Any:
+        """Bitwise :class:`Flag` values of :meth:`density_from_pressure_internal_energy`:
+        INPUT_EDGE (no search), NO_ROOT (rho_sph returned), BEYOND_TABLE (search cut at the table)."""
+        return self._density_call(P, u, rho_ref, np.nan, 1)
+
+    def _density_call(
+        self, P: ArrayLike, u: ArrayLike, rho_ref: ArrayLike, rho_sph: ArrayLike, which: int
+    ) -> Any:
+        arrays, scalar = as_float_arrays(P, u, rho_ref, rho_sph)
+        shape = arrays[0].shape
+        flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
+        result = self._density_search(*flat)[which].reshape(shape)
+        return result.item() if scalar else result
+
+    def _density_search(
+        self, P: FloatArray, u: FloatArray, rho_ref: FloatArray, rho_sph: FloatArray
+    ) -> tuple[FloatArray, Any]:
+        """(rho, flags) for 1-D inputs of one size; each model that SWIFT searches implements it."""
+        raise self._unsupported("rho(P, u) (SWIFT's gas_density_from_pressure_and_internal_energy)")
 
     # --- many quantities at once ---------------------------------------------------------------
     def evaluate(

@@ -1,9 +1,11 @@
 """The Tillotson equation of state, evaluated as SWIFT's planetary EoS evaluates it.
 
-Source: SWIFT ``src/equation_of_state/planetary/eos_tillotson.h`` (SWIFTSIM/SWIFT commit 3c00f895,
-the newest version found; earlier versions are ``tillotson.h``), after Tillotson (1962), Melosh
-(1989) and Kegerreis et al. (2019, sound speed). SI units: rho in kg/m^3, u in J/kg, P in Pa,
-c in m/s, T in K.
+Source: SWIFT v2026.04 (tag v2026.04, commit 5a63f44e), ``src/equation_of_state/planetary/
+tillotson.h``: ``set_Til_iron`` ... ``set_Til_ice`` (parameters), ``Til_pressure_from_internal_energy``,
+``Til_soundspeed_from_internal_energy``, ``compute_u_cold`` / ``set_Til_u_cold`` /
+``compute_fast_u_cold`` (cold curve), ``Til_temperature_from_internal_energy``,
+``Til_density_from_pressure_and_temperature``; after Tillotson (1962), Melosh (1989) and Kegerreis
+et al. (2019, sound speed). SI units: rho in kg/m^3, u in J/kg, P in Pa, c in m/s, T in K.
 
 Values are computed in float64 except where SWIFT's float32 arithmetic decides the result beyond
 ~1e-6, which is reproduced: eta = rho / rho_0 and nu = 1 / eta - 1 (P nearly cancels near rho_0),
@@ -14,6 +16,11 @@ repeated float32 addition from 100 kg/m^3 (step (1e5 - 100) / 9999, so the last 
 from u = 1e-9 J/kg. The nodes are placed on 100..1e5 kg/m^3 whatever ``rho_cold_min`` and
 ``rho_cold_max`` say; the look-up assumes an even grid on [rho_cold_min, rho_cold_max], as SWIFT
 does. The result matches SWIFT's float32 table bit for bit.
+
+The cut-offs of the compressed part: P_c = 0 below eta_zero and is scaled by (eta - eta_zero) /
+(eta_min - eta_zero) below eta_min. In v2026.04 only water and ice have them (0.925 / 0.875);
+iron, granite and basalt set both to 0, so their P_c is never cut. rho(P, u) is in
+:mod:`eostool.eos.tillotson_density`.
 """
 
 from __future__ import annotations
@@ -25,7 +32,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from eostool.eos.base import EoS, Flag, as_float_arrays, vectorised
+from eostool.eos.base import EoS, Flag, as_float_arrays, on_arrays, vectorised
 from eostool.model import FloatArray, TillotsonParams
 
 __all__ = [
@@ -44,29 +51,37 @@ __all__ = [
     "tillotson_temperature",
 ]
 
-#: Number of cold-curve nodes and of Euler steps per node (SWIFT's ``N``).
+#: Number of cold-curve nodes and of Euler steps per node (SWIFT's ``N``, tillotson.h
+#: set_Til_u_cold and compute_u_cold: ``const int N = 10000``).
 N_COLD = 10000
-_COLD_NODE_MIN = 100.0  # SWIFT builds the nodes here, whatever rho_cold_min says
-_COLD_NODE_MAX = 1.0e5
-_U_COLD_START = 1e-9  # J/kg, the value each node's integration starts from
+_COLD_NODE_MIN = 100.0  # set_Til_u_cold: rho_min = 100.f, whatever rho_cold_min says
+_COLD_NODE_MAX = 1.0e5  # set_Til_u_cold: rho_max = 100000.f
+_U_COLD_START = 1e-9  # J/kg, compute_u_cold: u_cold = 1e-9, where each node's integration starts
 _BLOCK = 1 << 15  # points per block in the hot path: keeps temporaries in cache
-_MAX_BISECTIONS = 200
+_MAX_BISECTIONS = 200  # Til_density_from_pressure_and_temperature: max_counter = 200
 
 
-#: SWIFT's built-in materials (eos_tillotson.h, without MATERIAL_STRENGTH), by registry name.
+#: SWIFT's built-in materials, by registry name, transcribed from v2026.04 ``tillotson.h``, one
+#: ``set_Til_<name>`` function each (rho_cold_min/max, rho_min/max are 100, 1e5, 1, 1e5 in all five,
+#: the TillotsonParams defaults).
 #: Columns: rho_0, a, b, A, B, u_0, u_iv, u_cv, alpha, beta, eta_min, eta_zero, P_min, C_V.
 # fmt: off
 PARAMS: dict[str, TillotsonParams] = {
     name: TillotsonParams(*values, name=name)  # type: ignore[arg-type]
     for name, values in (
+        # tillotson.h set_Til_iron
         ("Til_iron", (7800.0, 0.5, 1.5, 1.28e11, 1.05e11, 9.5e6, 2.4e6, 8.67e6, 5.0, 5.0,
-                      0.925, 0.875, 0.01, 449.0)),
+                      0.0, 0.0, 0.01, 449.0)),
+        # tillotson.h set_Til_granite
         ("Til_granite", (2680.0, 0.5, 1.3, 1.8e10, 1.8e10, 1.6e7, 3.5e6, 1.8e7, 5.0, 5.0,
-                         0.925, 0.875, 0.01, 790.0)),
+                         0.0, 0.0, 0.01, 790.0)),
+        # tillotson.h set_Til_water
         ("Til_water", (998.0, 0.7, 0.15, 2.18e9, 1.325e10, 7.0e6, 4.19e5, 2.69e6, 10.0, 5.0,
                        0.925, 0.875, 0.01, 4186.0)),
+        # tillotson.h set_Til_basalt
         ("Til_basalt", (2700.0, 0.5, 1.5, 2.67e10, 2.67e10, 4.87e8, 4.72e6, 1.82e7, 5.0, 5.0,
-                        0.925, 0.875, 0.01, 790.0)),
+                        0.0, 0.0, 0.01, 790.0)),
+        # tillotson.h set_Til_ice
         ("Til_ice", (1293.0, 0.3, 0.1, 1.07e10, 6.5e10, 1.0e7, 7.73e5, 3.04e6, 10.0, 5.0,
                      0.925, 0.875, 0.0, 2093.0)),
     )
@@ -221,8 +236,9 @@ class _F32:
     """The parameters the cold curve depends on, as float32 scalars, as SWIFT holds them."""
 
     def __init__(self, p: TillotsonParams):
-        for name in _COLD_FIELDS:
-            setattr(self, name, np.float32(getattr(p, name)))
+        with np.errstate(over="ignore"):  # beyond float32: inf, as SWIFT's fscanf("%f") reads it
+            for name in _COLD_FIELDS:
+                setattr(self, name, np.float32(getattr(p, name)))
 
 
 def _pressure_f32(x: Any, u: Any, q: Any) -> Any:
@@ -403,7 +419,8 @@ def _cold_lookup(rho: FloatArray, p: TillotsonParams) -> tuple[FloatArray, Float
 
 # --- T, u(rho, T), P(rho, T), rho(P, T) ----------------------------------------------------------
 def _temperature(rho: FloatArray, u: FloatArray, p: TillotsonParams) -> FloatArray:
-    T = (u - _cold_lookup(rho, p)[0]) / p.C_V
+    with np.errstate(divide="ignore", invalid="ignore"):  # C_V = 0 (a custom file): inf, as in SWIFT
+        T = (u - _cold_lookup(rho, p)[0]) / p.C_V
     return np.where(T < 0.0, 0.0, T)
 
 
@@ -450,23 +467,17 @@ def _density_from_pressure_temperature(P: FloatArray, T: FloatArray, p: Tillotso
 
 
 # --- public functions ------------------------------------------------------------------------------
-def _public(func: Any, x: ArrayLike, y: ArrayLike, params: TillotsonParams) -> Any:
-    (a, b), scalar = as_float_arrays(x, y)
-    result = func(a, b, params)
-    return result.item() if scalar else result
-
-
 def tillotson_pressure(rho: ArrayLike, u: ArrayLike, params: TillotsonParams) -> Any:
     """Pressure P (Pa) from rho (kg/m^3) and u (J/kg): compressed, expanded and hybrid states,
     eta_zero / eta_min cut-offs of the compressed part, floored at P_min (SWIFT's
     Til_pressure_from_internal_energy)."""
-    return _public(_pressure, rho, u, params)
+    return on_arrays(_pressure, (rho, u), params)
 
 
 def tillotson_sound_speed(rho: ArrayLike, u: ArrayLike, params: TillotsonParams) -> Any:
     """Sound speed c (m/s) from rho (kg/m^3) and u (J/kg), Kegerreis et al. (2019) as in SWIFT,
     with c^2 floored at A / rho_0."""
-    return _public(_sound_speed, rho, u, params)
+    return on_arrays(_sound_speed, (rho, u), params)
 
 
 def tillotson_cold_internal_energy(rho: ArrayLike, params: TillotsonParams) -> Any:
@@ -478,23 +489,23 @@ def tillotson_cold_internal_energy(rho: ArrayLike, params: TillotsonParams) -> A
 
 def tillotson_temperature(rho: ArrayLike, u: ArrayLike, params: TillotsonParams) -> Any:
     """Temperature T = max(0, (u - u_cold(rho)) / C_V) (K) from rho (kg/m^3) and u (J/kg)."""
-    return _public(_temperature, rho, u, params)
+    return on_arrays(_temperature, (rho, u), params)
 
 
 def tillotson_internal_energy_from_temperature(rho: ArrayLike, T: ArrayLike, params: TillotsonParams) -> Any:
     """u = u_cold(rho) + C_V T (J/kg) from rho (kg/m^3) and T (K), as SWIFT's P(rho, T) uses it."""
-    return _public(_internal_energy_from_temperature, rho, T, params)
+    return on_arrays(_internal_energy_from_temperature, (rho, T), params)
 
 
 def tillotson_pressure_from_temperature(rho: ArrayLike, T: ArrayLike, params: TillotsonParams) -> Any:
     """Pressure P (Pa) from rho (kg/m^3) and T (K): P(rho, u_cold(rho) + C_V T)."""
-    return _public(_pressure_from_temperature, rho, T, params)
+    return on_arrays(_pressure_from_temperature, (rho, T), params)
 
 
 def tillotson_density_from_pressure_temperature(P: ArrayLike, T: ArrayLike, params: TillotsonParams) -> Any:
     """Density rho (kg/m^3) from P (Pa) and T (K) by SWIFT's bisection; NaN where P is above
     P(rho_max, T)."""
-    return _public(_density_from_pressure_temperature, P, T, params)
+    return on_arrays(_density_from_pressure_temperature, (P, T), params)
 
 
 def _flags(rho: FloatArray, u: FloatArray, p: TillotsonParams) -> Any:
@@ -570,6 +581,13 @@ class Tillotson(EoS):
     def density_from_pressure_temperature(self, P: FloatArray, T: FloatArray) -> FloatArray:
         """Density rho (kg/m^3) from P (Pa) and T (K) by SWIFT's bisection; NaN if out of range."""
         return _density_from_pressure_temperature(P, T, self.params)
+
+    def _density_search(
+        self, P: FloatArray, u: FloatArray, rho_ref: FloatArray, rho_sph: FloatArray
+    ) -> tuple[FloatArray, Any]:
+        from eostool.eos.tillotson_density import tillotson_density_search
+
+        return tillotson_density_search(P, u, rho_ref, rho_sph, self.params)
 
     @vectorised
     def flags_rho_T(self, rho: FloatArray, T: FloatArray) -> Any:
