@@ -316,7 +316,9 @@ def arrow_of(values: NDArray[Any]) -> Any:
     pandas to ask whether it is a Series)."""
     import pyarrow as pa
 
-    values = np.ascontiguousarray(values)
+    values = np.ascontiguousarray(values, dtype=values.dtype.newbyteorder("="))
+    if values.dtype.kind not in "iuf":  # arrow's bools are bit-packed; dates have units
+        return pa.array(values)
     return pa.Array.from_buffers(pa.from_numpy_dtype(values.dtype), values.size, [None, pa.py_buffer(values)])
 
 
