@@ -112,3 +112,8 @@ def require(module: str, extra: str, feature: str) -> Any:
     except ImportError:
         msg = f"{feature} needs {module.split('.')[0]}: pip install 'eostool[{extra}]'"
         raise UnsupportedError(msg) from None
+
+
+class OutputError(EosToolError):
+    """An output that cannot be written: not a regular file, an input of the same run, a full disk,
+    or a file another process created meanwhile. The message names the user's path."""

@@ -203,7 +203,7 @@ def _render(results: list[conv.Outcome], *, dry_run: bool, quiet: bool) -> bool:
 @click.option("--dry-run", is_flag=True, help="List what would be converted, skipped or fail; write nothing.")
 @click.option(
     "--material-id",
-    type=int,
+    type=click.IntRange(1, 99999),  # the 6-column field of a LANL header card (a blank, 5 digits)
     default=None,
     help="LANL material ID: which material of a multi-material LANL file to convert, or the "
     "ID to give a LANL output.",

@@ -182,7 +182,8 @@ def write_figures(
     for group, path in planned:
         fig = draw(group)
         with figures.draw.styled(params.get("style")):
-            figures.save_figure(fig, path, dpi=params["dpi"], force=params["force"])
+            used = [p for p in [*group, params.get("table")] if p is not None]  # never written over
+            figures.save_figure(fig, path, dpi=params["dpi"], force=params["force"], inputs=used)
         if not is_quiet(ctx):
             click.echo(f"wrote {path}", err=True)
 

@@ -97,7 +97,7 @@ def material_set(material: str | None, o: dict[str, Any], mode: str) -> Material
         tables[key.strip()] = path
     for path in [*plain, *map(Path, tables.values())]:
         if not path.is_file():
-            msg = f"{path}: no such file"
+            msg = f"{path}: {'not a regular file' if path.exists() else 'no such file'}"
             raise click.BadParameter(msg, param_hint="--table")
     if len(plain) > 1 or (plain and material is None):
         raise click.BadParameter(
@@ -155,6 +155,9 @@ def point_arrays(o: dict[str, Any], materials: MaterialSet) -> tuple[np.ndarray,
     second, values = ("u", o["u"]) if o["u"] is not None else ("T", o["T"])
     check_quantities(materials.eos(materials.default), second, chosen_quantities(o["quantities"]))
     if o["grid"]:
+        from eostool.files import check_allocation
+
+        check_allocation(rho.size * values.size, 256, f"the grid of rho and {second}")
         rho, values = (a.ravel() for a in np.meshgrid(rho, values, indexing="ij"))
     elif rho.size != values.size and 1 not in (rho.size, values.size):
         msg = (
@@ -203,3 +206,16 @@ def is_quiet() -> bool:
 
     ctx = click.get_current_context(silent=True)
     return ctx is None or quiet(ctx)
+
+
+def warn_table_non_finite(materials: MaterialSet) -> None:
+    """One warning when the default material's table holds inf or NaN, naming the file and where."""
+    from eostool.query import table_non_finite
+
+    if materials.default is None:
+        return
+    eos = materials.eos(materials.default)
+    where = table_non_finite(eos)
+    if where is not None:
+        source = getattr(getattr(eos, "table", None), "meta", {}).get("source", eos.name)
+        logging.getLogger("eostool").warning("%s: the table has non-finite values: %s", source, where)

@@ -326,6 +326,10 @@ def _resample(table: SesameTable, options: ConvertOptions, notes: list[str]) -> 
         raise UnsupportedError(hm80_material_needed("resampling a SESAME-style table onto an HM80 grid"))
     log_rho = uniform_log_grid(*options.rho_grid) if options.rho_grid else None
     log_u = uniform_log_grid(*options.u_grid) if options.u_grid else None
+    from eostool.files import check_allocation
+
+    nodes = (len(log_rho) if log_rho is not None else 1) * (len(log_u) if log_u is not None else 1)
+    check_allocation(nodes, 8 * 16, "the HM80 grid to resample onto")
     return resample_to_hm80(
         table,
         log_rho,
@@ -344,7 +348,7 @@ def convert_file(source: str | Path, output: str | Path, options: ConvertOptions
         raise OutputExistsError(msg)
     obj, source_format = read_source(source)
     table, fmt, notes = coerce(obj, options.to, options)
-    write_table(table, output, fmt, force=options.force)
+    write_table(table, output, fmt, force=options.force, inputs=[source])
     return Outcome(source, output, CONVERTED, source_format=source_format, target_format=fmt, warnings=notes)
 
 
@@ -384,6 +388,10 @@ def tabulate_material(
             raise UnsupportedError(hm80_material_needed(f"tabulating {material or eos.name} on an HM80 grid"))
         options = replace(options, hm80_material=chosen)
     warnings: list[str] = []
+    from eostool.files import check_allocation
+
+    nodes = len(rho_T[0]) * len(rho_T[1]) if rho_T is not None else hm80_grid[0][2] * hm80_grid[1][2]  # type: ignore[index]
+    check_allocation(int(nodes), 8 * 16, "the grid to tabulate")  # 4 quantities and their work arrays
     if rho_T is not None:
         table = tabulate_rho_T(
             eos, round_grid(rho_T[0]), round_grid(rho_T[1]), material, version_date=version_date

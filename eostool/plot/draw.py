@@ -356,7 +356,9 @@ def figure_type(path: str | Path) -> str:
     return suffix
 
 
-def save_figure(fig: Figure, path: str | Path, *, dpi: int = DEFAULT_DPI, force: bool = False) -> Path:
+def save_figure(
+    fig: Figure, path: str | Path, *, dpi: int = DEFAULT_DPI, force: bool = False, inputs: Sequence[Any] = ()
+) -> Path:
     """Write ``fig`` to ``path`` (type from the suffix) at ``dpi`` (PNG, and the rasterised layers of
     SVG and PDF) via a temporary name renamed into place; an existing file is replaced only with
     ``force``. SVG and PDF carry no date, so that drawing the same figure again gives the same file."""
@@ -365,6 +367,6 @@ def save_figure(fig: Figure, path: str | Path, *, dpi: int = DEFAULT_DPI, force:
         msg = f"dpi {dpi} must be between 10 and 1200"
         raise PlotError(msg)
     metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}, "png": {"Software": None}}[kind]
-    with styled(getattr(fig, "eostool_style", None)), atomic_path(path, force=force) as tmp:
+    with styled(getattr(fig, "eostool_style", None)), atomic_path(path, force=force, inputs=inputs) as tmp:
         fig.savefig(tmp, format=kind, dpi=dpi, metadata=metadata)
     return Path(path)
