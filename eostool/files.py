@@ -22,7 +22,7 @@ import tempfile
 import zlib
 from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from eostool.errors import FormatError, InputError, OutputError, OutputExistsError
 
@@ -111,20 +111,59 @@ def read_limited(stream: IO[bytes], path: str | Path, limit: int | None = None) 
     return b"".join(parts)
 
 
-def gunzip(data: bytes | memoryview, path: str | Path, limit: int | None = None) -> bytes:
-    """The decompressed content of gzip bytes, streamed and capped at ``limit`` (see
+def gunzip(data: bytes | memoryview, path: str | Path, limit: int | None = None) -> bytearray:
+    """The decompressed content of gzip bytes (every member, each checked against its CRC-32 and
+    size), inflated a block at a time into one buffer and capped at ``limit`` (see
     :func:`max_bytes`); errors name the file."""
-    import io
-
+    limit = max_bytes() if limit is None else limit
     try:
-        with gzip.GzipFile(fileobj=io.BytesIO(data)) as unzipped:
-            return read_limited(unzipped, path, limit)
-    except (OSError, EOFError, zlib.error) as err:  # BadGzipFile is an OSError
+        return _inflate(memoryview(data), path, limit)
+    except (OSError, EOFError, zlib.error) as err:
         msg = (
             f"not a valid gzip file: it starts like gzip but does not decompress ({err or 'truncated'}); "
             "is it truncated?"
         )
         raise FormatError(msg, path) from err
+
+
+def _inflater() -> Any:
+    """The zlib-compatible module to inflate with: ``isal.isal_zlib`` (Intel's ISA-L, about twice as
+    fast; the optional extra ``eostool[bulk]``) when installed, else Python's ``zlib``."""
+    try:
+        from isal import isal_zlib
+    except ImportError:
+        return zlib
+    return isal_zlib
+
+
+def _inflate(view: memoryview, path: str | Path, limit: int) -> bytearray:
+    inflate = _inflater()
+    # the last member's size (mod 2**32) ends the file: for one member, the buffer's exact size
+    size = int.from_bytes(view[-4:], "little") if view.nbytes >= 18 else 0
+    out = bytearray(min(size, limit, 1032 * view.nbytes))  # deflate expands at most 1032-fold
+    filled = 0
+    while view.nbytes:
+        member = inflate.decompressobj(31)  # wbits 16 + 15: a gzip header and trailer
+        try:
+            for start in range(0, view.nbytes, _CHUNK):
+                # at most what the cap leaves, plus one byte to see that it is passed
+                piece = member.decompress(view[start : start + _CHUNK], limit + 1 - filled)
+                out[filled : filled + len(piece)] = piece  # grows the buffer past its end
+                filled += len(piece)
+                if filled > limit or member.unconsumed_tail:
+                    msg = f"decompresses to {limit_message(limit)}"
+                    raise FormatError(msg, path)
+                if member.eof:
+                    break
+        except inflate.error as err:  # ISA-L's own error type, as zlib's
+            raise zlib.error(str(err)) from None
+        if not member.eof:
+            raise EOFError("Compressed file ended before the end-of-stream marker was reached")
+        view = memoryview(member.unused_data)
+        if view.nbytes and bytes(view).strip(b"\0") == b"":  # gzip's trailing zero padding
+            break
+    del out[filled:]
+    return out
 
 
 # --------------------------------------------------------------------------------------------------
@@ -315,10 +354,9 @@ def read_buffer(path: str | Path, pad: int = 0) -> tuple[bytearray, int, bool]:
         raise FormatError(msg, path) from err
     gzipped = buf[:2] == GZIP_MAGIC
     if gzipped:
-        data = gunzip(memoryview(buf)[:size], path, limit)
-        size = len(data)
-        buf = bytearray(size + pad)
-        buf[:size] = data
+        buf = gunzip(memoryview(buf)[:size], path, limit)  # its own buffer: no copy of the text
+        size = len(buf)
+        buf += b" " * pad
     buf[size:] = b" " * (len(buf) - size)
     return buf, size, gzipped
 

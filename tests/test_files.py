@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import gzip
 import os
+import zlib
 
+import numpy as np
 import pytest
 
+from eostool import files
 from eostool.errors import FormatError, InputError, OutputError, OutputExistsError
 from eostool.files import (
     DEFAULT_MAX_BYTES,
     atomic_path,
     check_allocation,
+    gunzip,
     max_bytes,
+    read_buffer,
     read_bytes,
     read_head,
 )
@@ -145,3 +150,64 @@ def test_an_allocation_above_the_cap_is_refused(monkeypatch):
     check_allocation(1000, 8, "the grid")
     with pytest.raises(InputError, match=r"the grid: 1000000 points need about 7\.63 MiB"):
         check_allocation(1_000_000, 8, "the grid")
+
+
+# --- gunzip: ISA-L or zlib, a block at a time into one buffer ---------------------------------------
+@pytest.fixture(params=["isal", "zlib"])
+def inflater(request, monkeypatch):
+    """Each test runs with ISA-L (where installed) and with Python's zlib."""
+    if request.param == "isal":
+        pytest.importorskip("isal")
+    else:
+        monkeypatch.setattr(files, "_inflater", lambda: zlib)
+    return request.param
+
+
+def _text(size: int) -> bytes:
+    rng = np.random.default_rng(5)
+    return "\n".join(f"{x:.8e}" for x in rng.standard_normal(size)).encode()
+
+
+@pytest.mark.parametrize("block", [1 << 20, 1000, 1])
+def test_gunzip_gives_what_gzip_gives(inflater, block, monkeypatch):
+    monkeypatch.setattr(files, "_CHUNK", block)
+    data = _text(20000)
+    assert gunzip(gzip.compress(data), "t.gz") == data
+
+
+def test_every_member_of_a_multi_member_file_is_read(inflater):
+    parts = [b"first\n", _text(3000), b"", b"last"]
+    assert gunzip(b"".join(gzip.compress(p) for p in parts), "t.gz") == b"".join(parts)
+
+
+def test_an_empty_member_and_trailing_zero_padding(inflater):
+    assert gunzip(gzip.compress(b""), "t.gz") == b""
+    assert gunzip(gzip.compress(b"abc") + b"\0" * 16, "t.gz") == b"abc"
+
+
+def test_a_truncated_or_corrupt_stream_names_the_file(inflater):
+    packed = gzip.compress(_text(5000))
+    flipped = bytearray(packed)
+    flipped[len(flipped) // 2] ^= 0xFF
+    for bad in (packed[: len(packed) // 2], packed[:-3], packed[:-8] + bytes(8), bytes(flipped)):
+        with pytest.raises(FormatError, match="not a valid gzip file") as caught:
+            gunzip(bad, "t.gz")
+        assert str(caught.value.path) == "t.gz"
+
+
+def test_the_cap_holds_with_either_inflater(inflater):
+    data = b"y" * 5000
+    assert gunzip(gzip.compress(data), "t.gz", limit=5000) == data
+    with pytest.raises(FormatError, match="decompresses to more than"):
+        gunzip(gzip.compress(data), "t.gz", limit=4999)
+
+
+def test_read_buffer_pads_the_gunzipped_content_with_spaces(inflater, tmp_path):
+    data = _text(4000)
+    path = tmp_path / "t.txt.gz"
+    path.write_bytes(gzip.compress(data))
+    buf, size, gzipped = read_buffer(path, pad=7)
+    assert gzipped
+    assert size == len(data)
+    assert bytes(buf[:size]) == data
+    assert bytes(buf[size:]) == b" " * 7
