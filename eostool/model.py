@@ -21,8 +21,25 @@ def today_version_date() -> int:
     return int(datetime.date.today().strftime("%Y%m%d"))
 
 
+class _XarrayTable:
+    """``to_xarray`` / ``from_xarray`` for the table types (the Dataset layout is :func:`to_xarray`'s)."""
+
+    def to_xarray(self) -> Any:
+        """This table as an ``xarray.Dataset`` (see :func:`to_xarray`)."""
+        return to_xarray(self)
+
+    @classmethod
+    def from_xarray(cls, dataset: Any) -> Any:
+        """A table from a Dataset made by :meth:`to_xarray` or opened from eostool's HDF5."""
+        table = from_xarray(dataset)
+        if not isinstance(table, cls):
+            msg = f"the Dataset holds a {type(table).__name__}, not a {cls.__name__}"
+            raise TypeError(msg)
+        return table
+
+
 @dataclass(eq=False)
-class SesameTable:
+class SesameTable(_XarrayTable):
     """A SESAME-style (rho, T) table as SWIFT's SESAME/ANEOS files hold it.
 
     ``rho`` (kg/m^3, shape (num_rho,)) and ``T`` (K, shape (num_T,)) are the grids exactly as written
@@ -52,19 +69,6 @@ class SesameTable:
     def num_T(self) -> int:
         return int(self.T.shape[0])
 
-    def to_xarray(self) -> Any:
-        """This table as an ``xarray.Dataset`` (see :func:`to_xarray`)."""
-        return to_xarray(self)
-
-    @classmethod
-    def from_xarray(cls, dataset: Any) -> Any:
-        """A table from a Dataset made by :meth:`to_xarray` or opened from eostool's HDF5."""
-        table = from_xarray(dataset)
-        if not isinstance(table, cls):
-            msg = f"the Dataset holds a {type(table).__name__}, not a {cls.__name__}"
-            raise TypeError(msg)
-        return table
-
     def __repr__(self) -> str:
         return (
             f"SesameTable(material={self.material!r}, num_rho={self.num_rho}, "
@@ -73,7 +77,7 @@ class SesameTable:
 
 
 @dataclass(eq=False)
-class HM80Table:
+class HM80Table(_XarrayTable):
     """A Hubbard & MacFarlane (1980) style table on a uniform (ln rho, ln u) grid, as SWIFT reads it.
 
     The grid is ``num_rho`` values of ln(rho / kg m^-3) from ``log_rho_min`` to ``log_rho_max`` and
@@ -110,19 +114,6 @@ class HM80Table:
     def log_u(self) -> FloatArray:
         """The ln(u) grid nodes."""
         return np.linspace(self.log_u_min, self.log_u_max, self.num_u)
-
-    def to_xarray(self) -> Any:
-        """This table as an ``xarray.Dataset`` (see :func:`to_xarray`)."""
-        return to_xarray(self)
-
-    @classmethod
-    def from_xarray(cls, dataset: Any) -> Any:
-        """A table from a Dataset made by :meth:`to_xarray` or opened from eostool's HDF5."""
-        table = from_xarray(dataset)
-        if not isinstance(table, cls):
-            msg = f"the Dataset holds a {type(table).__name__}, not a {cls.__name__}"
-            raise TypeError(msg)
-        return table
 
     def __repr__(self) -> str:
         return (
