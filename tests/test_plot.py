@@ -297,11 +297,18 @@ def test_isotherms_of_positive_values_use_a_log_axis():
 def test_isotherm_between_nodes_is_evaluated_at_the_table_rho_nodes_and_unmarked():
     table = sesame_table()
     source = PlotSource("t", table, _eos=LinearGas(table))
+    (curve,) = plot.curves(source, "P", T=[500.0])
+    np.testing.assert_allclose(curve.y, 2 / 3 * RHO[1:] * 1000 * 500.0)
+    # the look-up at 500 K uses the 100 K and 1000 K nodes; where one of them holds P = 100 rho T
+    # - 1e6 <= 0 (rho = 10 and 100), the value is derived from non-physical nodes: it goes to the band
+    bracket = 100.0 * RHO[1:, None] * np.array([100.0, 1000.0]) - 1.0e6
+    np.testing.assert_array_equal(curve.unphysical, (bracket <= 0).any(axis=1))
     ax = plot.isotherms_figure(source, "P", T=[500.0]).axes[0]
     (line,) = curve_lines(ax)
-    np.testing.assert_allclose(line.get_ydata(), 2 / 3 * RHO[1:] * 1000 * 500.0)
+    expected = np.where(curve.unphysical, np.nan, 2 / 3 * RHO[1:] * 1000 * 500.0)
+    np.testing.assert_allclose(line.get_ydata(), expected)
     assert line.get_marker() in ("", "None")
-    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["$T$ = 500 K"]
+    assert [t.get_text() for t in ax.get_legend().get_texts()][0] == "$T$ = 500 K"
 
 
 def test_isotherm_outside_the_table_is_an_error():

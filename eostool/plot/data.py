@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from eostool.eos.base import EoS
+from eostool.eos.base import EoS, Flag
 from eostool.errors import UnsupportedError
 from eostool.model import FloatArray, HM80Table, SesameTable
 from eostool.plot import regions
@@ -285,7 +285,9 @@ class Curve:
     """``y`` (of one variable) against ``rho`` at fixed T (``kind`` "T") or fixed u (``kind`` "u").
 
     ``at_nodes`` says the points are the table's own entries; ``interpolated`` that the core evaluated
-    them between a table's nodes (neither: a model without a table).
+    them between a table's nodes (neither: a model without a table). ``unphysical`` marks the points
+    whose value comes from a floor, placeholder, value <= 0 or NaN: the table node's own, one of the
+    nodes an interpolation uses, or (a model) where the evaluation raises ``Flag.FLOOR``.
     """
 
     kind: str
@@ -294,6 +296,11 @@ class Curve:
     y: FloatArray
     at_nodes: bool
     interpolated: bool = False
+    unphysical: NDArray[np.bool_] | None = None
+
+    def __post_init__(self) -> None:
+        if self.unphysical is None:
+            self.unphysical = np.zeros(np.shape(self.y), bool)
 
 
 def curve_kind(src: PlotSource, T: Sequence[float] | None, u: Sequence[float] | None) -> str:
@@ -350,6 +357,7 @@ def curves(
     nodes = table_nodes(src.table, plane)
     tabulated = table_values(src.table, plane, var)
     chosen = T if kind == "T" else u
+    shown = None
     if nodes is not None:
         rho_nodes, y_nodes = nodes
         keep = rho_nodes > 0
@@ -370,6 +378,7 @@ def curves(
             chosen = list(ANALYTIC_T_CURVES if kind == "T" else ANALYTIC_U_CURVES)
         win = window(src, plane, rho_range, None)
         rho = np.geomspace(win[0], win[1], resolution)
+    unphysical = None if nodes is None or shown is None else ~regions.special(shown).physical
     out = []
     for value in map(float, chosen):
         if nodes is not None:
@@ -381,11 +390,38 @@ def curves(
                 raise PlotError(msg)
             match = np.flatnonzero(np.isclose(y_nodes, value, rtol=1e-6, atol=0))
             if match.size and tabulated is not None:
-                out.append(Curve(kind, value, rho, tabulated[keep, match[0]], True))
+                bad = unphysical[keep, match[0]] if unphysical is not None else None
+                out.append(Curve(kind, value, rho, tabulated[keep, match[0]], True, unphysical=bad))
                 continue
         values = evaluate(src.eos, var, plane, rho, value)
-        out.append(Curve(kind, value, rho, values, False, interpolated=nodes is not None))
+        if nodes is not None and unphysical is not None:
+            bad = bracket_unphysical(unphysical[keep], nodes[1], value)
+        else:
+            bad = model_floored(src.eos, plane, rho, value)
+        out.append(Curve(kind, value, rho, values, False, interpolated=nodes is not None, unphysical=bad))
     return out
+
+
+def bracket_unphysical(unphysical: NDArray[np.bool_], y_nodes: FloatArray, value: float) -> Any:
+    """Per row, whether either table node the interpolation at ``value`` uses (the grid lines just
+    below and above it) is a floor, placeholder, value <= 0 or NaN: an interpolation between such
+    nodes (SWIFT's, between ANEOS's 1e-21 Pa placeholders) is no physical value either."""
+    upper = int(np.clip(np.searchsorted(y_nodes, value), 1, y_nodes.size - 1))
+    return unphysical[:, upper - 1] | unphysical[:, upper]
+
+
+def model_floored(eos: EoS, plane: str, rho: FloatArray, value: float) -> Any:
+    """Where a model's evaluation at (rho, value) is held at a floor (``Flag.FLOOR``: Tillotson's
+    P_min, for one); all False for a model that reports no flags there."""
+    method = getattr(eos, "flags" if plane == RHO_U else "flags_rho_T", None)
+    if method is None:
+        return None
+    try:
+        with np.errstate(all="ignore"):
+            flags = np.asarray(method(rho, np.full(np.shape(rho), value)), dtype=np.int64)
+    except (UnsupportedError, NotImplementedError):
+        return None
+    return (flags & int(Flag.FLOOR)) != 0
 
 
 # --- comparisons -----------------------------------------------------------------------------------

@@ -323,17 +323,67 @@ def log_axes(ax: Any, plane: str, win: Window | None = None) -> None:
         ax.set_ylim(win[2], win[3])
 
 
+def _visible_length(label: str) -> int:
+    """About how many characters ``label`` shows (mathtext markup and braces not counted)."""
+    import re
+
+    return len(re.sub(r"\\[a-zA-Z]+|[${}^_]", "", label))
+
+
+def _wrapped(label: str, width: int) -> str:
+    """``label`` broken at spaces outside mathtext into lines of about ``width`` characters."""
+    words, lines, line = label.split(" "), [], ""
+    for word in words:
+        candidate = f"{line} {word}" if line else word
+        if line and candidate.count("$") % 2 == 0 and _visible_length(candidate) > width:
+            lines.append(line)
+            line = word
+        else:
+            line = candidate
+    return "\n".join([*lines, line])
+
+
+def legend_offset_points() -> float:
+    """How far below the axes (points) the x tick labels and the x label reach, from the style in
+    force: tick, pad, a tick label with a superscript, label pad, a label with one, and a gap."""
+    from matplotlib import rcParams
+    from matplotlib.font_manager import FontProperties
+
+    tick = FontProperties(size=rcParams["xtick.labelsize"]).get_size_in_points()
+    label = FontProperties(size=rcParams["axes.labelsize"]).get_size_in_points()
+    ticks = rcParams["xtick.major.size"] + rcParams["xtick.major.pad"]
+    return float(ticks + 1.4 * tick + rcParams["axes.labelpad"] + 1.4 * label + 2.0)
+
+
 def legend_below(ax: Any, handles: list[Any], ncols: int = 2) -> None:
-    """A legend under the axes, outside the data."""
-    if handles:
-        ax.legend(
-            handles=handles,
-            loc="upper center",
-            bbox_to_anchor=(0.5, -0.14),
-            ncols=ncols,
-            fontsize="small",
-            frameon=False,
-        )
+    """A legend under the axes, below the x label and outside the data: long entries are wrapped
+    and the columns reduced so that it fits the figure's width."""
+    if not handles:
+        return
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.transforms import offset_copy
+
+    size = FontProperties(size="small").get_size_in_points()
+    spec = ax.get_subplotspec()
+    columns = spec.get_gridspec().ncols if spec is not None else 1
+    width = ax.figure.get_figwidth() / columns * 72.0 / (0.55 * size)  # characters across
+    ncols = max(1, min(ncols, len(handles)))
+    longest = max(_visible_length(h.get_label()) for h in handles)
+    while ncols > 1 and width / ncols - 6 < min(longest, 30):
+        ncols -= 1
+    wrap = max(int(width / ncols) - 6, 20)
+    for handle in handles:
+        handle.set_label(_wrapped(handle.get_label(), wrap))
+    anchor = offset_copy(ax.transAxes, fig=ax.figure, y=-legend_offset_points(), units="points")
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.0),
+        bbox_transform=anchor,
+        ncols=ncols,
+        fontsize="small",
+        frameon=False,
+    )
 
 
 def text_entry(text: str) -> Patch:

@@ -256,14 +256,23 @@ def _value_text(curve: Curve) -> str:
     return f"${curve.kind}$ = {draw.num(curve.value)} {draw.UNITS[curve.kind]}"
 
 
+def _physical(curve: Curve, floor: float | None) -> Any:
+    """Points of ``curve`` that hold physical values: not at the floor ``floor``, not <= 0 or NaN, and
+    not derived from a floor or placeholder (:attr:`Curve.unphysical`)."""
+    return regions.special(curve.y, floor, detect=False).physical & ~np.asarray(curve.unphysical)
+
+
 def _plot_curves(
     ax: Any, found: list[Curve], cols: list[Any], k: int, floor: float | None, band: Any
 ) -> None:
-    """Draw one source's curves: physical values as lines (node markers on short tables); floors,
-    placeholders and values <= 0 as a thick faint line in the band when there is one."""
+    """Draw one source's curves: physical values on the axis as lines (node markers on short
+    tables); the rest (floors, placeholders, values <= 0, values below the axis) as a thick faint
+    line in the band when there is one."""
     for curve, colour in zip(found, cols, strict=True):
-        sp = regions.special(curve.y, floor, detect=False)
-        y = np.where(sp.physical, curve.y, np.nan) if band is not None else curve.y
+        physical = _physical(curve, floor)
+        if band is not None:
+            physical &= curve.y >= band[1]
+        y = np.where(physical, curve.y, np.nan) if band is not None else curve.y
         marker = MARKERS[k % len(MARKERS)] if curve.at_nodes and curve.rho.size <= 80 else ""
         gid = f"curve:{k}:{curve.kind}={curve.value!r}"
         ax.plot(
@@ -278,28 +287,42 @@ def _plot_curves(
             mfc="none",
             gid=gid,
         )
-        if band is not None and not sp.physical.all():
-            at_band = np.where(sp.physical, np.nan, band[2])
+        if band is not None and not physical.all():
+            at_band = np.where(physical, np.nan, band[2])
             ax.plot(
                 curve.rho, at_band, color=colour, lw=3.0, alpha=0.55, solid_capstyle="butt", gid=f"band:{gid}"
             )
 
 
-def _value_band(found: list[Curve], floors: list[float | None]) -> tuple[float, float, float, float] | None:
-    """(y_min, band_top, band_middle, y_max) of a log value axis whose non-physical values sit in a
-    band below the physical ones; None when there is nothing physical to scale to."""
-    physical = [
-        c.y[regions.special(c.y, f, detect=False).physical] for c, f in zip(found, floors, strict=True)
-    ]
+#: Physical values more than this many decades below all the others (ANEOS's 6e-19 Pa vapour
+#: pressure at 1000 K under a condensed branch at 1e4 Pa and up) go into the band: a log axis
+#: spread over them shows neither.
+GAP_DECADES = 6.0
+
+
+def axis_bottom(values: FloatArray) -> float:
+    """The lowest value a log value axis shows: the smallest of ``values`` (positive), or, when the
+    sorted values have a gap of more than GAP_DECADES decades, the smallest above the highest such
+    gap (values below it are drawn in the band)."""
+    logs = np.sort(np.log10(values))
+    gaps = np.flatnonzero(np.diff(logs) > GAP_DECADES)
+    return float(10 ** logs[gaps[-1] + 1]) if gaps.size else float(10 ** logs[0])
+
+
+def _value_band(found: list[Curve], floors: list[float | None]) -> tuple[float, ...] | None:
+    """(y_min, band_top, band_middle, y_max, lowest value on the axis) of a log value axis whose non-physical values (and
+    physical ones far below the rest, see :func:`axis_bottom`) sit in a band below the physical
+    ones; None when there is nothing physical to scale to."""
+    physical = [c.y[_physical(c, f)] for c, f in zip(found, floors, strict=True)]
     values = np.concatenate(physical) if physical else np.array([])
     if values.size == 0:
         return None
-    lo, hi = float(values.min()), float(values.max())
+    lo, hi = axis_bottom(values), float(values.max())
     lo_log, hi_log = np.log10(lo), np.log10(max(hi, lo * 10))
     span = hi_log - lo_log
     top = lo_log - 0.04 * span
     bottom = top - 0.08 * span
-    return 10**bottom, 10**top, 10 ** ((top + bottom) / 2), 10 ** (hi_log + 0.04 * span)
+    return 10**bottom, 10**top, 10 ** ((top + bottom) / 2), 10 ** (hi_log + 0.04 * span), lo
 
 
 def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None], yscale: str) -> Any:
@@ -321,8 +344,7 @@ def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None
         ax.set_yscale("log")
         ax.set_ylim(band[0], band[3])
         if any(
-            not regions.special(c.y, f, detect=False).physical.all()
-            for c, f in zip(found, floors, strict=True)
+            not (_physical(c, f) & (c.y >= band[1])).all() for c, f in zip(found, floors, strict=True)
         ):
             ax.axhspan(band[0], band[1], color=BAND_COLOUR, zorder=0, gid="floor-band")
         return band
@@ -343,8 +365,17 @@ def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None
     return None
 
 
+def _band_text(var: str, found: list[Curve], band: Any) -> str:
+    """What the shaded band holds: floors, placeholders, values <= 0, and (when some physical values
+    lie far below the rest) the values under the axis."""
+    text = "band: floor, placeholder (or interpolated from one) or ≤ 0"
+    if band is not None and any(np.any(c.y[np.isfinite(c.y)] < band[4] * (1 - 1e-9)) for c in found):
+        text += f", or < {draw.num(band[4])} {draw.UNITS[var]}"
+    return text
+
+
 def _curve_legend(
-    ax: Any, found: list[Curve], cols: list[Any], sources: list[PlotSource], band: bool
+    ax: Any, found: list[Curve], cols: list[Any], sources: list[PlotSource], band: str | None
 ) -> None:
     handles: list[Any] = [
         Line2D([], [], color=col, lw=1.6, label=_value_text(c)) for c, col in zip(found, cols, strict=True)
@@ -355,7 +386,7 @@ def _curve_legend(
             for k, src in enumerate(sources)
         ]
     if band:
-        handles.append(Patch(facecolor=BAND_COLOUR, label="band: floor, placeholder or ≤ 0"))
+        handles.append(Patch(facecolor=BAND_COLOUR, label=band))
     if any(c.at_nodes and c.rho.size <= 80 for c in found):
         handles.append(Line2D([], [], color="k", marker="o", mfc="none", ms=3, lw=0, label="table nodes"))
     draw.legend_below(ax, handles, ncols=3 if len(handles) > 4 else 2)
@@ -488,7 +519,7 @@ def _overlay(
     for k, (group, floor) in enumerate(zip(found, floors, strict=True)):
         _plot_curves(ax, group, cols, k, floor, band)
     has_band = any(g.get_gid() == "floor-band" for g in ax.patches)
-    _curve_legend(ax, found[0], cols, sources, has_band)
+    _curve_legend(ax, found[0], cols, sources, _band_text(var, every, band) if has_band else None)
     what = "isotherms" if kind == "T" else "at constant u"
     names = ", ".join(s.label for s in sources)
     ax.set_title(title or f"{names}: {NAMES[var]} {what}", fontsize="medium")
