@@ -783,3 +783,118 @@ def test_sound_speed_isotherms_between_nodes_take_c_at_the_states_u():
     (line,) = curve_lines(ax)
     # u(rho, T) = 1000 T, c(rho, u) = sqrt(10/9 u): no (rho, T) sound speed needed
     np.testing.assert_allclose(line.get_ydata(), np.sqrt(10 / 9 * 1000 * 500.0))
+
+
+# --- referee fixes: bands from floor-derived values, dense coverage and findings, legends -------
+def placeholder_table() -> SesameTable:
+    """P = rho T (Pa), except a 1e-21 Pa placeholder block at rho <= 100 and T <= 1000 (ANEOS-like)."""
+    rho = np.geomspace(1.0, 1.0e4, 9)
+    T = np.geomspace(100.0, 1.0e5, 10)
+    R, TT = np.meshgrid(rho, T, indexing="ij")
+    P = R * TT
+    P[(R <= 100.0) & (TT <= 1000.0)] = 1.0e-21
+    return SesameTable(rho, T, u=1000.0 * TT + R, P=P, c=np.sqrt(1e3 + TT), s=np.log1p(TT), version_date=20220714, material="ph")
+
+
+def test_interpolation_between_placeholder_nodes_is_classed_with_the_floor():
+    table = placeholder_table()
+    source = PlotSource("ph", table, _eos=LinearGas(table))  # the model gives values far above 1e-21
+    T_between = float(np.sqrt(table.T[2] * table.T[3]))  # inside the placeholder block's T
+    (curve,) = plot.curves(source, "P", T=[T_between])
+    np.testing.assert_array_equal(curve.unphysical, table.rho <= 100.0)
+    ax = plot.isotherms_figure(source, "P", T=[T_between]).axes[0]
+    (line,) = curve_lines(ax)
+    assert np.all(np.isnan(line.get_ydata()[table.rho <= 100.0]))  # not drawn on the axis
+    (faint,) = [x for x in ax.lines if x.get_gid().startswith("band:")]
+    band = by_gid(ax.patches, "floor-band")
+    inside = np.isfinite(faint.get_ydata())
+    np.testing.assert_array_equal(inside, table.rho <= 100.0)
+    assert np.all(faint.get_ydata()[inside] < band.get_y() + band.get_height())
+    # the axis starts at the physical values: P = (2/3) rho u at rho = 1000
+    assert ax.get_ylim()[0] > 0.1 * (2 / 3 * 1000.0 * 1000.0 * T_between)
+
+
+def test_a_far_lower_group_of_values_goes_into_the_band():
+    from eostool.plot.figures import GAP_DECADES, axis_bottom
+
+    assert axis_bottom(np.array([1e-18, 1e4, 1e6, 1e9])) == 1e4  # 22 decades under the rest
+    assert axis_bottom(np.array([1e-3, 1e4, 1e9])) == 1e4  # the widest gap above GAP_DECADES
+    close = np.array([1.0, 10 ** (GAP_DECADES - 0.5), 10 ** (2 * GAP_DECADES - 1)])
+    assert axis_bottom(close) == 1.0  # no gap wider than GAP_DECADES: everything is shown
+
+
+def test_default_compare_of_the_irons_shows_condensed_pressures_not_the_floors(real_table):
+    aneos, sesame = real_table("swift/ANEOS_iron_S20.txt.gz"), real_table("swift/SESAME_iron_2140.txt")
+    fig = plot.compare_figure("Til_iron", aneos, sesame, T=[1000, 3000, 1e4, 1e5], rho_range=(1e3, 1e5))
+    ax = fig.axes[0]
+    band = by_gid(ax.patches, "floor-band")
+    lo, hi = ax.get_ylim()
+    assert lo > 1e3 and 1e13 < hi < 1e15  # not 1e-20 .. 1e14
+    for line in (x for x in ax.lines if str(x.get_gid()).startswith("curve:")):
+        y = line.get_ydata()
+        assert np.all(y[np.isfinite(y)] >= band.get_y() + band.get_height())  # no cliff below the axis
+    assert any(str(x.get_gid()).startswith("band:curve:1:") for x in ax.lines)  # ANEOS's 1000 K
+
+
+def test_coverage_marker_size_shrinks_with_the_node_count():
+    from eostool.plot.diagnostics import marker_area
+
+    areas = [marker_area(n) for n in (10, 500, 5000, 50000, 10**6)]
+    assert areas == sorted(areas, reverse=True) and areas[0] > areas[-1]
+    small = plot.coverage_figure(sesame_table()).axes[0]
+    size_small = by_gid(small.collections, "nodes:0:rho-T").get_sizes()[0]
+    big = plot.coverage_figure(placeholder_table()).axes[0]  # 90 nodes against 25
+    assert by_gid(big.collections, "nodes:0:rho-T").get_sizes()[0] <= size_small
+
+
+def dense_table(n: int, scale: float) -> SesameTable:
+    rho = np.geomspace(1e-3, 1e4, n) * scale
+    T = np.geomspace(10.0, 1e6, n)
+    R, TT = np.meshgrid(rho, T, indexing="ij")
+    return SesameTable(rho, T, u=1e3 * TT + R, P=R * TT, c=np.sqrt(TT), s=np.log1p(TT), version_date=20220714, material=f"d{n}")
+
+
+def test_dense_coverage_gives_each_table_a_row_and_colours_the_pixels_holding_nodes():
+    a, b = dense_table(150, 1.0), dense_table(40, 3.0)  # 22500 nodes: above DENSE_NODES
+    fig = plot.coverage_figure(a, b)
+    assert len(fig.axes) == 4  # two rows of (rho, T) and (rho, u) panels
+    top = fig.axes[0]
+    image = by_gid(top.collections, "nodes:0:rho-T")
+    coords = image.get_coordinates()
+    held = ~np.ma.getmaskarray(image.get_array()).reshape(coords.shape[0] - 1, coords.shape[1] - 1)
+    xe, ye = coords[0, :, 0], coords[:, 0, 1]
+    R, TT = np.meshgrid(a.rho, a.T, indexing="ij")
+    ix = np.searchsorted(xe, R.ravel()) - 1
+    iy = np.searchsorted(ye, TT.ravel()) - 1
+    inside = (ix >= 0) & (ix < xe.size - 1) & (iy >= 0) & (iy < ye.size - 1)
+    assert np.all(held[iy[inside], ix[inside]])  # every node's pixel is coloured
+    assert held.sum() == len({(i, j) for i, j in zip(ix[inside], iy[inside], strict=True)})  # and no other
+    assert by_gid(top.collections, "outline:1") is not None  # the other table's nodes outlined
+
+
+def _overlaps(one, other) -> bool:
+    return one.x0 < other.x1 and other.x0 < one.x1 and one.y0 < other.y1 and other.y0 < one.y1
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: plot.findings_figure(sesame_table(), fake_report(sesame_table())),
+        lambda: plot.compare_figure(placeholder_table(), sesame_table(), T=[1000.0, 1e4]),
+        lambda: plot.map_figure(placeholder_table(), "P", flags=False),
+    ],
+)
+def test_legends_sit_below_the_x_label_and_inside_the_figure(make):
+    fig = make()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    ax = fig.axes[0]
+    legend = ax.get_legend().get_window_extent(renderer)
+    assert not _overlaps(legend, ax.xaxis.label.get_window_extent(renderer))
+    for tick in ax.get_xticklabels():
+        assert not _overlaps(legend, tick.get_window_extent(renderer))
+    page = fig.bbox
+    assert page.x0 - 1 <= legend.x0 and legend.x1 <= page.x1 + 1 and legend.y0 >= page.y0 - 1

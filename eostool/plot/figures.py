@@ -343,9 +343,7 @@ def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None
             raise PlotError(msg)
         ax.set_yscale("log")
         ax.set_ylim(band[0], band[3])
-        if any(
-            not (_physical(c, f) & (c.y >= band[1])).all() for c, f in zip(found, floors, strict=True)
-        ):
+        if any(not (_physical(c, f) & (c.y >= band[1])).all() for c, f in zip(found, floors, strict=True)):
             ax.axhspan(band[0], band[1], color=BAND_COLOUR, zorder=0, gid="floor-band")
         return band
     values = np.concatenate([c.y[np.isfinite(c.y)] for c in found])
