@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from eostool.eos import thermo
 from eostool.model import FloatArray, HM80Table, SesameTable
 from eostool.validate.findings import Finding
 from eostool.validate.values import Context
@@ -23,15 +24,6 @@ from eostool.validate.values import Context
 
 class Skip(Exception):
     """Raised by a physics check that cannot run on this table; the message says why."""
-
-
-def _thermo() -> Any:
-    try:
-        from eostool.eos import thermo
-    except ImportError as err:  # the lead's module; say so instead of failing
-        msg = f"eostool.eos.thermo is not available ({err})"
-        raise Skip(msg) from err
-    return thermo
 
 
 def _sesame(ctx: Context) -> dict[str, Any]:
@@ -52,7 +44,6 @@ def _sesame(ctx: Context) -> dict[str, Any]:
 def _sesame_derivatives(ctx: Context) -> dict[str, Any]:
     table = ctx.table
     assert isinstance(table, SesameTable)
-    thermo = _thermo()
     r0 = 1 if table.rho.size and table.rho[0] == 0 else 0
     t0 = 1 if table.T.size and table.T[0] == 0 else 0
     rho, T = table.rho[r0:], table.T[t0:]
@@ -100,6 +91,39 @@ def _sesame_derivatives(ctx: Context) -> dict[str, Any]:
         "domain": domain,
         "two_phase": two_phase,
     }
+
+
+def _smallest_spacing(grid: FloatArray) -> FloatArray:
+    """Per node, the smaller of its spacings to its neighbours (the one spacing at an edge)."""
+    h = np.diff(grid)
+    return np.minimum(np.r_[h[0], h], np.r_[h, h[-1]])
+
+
+def derivative_noise(f: FloatArray, grid: FloatArray, axis: int, rtol: float) -> FloatArray:
+    """The size a grid derivative of ``f`` along ``axis`` takes from round-off alone.
+
+    Values known to a relative ``rtol`` of the local scale (the largest |f| at the node and its
+    neighbours along ``axis``) give a second-order difference on the non-uniform grid an error of at
+    most about 2 rtol max|f| / h, with h the smaller spacing at the node. Derivatives smaller than
+    this are indistinguishable from zero, so that values equal to ~1e-12 of their neighbours never
+    count as violations.
+    """
+    with np.errstate(invalid="ignore"):
+        mag = np.where(np.isfinite(f), np.abs(f), 0.0)
+    moved = np.moveaxis(mag, axis, 0)
+    local = moved.copy()
+    local[1:] = np.maximum(local[1:], moved[:-1])
+    local[:-1] = np.maximum(local[:-1], moved[1:])
+    local = np.moveaxis(local, 0, axis)
+    shape = [1, 1]
+    shape[axis] = grid.size
+    return 2.0 * rtol * local / _smallest_spacing(grid).reshape(shape)
+
+
+def _within_round_off(numerator: FloatArray, noise: FloatArray) -> FloatArray:
+    """``numerator`` with the values its round-off ``noise`` could explain set to zero."""
+    with np.errstate(invalid="ignore"):
+        return np.where(np.abs(numerator) <= noise, 0.0, numerator)
 
 
 def _ratio(numerator: FloatArray, *scales: FloatArray) -> FloatArray:
@@ -164,7 +188,7 @@ def _report(
     apart = f"; {n_two} two-phase point{'s' if n_two != 1 else ''} counted apart" if n_two else ""
     if sign_check and not magnitude.size:
         message = f"{what}: holds at all {n_eval} single-phase points{apart}"
-        return Finding(check, severity, message, stats=stats)
+        return Finding(check, severity, message, stats=stats, summary=f"holds at all {n_eval} points")
     where, line = "", None
     if n_beyond:
         scores = np.abs(np.nan_to_num(residual[beyond], nan=0.0))
@@ -182,13 +206,21 @@ def _report(
             f"{what}: violated at {int(magnitude.size)} of {n_eval} single-phase points "
             f"({sizes}){counted} ({share}){apart}{where}"
         )
+        summary = (
+            f"violated at {int(magnitude.size)} of {n_eval} points ({100 * magnitude.size / n_eval:.3g}%),"
+            f" median size {stats['median']:.2g}"
+        )
     else:
         message = (
             f"{what}: |relative residual| median {stats['median']:.2g}, 90th percentile "
             f"{stats['p90']:.2g}, max {stats['max']:.2g} over {n_eval} single-phase points; "
             f"{n_beyond} beyond {threshold:g} ({share}){apart}{where}"
         )
-    return Finding(check, severity, message, line=line, indices=idx, stats=stats)
+        summary = (
+            f"{100 * fraction:.3g}% of {n_eval} points beyond {threshold:g} "
+            f"(|r| median {stats['median']:.2g}, max {stats['max']:.2g})"
+        )
+    return Finding(check, severity, message, line=line, indices=idx, stats=stats, summary=summary)
 
 
 # --- SESAME-style (rho, T) tables ------------------------------------------------------------------
@@ -200,10 +232,17 @@ def check_energy_consistency(ctx: Context) -> list[Finding]:
         return _hm80_energy(ctx)
     d = _sesame(ctx)
     rho2 = d["rho"][:, None] ** 2
+    rtol = ctx.limits["round-off"]
+    P, T = d["sub"]["P"], d["T"][None, :]
     with np.errstate(invalid="ignore", over="ignore"):
         a = rho2 * d["du_drho"]
-        b = d["T"][None, :] * d["dP_dT"]
-        residual = _ratio(d["sub"]["P"] - a - b, d["sub"]["P"], a, b)
+        b = T * d["dP_dT"]
+        noise = (
+            rtol * (np.abs(P) + np.abs(a) + np.abs(b))
+            + rho2 * derivative_noise(d["sub"]["u"], d["rho"], 0, rtol)
+            + T * derivative_noise(P, d["T"], 1, rtol)
+        )
+        residual = _ratio(_within_round_off(P - a - b, noise), P, a, b)
     what = "expected P = rho^2 (du/drho)_T + T (dP/dT)_rho"
     return [_report(ctx, "energy-consistency", what, residual, d["domain"], d["two_phase"], d["offset"])]
 
@@ -221,9 +260,16 @@ def check_maxwell(ctx: Context) -> list[Finding]:
     d = _sesame(ctx)
     s, ok = _entropy(ctx, d)
     ds_drho, _ = d["thermo"].grid_derivatives(d["rho"], d["T"], s)
+    rtol = ctx.limits["round-off"]
     with np.errstate(invalid="ignore", over="ignore"):
-        q = d["dP_dT"] / d["rho"][:, None] ** 2
-        residual = _ratio(ds_drho + q, ds_drho, q)
+        rho2 = d["rho"][:, None] ** 2
+        q = d["dP_dT"] / rho2
+        noise = (
+            rtol * (np.abs(ds_drho) + np.abs(q))
+            + derivative_noise(s, d["rho"], 0, rtol)
+            + derivative_noise(d["sub"]["P"], d["T"], 1, rtol) / rho2
+        )
+        residual = _ratio(_within_round_off(ds_drho + q, noise), ds_drho, q)
     domain = d["domain"] & ok & np.isfinite(ds_drho)
     what = "expected (ds/drho)_T = -(1/rho^2) (dP/dT)_rho"
     return [_report(ctx, "maxwell", what, residual, domain, d["two_phase"], d["offset"])]
@@ -234,9 +280,11 @@ def check_sound_speed(ctx: Context) -> list[Finding]:
     d = _sesame(ctx)
     c_thermo = d["thermo"].thermodynamic_sound_speed(d["rho"], d["T"], d["sub"]["P"], d["sub"]["u"])
     c = d["sub"]["c"]
+    # where u is flat in T to round-off, (du/dT)_rho and so c_thermo are round-off too: not evaluated
+    flat = np.abs(d["du_dT"]) <= derivative_noise(d["sub"]["u"], d["T"], 1, ctx.limits["round-off"])
     with np.errstate(invalid="ignore", divide="ignore"):
         residual = np.where(
-            np.isfinite(c_thermo) & (c_thermo > 0) & np.isfinite(c),
+            np.isfinite(c_thermo) & (c_thermo > 0) & np.isfinite(c) & ~flat,
             (c - c_thermo) / np.where(c_thermo > 0, c_thermo, 1),
             np.nan,
         )
@@ -245,13 +293,14 @@ def check_sound_speed(ctx: Context) -> list[Finding]:
     return [_report(ctx, "sound-speed", what, residual, domain, d["two_phase"], d["offset"])]
 
 
-def _violation(derivative: FloatArray, axis_values: FloatArray, f: FloatArray) -> FloatArray:
-    """Relative size -(df/dy) y / |f| where df/dy < 0, NaN elsewhere (flat to the printed
-    precision is not counted)."""
+def _violation(derivative: FloatArray, axis_values: FloatArray, f: FloatArray, rtol: float) -> FloatArray:
+    """Relative size -(df/dy) y / |f| where df/dy < 0 beyond its round-off (see
+    :func:`derivative_noise`), NaN elsewhere: f flat to ``rtol`` of its neighbours is no violation."""
+    noise = derivative_noise(f, axis_values, 1, rtol)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         size = -derivative * axis_values[None, :] / np.abs(f)
         size = np.where(np.isfinite(size), size, np.inf)
-        return np.where(derivative < 0, np.maximum(size, 0.0), np.nan)
+        return np.where(derivative < -noise, np.maximum(size, 0.0), np.nan)
 
 
 def check_cv_positive(ctx: Context) -> list[Finding]:
@@ -259,7 +308,7 @@ def check_cv_positive(ctx: Context) -> list[Finding]:
     if isinstance(ctx.table, HM80Table):
         return _hm80_cv(ctx)
     d = _sesame(ctx)
-    residual = _violation(d["du_dT"], d["T"], d["sub"]["u"])
+    residual = _violation(d["du_dT"], d["T"], d["sub"]["u"], ctx.limits["round-off"])
     what = "expected c_v = (du/dT)_rho > 0"
     return [
         _report(ctx, "cv-positive", what, residual, d["domain"], d["two_phase"], d["offset"], sign_check=True)
@@ -271,7 +320,7 @@ def check_s_monotonic(ctx: Context) -> list[Finding]:
     d = _sesame(ctx)
     s, ok = _entropy(ctx, d)
     _, ds_dT = d["thermo"].grid_derivatives(d["rho"], d["T"], s)
-    residual = _violation(ds_dT, d["T"], s)
+    residual = _violation(ds_dT, d["T"], s, ctx.limits["round-off"])
     domain = d["domain"] & ok & np.isfinite(ds_dT)
     what = "expected s to rise with T at each rho, (ds/dT)_rho > 0"
     return [
@@ -287,7 +336,6 @@ def _hm80(ctx: Context) -> dict[str, Any]:
     assert isinstance(table, HM80Table)
     if "hm80" in ctx.cache:
         return ctx.cache["hm80"]
-    thermo = _thermo()
     if (
         table.num_rho < 3
         or table.num_u < 3
@@ -325,11 +373,19 @@ def _hm80_energy(ctx: Context) -> list[Finding]:
     P = np.where(d["ok"], table.P, np.nan)
     dT_drho, dT_du = d["thermo"].grid_derivatives(d["rho"], d["u"], T)
     _, dP_du = d["thermo"].grid_derivatives(d["rho"], d["u"], P)
+    rtol = ctx.limits["round-off"]
+    rho2 = d["rho"][:, None] ** 2
     with np.errstate(invalid="ignore", over="ignore"):
         a = P * dT_du
         b = T * dP_du
-        c = d["rho"][:, None] ** 2 * dT_drho
-        residual = _ratio(a - b + c, a, b, c)
+        c = rho2 * dT_drho
+        noise = (
+            rtol * (np.abs(a) + np.abs(b) + np.abs(c))
+            + np.abs(P) * derivative_noise(T, d["u"], 1, rtol)
+            + np.abs(T) * derivative_noise(P, d["u"], 1, rtol)
+            + rho2 * derivative_noise(T, d["rho"], 0, rtol)
+        )
+        residual = _ratio(_within_round_off(a - b + c, noise), a, b, c)
     domain = d["ok"] & np.isfinite(residual)
     what = "expected P (dT/du)_rho = T (dP/du)_rho - rho^2 (dT/drho)_u"
     return [_report(ctx, "energy-consistency", what, residual, domain, d["none"], d["offset"])]
@@ -340,7 +396,7 @@ def _hm80_cv(ctx: Context) -> list[Finding]:
     assert isinstance(table, HM80Table)
     d = _hm80(ctx)
     _, dT_du = d["thermo"].grid_derivatives(d["rho"], d["u"], np.where(d["ok"], table.T, np.nan))
-    residual = _violation(dT_du, d["u"], table.T)
+    residual = _violation(dT_du, d["u"], table.T, ctx.limits["round-off"])
     domain = d["ok"] & np.isfinite(dT_du)
     what = "expected T to rise with u at each rho, (dT/du)_rho > 0"
     return [_report(ctx, "cv-positive", what, residual, domain, d["none"], d["offset"], sign_check=True)]
