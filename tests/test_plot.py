@@ -308,7 +308,7 @@ def test_isotherm_between_nodes_is_evaluated_at_the_table_rho_nodes_and_unmarked
     expected = np.where(curve.unphysical, np.nan, 2 / 3 * RHO[1:] * 1000 * 500.0)
     np.testing.assert_allclose(line.get_ydata(), expected)
     assert line.get_marker() in ("", "None")
-    assert [t.get_text() for t in ax.get_legend().get_texts()][0] == "$T$ = 500 K"
+    assert ax.get_legend().get_texts()[0].get_text() == "$T$ = 500 K"
 
 
 def test_isotherm_outside_the_table_is_an_error():
@@ -793,7 +793,16 @@ def placeholder_table() -> SesameTable:
     R, TT = np.meshgrid(rho, T, indexing="ij")
     P = R * TT
     P[(R <= 100.0) & (TT <= 1000.0)] = 1.0e-21
-    return SesameTable(rho, T, u=1000.0 * TT + R, P=P, c=np.sqrt(1e3 + TT), s=np.log1p(TT), version_date=20220714, material="ph")
+    return SesameTable(
+        rho,
+        T,
+        u=1000.0 * TT + R,
+        P=P,
+        c=np.sqrt(1e3 + TT),
+        s=np.log1p(TT),
+        version_date=20220714,
+        material="ph",
+    )
 
 
 def test_interpolation_between_placeholder_nodes_is_classed_with_the_floor():
@@ -829,7 +838,8 @@ def test_default_compare_of_the_irons_shows_condensed_pressures_not_the_floors(r
     ax = fig.axes[0]
     band = by_gid(ax.patches, "floor-band")
     lo, hi = ax.get_ylim()
-    assert lo > 1e3 and 1e13 < hi < 1e15  # not 1e-20 .. 1e14
+    assert lo > 1e3  # not 1e-20
+    assert 1e13 < hi < 1e15
     for line in (x for x in ax.lines if str(x.get_gid()).startswith("curve:")):
         y = line.get_ydata()
         assert np.all(y[np.isfinite(y)] >= band.get_y() + band.get_height())  # no cliff below the axis
@@ -840,7 +850,8 @@ def test_coverage_marker_size_shrinks_with_the_node_count():
     from eostool.plot.diagnostics import marker_area
 
     areas = [marker_area(n) for n in (10, 500, 5000, 50000, 10**6)]
-    assert areas == sorted(areas, reverse=True) and areas[0] > areas[-1]
+    assert areas == sorted(areas, reverse=True)
+    assert areas[0] > areas[-1]
     small = plot.coverage_figure(sesame_table()).axes[0]
     size_small = by_gid(small.collections, "nodes:0:rho-T").get_sizes()[0]
     big = plot.coverage_figure(placeholder_table()).axes[0]  # 90 nodes against 25
@@ -851,7 +862,16 @@ def dense_table(n: int, scale: float) -> SesameTable:
     rho = np.geomspace(1e-3, 1e4, n) * scale
     T = np.geomspace(10.0, 1e6, n)
     R, TT = np.meshgrid(rho, T, indexing="ij")
-    return SesameTable(rho, T, u=1e3 * TT + R, P=R * TT, c=np.sqrt(TT), s=np.log1p(TT), version_date=20220714, material=f"d{n}")
+    return SesameTable(
+        rho,
+        T,
+        u=1e3 * TT + R,
+        P=R * TT,
+        c=np.sqrt(TT),
+        s=np.log1p(TT),
+        version_date=20220714,
+        material=f"d{n}",
+    )
 
 
 def test_dense_coverage_gives_each_table_a_row_and_colours_the_pixels_holding_nodes():
@@ -876,9 +896,26 @@ def _overlaps(one, other) -> bool:
     return one.x0 < other.x1 and other.x0 < one.x1 and one.y0 < other.y1 and other.y0 < one.y1
 
 
+def many_checks_figure():
+    """Findings of nine checks and a file-wide one: a tall legend that squeezes the axes (where an
+    anchor at a fixed fraction of the axes height put the legend over the x label)."""
+    findings = [
+        SimpleNamespace(
+            check=f"check-{k}", severity="warning", indices=np.array([[k + 1, 2 * k + 1]]), message=""
+        )
+        for k in range(9)
+    ]
+    whole = SimpleNamespace(
+        check="grid-first-entry", severity="warning", indices=np.empty((0, 2), int), message="rho[0] not zero"
+    )
+    report = SimpleNamespace(status="warning", findings=[*findings, whole])
+    return plot.findings_figure(dense_table(40, 1e-3), report)
+
+
 @pytest.mark.parametrize(
     "make",
     [
+        many_checks_figure,
         lambda: plot.findings_figure(sesame_table(), fake_report(sesame_table())),
         lambda: plot.compare_figure(placeholder_table(), sesame_table(), T=[1000.0, 1e4]),
         lambda: plot.map_figure(placeholder_table(), "P", flags=False),
@@ -897,4 +934,30 @@ def test_legends_sit_below_the_x_label_and_inside_the_figure(make):
     for tick in ax.get_xticklabels():
         assert not _overlaps(legend, tick.get_window_extent(renderer))
     page = fig.bbox
-    assert page.x0 - 1 <= legend.x0 and legend.x1 <= page.x1 + 1 and legend.y0 >= page.y0 - 1
+    assert page.x0 - 1 <= legend.x0
+    assert legend.x1 <= page.x1 + 1
+    assert legend.y0 >= page.y0 - 1
+
+
+def test_a_check_with_many_points_is_shaded_cells_and_a_rare_one_markers_on_top():
+    table = dense_table(40, 1.0)
+    block = np.zeros((40, 40), bool)
+    block[:20, 10:30] = True
+    many = np.argwhere(block)  # 400 of 1600 nodes, no whole grid line: shaded cells
+    few = np.array([[5, 5], [6, 7]])
+    report = SimpleNamespace(
+        status="warning",
+        findings=[
+            SimpleNamespace(check="many", severity="warning", indices=many, message="m"),
+            SimpleNamespace(check="few", severity="warning", indices=few, message="f"),
+        ],
+    )
+    ax = plot.findings_figure(table, report).axes[0]
+    cells = by_gid(ax.collections, "finding:many")
+    shaded = ~np.ma.getmaskarray(cells.get_array()).reshape(40, 40)  # [i_T, i_rho]
+    expected = np.zeros((40, 40), bool)
+    expected[many[:, 0], many[:, 1]] = True
+    np.testing.assert_array_equal(shaded, expected.T)
+    marks = by_gid(ax.collections, "finding:few")
+    np.testing.assert_allclose(marks.get_offsets(), np.c_[table.rho[few[:, 0]], table.T[few[:, 1]]])
+    assert marks.get_zorder() > cells.get_zorder()

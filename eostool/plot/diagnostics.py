@@ -138,8 +138,8 @@ def _findings(
 
 #: Okabe-Ito colours (colour-blind safe) for the checks, in the report's order.
 FINDING_COLOURS = ("#e69f00", "#56b4e9", "#009e73", "#f0e442", "#0072b2", "#d55e00", "#cc79a7", "#000000")
-#: A check flagging more nodes than this (or DENSE_SHARE of those shown) is drawn as shaded cells.
-DENSE_FINDING = 300
+#: A check flagging more nodes than this and than DENSE_SHARE of those shown is drawn as shaded cells.
+DENSE_FINDING = 50
 DENSE_SHARE = 0.02
 
 
@@ -159,7 +159,7 @@ def _mark_findings(
         colour = FINDING_COLOURS[k % len(FINDING_COLOURS)]
         label = f"{check} ({severity}): {len(indices)} points"
         count = int(visible.sum())
-        if count > DENSE_FINDING or count > DENSE_SHARE * visible_nodes:
+        if count > DENSE_FINDING and count > DENSE_SHARE * visible_nodes:
             marks[k] = _finding_cells(ax, indices[visible], nodes_x, nodes_y, colour, f"finding:{check}")
             marks[k] = Patch(facecolor=colour, alpha=0.5, edgecolor=colour, label=label + " (shaded cells)")
             continue

@@ -310,9 +310,9 @@ def axis_bottom(values: FloatArray) -> float:
 
 
 def _value_band(found: list[Curve], floors: list[float | None]) -> tuple[float, ...] | None:
-    """(y_min, band_top, band_middle, y_max, lowest value on the axis) of a log value axis whose non-physical values (and
-    physical ones far below the rest, see :func:`axis_bottom`) sit in a band below the physical
-    ones; None when there is nothing physical to scale to."""
+    """(y_min, band_top, band_middle, y_max, lowest value on the axis) of a log value axis whose
+    non-physical values (and physical ones far below the rest, see :func:`axis_bottom`) sit in a
+    band below the physical ones; None when there is nothing physical to scale to."""
     physical = [c.y[_physical(c, f)] for c, f in zip(found, floors, strict=True)]
     values = np.concatenate(physical) if physical else np.array([])
     if values.size == 0:
@@ -363,11 +363,14 @@ def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None
     return None
 
 
-def _band_text(var: str, found: list[Curve], band: Any) -> str:
+def _band_text(var: str, found: list[Curve], floors: list[float | None], band: Any) -> str:
     """What the shaded band holds: floors, placeholders, values <= 0, and (when some physical values
     lie far below the rest) the values under the axis."""
     text = "band: floor, placeholder (or interpolated from one) or ≤ 0"
-    if band is not None and any(np.any(c.y[np.isfinite(c.y)] < band[4] * (1 - 1e-9)) for c in found):
+    if band is None:
+        return text
+    below = [np.any(c.y[_physical(c, f)] < band[4] * (1 - 1e-9)) for c, f in zip(found, floors, strict=True)]
+    if any(below):
         text += f", or < {draw.num(band[4])} {draw.UNITS[var]}"
     return text
 
@@ -513,11 +516,14 @@ def _overlay(
     ax = fig.add_subplot()
     cols = draw.colours(len(values))
     every = [c for group in found for c in group]
-    band = _value_axis(ax, var, every, [f for f, g in zip(floors, found, strict=True) for _ in g], yscale)
+    every_floor = [f for f, g in zip(floors, found, strict=True) for _ in g]
+    band = _value_axis(ax, var, every, every_floor, yscale)
     for k, (group, floor) in enumerate(zip(found, floors, strict=True)):
         _plot_curves(ax, group, cols, k, floor, band)
     has_band = any(g.get_gid() == "floor-band" for g in ax.patches)
-    _curve_legend(ax, found[0], cols, sources, _band_text(var, every, band) if has_band else None)
+    _curve_legend(
+        ax, found[0], cols, sources, _band_text(var, every, every_floor, band) if has_band else None
+    )
     what = "isotherms" if kind == "T" else "at constant u"
     names = ", ".join(s.label for s in sources)
     ax.set_title(title or f"{names}: {NAMES[var]} {what}", fontsize="medium")
