@@ -88,9 +88,12 @@ REAL = (
         "irons.png",
         "compare: three irons on shared axes",
         "Tillotson iron (SWIFT's parameters, solid), ANEOS iron (dashed) and SESAME 2140 iron "
-        "(dotted) at the same temperatures; any number of inputs share the axes. Where a table holds "
-        "its floor or placeholder, or P <= 0, the curve runs in the shaded band instead of falling "
-        "off the axis.",
+        "(dotted) at the same temperatures; any number of inputs share the axes. Where a value is a "
+        "floor or placeholder, P <= 0, or interpolated from such a node (SESAME's 1000 K between its "
+        "580 K nodes in tension and its 1160 K ones), the curve runs in the shaded band instead of "
+        "falling off the axis. So does ANEOS's 1000 K isotherm below 8000 kg/m^3: the table's own "
+        "vapour pressure there, 6e-19 Pa, lies more than six decades below every other value, and "
+        "the band's legend entry says where the axis is cut.",
         f"compare Til_iron {SWIFT}/ANEOS_iron_S20.txt.gz {SWIFT}/SESAME_iron_2140.txt "
         "--T 1000,3000,1e4,1e5 --rho-range 1e3:1e5",
         real=True,
@@ -98,18 +101,21 @@ REAL = (
     Entry(
         "cd21_findings.png",
         "findings: what `eostool validate` says about CD21 H-He",
-        "Located findings are marked on the table's P (rarest on top, in larger markers); findings "
-        "that concern the whole file or whole grid lines (the version notes on the first density "
-        "and temperature) are listed under the figure instead of covering it with markers.",
+        "Located findings on the table's P: checks that flag many nodes as translucent cells in their "
+        "colour, rare ones (float32-range, c-nonpositive, outliers) as large markers on top. "
+        "Findings that concern the whole file or whole grid lines (the version notes on the first "
+        "density and temperature) are listed under the figure instead of covering it.",
         f"findings {SWIFT}/CD21_HHe.txt --dpi 150",
         real=True,
     ),
     Entry(
         "aneos_coverage.png",
         "coverage: the two ANEOS tables' grids",
-        "One marker per node (rasterised in SVG and PDF), each table its own colour and marker. In "
-        "(rho, u) the nodes whose u is the table's placeholder (1e-4 J/kg along the 1 K isotherm) sit "
-        "apart in the grey band, not 8 decades under the rest.",
+        "Grids of ~680 000 nodes each: every table has its own row, its nodes drawn as the pixels "
+        "that hold one (a rasterised image: no moiré from overlapping markers), and the other "
+        "table's nodes outlined dashed, so that where each has nodes and where they overlap can be "
+        "read. In (rho, u) the nodes whose u is the table's placeholder (1e-4 J/kg along the 1 K "
+        "isotherm) sit apart in the grey band, not 8 decades under the rest.",
         f"coverage {SWIFT}/ANEOS_iron_S20.txt.gz {SWIFT}/ANEOS_forsterite_S19.txt.gz --dpi 150",
         real=True,
     ),
@@ -166,8 +172,8 @@ BUNDLED = (
     Entry(
         "findings.png",
         "findings: where `eostool validate` flags the table",
-        "The iron table's P in grey, with each grid point that a check flags marked by that "
-        "check (the commonest underneath in small markers, the rarest on top). The legend gives "
+        "The iron table's P in grey, with the grid points each check flags shaded in its colour "
+        "(rare checks would be large markers on top). The legend gives "
         "each check's severity and count, the findings that concern the file rather than points, "
         "and how many flagged points lie at rho = 0 or T = 0, off the log axes.",
         "findings tables/Til_iron_custom.txt",

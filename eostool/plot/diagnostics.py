@@ -378,7 +378,8 @@ def _coverage_panel(
                     marker="x",
                     color=PLACEHOLDER_COLOUR,
                     ms=5,
-                    label=f"{int(ph.sum())} placeholder nodes (in the grey band)",
+                    label=("" if alone else f"{src.label}: ")
+                    + f"{int(ph.sum())} placeholder nodes (in the grey band)",
                 )
             )
     if alone:

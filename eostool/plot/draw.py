@@ -332,7 +332,13 @@ def _visible_length(label: str) -> int:
 
 def _wrapped(label: str, width: int) -> str:
     """``label`` broken at spaces outside mathtext into lines of about ``width`` characters."""
-    words, lines, line = label.split(" "), [], ""
+    words: list[str] = []
+    for word in label.split(" "):  # a short parenthesis ("(8280 points)") stays on one line
+        if words and words[-1].count("(") > words[-1].count(")") and len(words[-1]) < 16:
+            words[-1] += " " + word
+        else:
+            words.append(word)
+    lines, line = [], ""
     for word in words:
         candidate = f"{line} {word}" if line else word
         if line and candidate.count("$") % 2 == 0 and _visible_length(candidate) > width:

@@ -371,7 +371,7 @@ def _band_text(var: str, found: list[Curve], floors: list[float | None], band: A
         return text
     below = [np.any(c.y[_physical(c, f)] < band[4] * (1 - 1e-9)) for c, f in zip(found, floors, strict=True)]
     if any(below):
-        text += f", or < {draw.num(band[4])} {draw.UNITS[var]}"
+        text += f", or <\u00a0{draw.num(band[4])}\u00a0{draw.UNITS[var]}"  # kept on one line
     return text
 
 
