@@ -119,7 +119,7 @@ def _findings(
         cmap=greys,
         nonfinite_colour=FINDINGS_FLOOR_COLOUR,
     )
-    marks, off_axes = _mark_findings(ax, located, nodes_x, nodes_y, max(x.size * y.size, 1))
+    marks, off_axes = _mark_findings(ax, located, nodes_x, nodes_y)
     handles += marks
     draw.log_axes(ax, plane, data.node_window(x, y, rho_range, y_range))
     if off_axes:
@@ -136,15 +136,17 @@ def _findings(
     return fig
 
 
-#: Okabe-Ito colours (colour-blind safe) for the checks, in the report's order.
-FINDING_COLOURS = ("#e69f00", "#56b4e9", "#009e73", "#f0e442", "#0072b2", "#d55e00", "#cc79a7", "#000000")
-#: A check flagging more nodes than this and than DENSE_SHARE of those shown is drawn as shaded cells.
+#: Okabe-Ito colours (colour-blind safe), then two of Tol's, for the checks, in the report's order.
+FINDING_COLOURS = (
+    *("#e69f00", "#56b4e9", "#009e73", "#f0e442", "#0072b2", "#d55e00", "#cc79a7", "#000000"),
+    *("#882255", "#44aa99"),  # two of Paul Tol's, for the ninth and tenth check
+)
+#: A check flagging more nodes than this is drawn as shaded cells (more markers would bury the map).
 DENSE_FINDING = 50
-DENSE_SHARE = 0.02
 
 
 def _mark_findings(
-    ax: Any, located: dict[tuple[str, str], Any], nodes_x: FloatArray, nodes_y: FloatArray, visible_nodes: int
+    ax: Any, located: dict[tuple[str, str], Any], nodes_x: FloatArray, nodes_y: FloatArray
 ) -> tuple[list[Any], set[tuple[int, int]]]:
     """Mark each located finding's nodes: a check with many points as translucent cells in its
     colour (underneath), a rare one as large markers on top (the rarest uppermost); returns the
@@ -159,7 +161,7 @@ def _mark_findings(
         colour = FINDING_COLOURS[k % len(FINDING_COLOURS)]
         label = f"{check} ({severity}): {len(indices)} points"
         count = int(visible.sum())
-        if count > DENSE_FINDING and count > DENSE_SHARE * visible_nodes:
+        if count > DENSE_FINDING:
             marks[k] = _finding_cells(ax, indices[visible], nodes_x, nodes_y, colour, f"finding:{check}")
             marks[k] = Patch(facecolor=colour, alpha=0.5, edgecolor=colour, label=label + " (shaded cells)")
             continue
