@@ -9,6 +9,7 @@ from typing import Any
 import click
 
 from eostool.cli import query_args as args
+from eostool.cli import query_density
 from eostool.cli.options import (
     cv_option,
     data_dir_option,
@@ -94,6 +95,7 @@ FILE = click.Path(dir_okay=False, path_type=Path)
 @output_option
 @force_option
 @data_dir_option
+@query_density.density_options
 def query(material: str | None, **o: Any) -> None:
     """Evaluate MATERIAL at (rho, u) or (rho, T), as SWIFT's planetary EoS code does.
 
@@ -107,7 +109,16 @@ def query(material: str | None, **o: Any) -> None:
     $ eostool query ANEOS_iron --rho 7000,8000 --T 2000 --format csv
     $ eostool query SESAME_iron --table SESAME_iron_2140.txt --input points.csv --flags -o out.csv
     $ eostool query --snapshot snap_0000.hdf5 --table 900=my_table.txt -j 4 -o eos_0000.hdf5
+
+    With --P, --u and --rho-ref it finds rho instead, as SWIFT's
+    gas_density_from_pressure_and_internal_energy does (rho_sph, or nan, where it finds none):
+
+    \b
+    $ eostool query Til_granite --P 1e9 --u 1e6 --rho-ref 2700 --flags
     """
+    if query_density.wanted(o):
+        query_density.run(material, o)
+        return
     mode = args.mode_of(material, o)
     materials = args.material_set(material, o, mode)
     if mode == "snapshot":
