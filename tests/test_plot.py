@@ -961,3 +961,20 @@ def test_a_check_with_many_points_is_shaded_cells_and_a_rare_one_markers_on_top(
     marks = by_gid(ax.collections, "finding:few")
     np.testing.assert_allclose(marks.get_offsets(), np.c_[table.rho[few[:, 0]], table.T[few[:, 1]]])
     assert marks.get_zorder() > cells.get_zorder()
+
+
+def test_overlapping_shaded_checks_are_said_to_mix():
+    table = dense_table(40, 1.0)
+    one, two = np.zeros((40, 40), bool), np.zeros((40, 40), bool)
+    one[:20, 10:30] = True
+    two[10:30, 10:30] = True  # 10 x 20 nodes in both
+    report = SimpleNamespace(
+        status="warning",
+        findings=[
+            SimpleNamespace(check="one", severity="warning", indices=np.argwhere(one), message="1"),
+            SimpleNamespace(check="two", severity="warning", indices=np.argwhere(two), message="2"),
+        ],
+    )
+    ax = plot.findings_figure(table, report).axes[0]
+    texts = [t.get_text().replace("\n", " ") for t in ax.get_legend().get_texts()]
+    assert "where shaded checks overlap (200 cells), their colours mix" in texts

@@ -153,7 +153,8 @@ def _mark_findings(
     legend handles in the report's order and the nodes off the axes."""
     off_axes: set[tuple[int, int]] = set()
     ranked = sorted(enumerate(located.items()), key=lambda item: -len(item[1][1]))
-    marks = {}
+    marks: dict[int, Any] = {}
+    shaded = np.zeros((nodes_x.size, nodes_y.size), np.int64)  # how many shaded checks flag a node
     for rank, (k, ((check, severity), indices)) in enumerate(ranked):
         px, py = nodes_x[indices[:, 0]], nodes_y[indices[:, 1]]
         visible = (px > 0) & (py > 0)
@@ -162,7 +163,8 @@ def _mark_findings(
         label = f"{check} ({severity}): {len(indices)} points"
         count = int(visible.sum())
         if count > DENSE_FINDING:
-            marks[k] = _finding_cells(ax, indices[visible], nodes_x, nodes_y, colour, f"finding:{check}")
+            _finding_cells(ax, indices[visible], nodes_x, nodes_y, colour, f"finding:{check}")
+            np.add.at(shaded, (indices[visible][:, 0], indices[visible][:, 1]), 1)
             marks[k] = Patch(facecolor=colour, alpha=0.5, edgecolor=colour, label=label + " (shaded cells)")
             continue
         ax.scatter(
@@ -181,7 +183,11 @@ def _mark_findings(
         marks[k] = Line2D(
             [], [], ls="", marker=MARKERS[k % len(MARKERS)], color=colour, mec="black", ms=6, label=label
         )
-    return [marks[k] for k in sorted(marks)], off_axes
+    handles = [marks[k] for k in sorted(marks)]
+    if (shaded > 1).any():
+        overlap = int((shaded > 1).sum())
+        handles.append(draw.text_entry(f"where shaded checks overlap ({overlap} cells), their colours mix"))
+    return handles, off_axes
 
 
 def _finding_cells(
