@@ -32,7 +32,7 @@ from eostool.bulk.points import (
 )
 from eostool.eos.base import Flag
 from eostool.errors import InputError, OutputExistsError
-from eostool.files import atomic_path
+from eostool.files import atomic_path, check_output
 
 #: Output formats by file suffix.
 OUTPUT_FORMATS = {
@@ -250,7 +250,7 @@ def query_file(
 ) -> BulkSummary:
     """Evaluate every row of a points file (see :mod:`eostool.bulk`) and write the results a chunk
     at a time to ``output`` (or ``stream``) in ``fmt`` (default: from the output's suffix)."""
-    _check_output(output, force)
+    _check_output(output, force, [input_path, *materials.tables.values()])
     source = open_points(input_path, chunk_rows)
     if source.material_column is not None and materials.default is not None:
         msg = f"{source.path} names each row's material (column {source.material_column}); give no material"
@@ -277,7 +277,7 @@ def query_arrays(
     :func:`query_file` does."""
     if (u is None) == (T is None):
         raise InputError("give exactly one of u and T")
-    _check_output(output, force)
+    _check_output(output, force, [*materials.tables.values(), materials.default or ""])
     second, y = ("u", u) if u is not None else ("T", T)
     chunk = PointsChunk(0, np.asarray(rho, dtype=np.float64), np.asarray(y, dtype=np.float64))
     return _stream(
@@ -285,10 +285,12 @@ def query_arrays(
     )
 
 
-def _check_output(output: str | Path | None, force: bool) -> None:
+def _check_output(output: str | Path | None, force: bool, inputs: Sequence[str | Path] = ()) -> None:
     if output is not None and Path(output).exists() and not force:
         msg = f"{output} exists; use force=True to overwrite it"
         raise OutputExistsError(msg, argument="force")
+    if output is not None:  # never a device, FIFO or symlink, nor an input (a table, the points file)
+        check_output(output, force=True, inputs=[p for p in inputs if p])
 
 
 def _stream(

@@ -89,6 +89,9 @@ def open_points(path: str | Path, chunk_rows: int = CHUNK_ROWS) -> PointsSource:
     """Open a points file by its suffix (.csv, .npy, .npz, .h5/.hdf5, .parquet) and check its columns."""
     path = Path(path)
     fmt = INPUT_FORMATS.get(path.suffix.lower(), "csv")
+    from eostool.files import require_regular_file
+
+    require_regular_file(path)  # not /dev/zero, nor a FIFO
     if not path.is_file():
         raise FormatError("cannot read points file: no such file", path)
     columns = {"csv": _csv_header, "npy": _npy_columns, "npz": _npz_columns, "h5": _h5_columns}
@@ -122,9 +125,12 @@ def _check_chunk(source: PointsSource, chunk: PointsChunk) -> None:
 # --- CSV ----------------------------------------------------------------------------------------
 def _csv_header(path: Path) -> list[str]:
     try:
-        with open(path, encoding="utf-8-sig", newline="") as f:
-            first = next(csv.reader([f.readline()]), [])
-    except (OSError, UnicodeDecodeError) as err:
+        with open(path, "rb") as f:  # the first line only: a bad byte further on is the reader's to place
+            first = next(csv.reader([f.readline(1 << 20).decode("utf-8-sig")]), [])
+    except UnicodeDecodeError:
+        msg = "not UTF-8 text; save the points file as UTF-8"
+        raise FormatError(msg, path, 1) from None
+    except OSError as err:
         msg = f"cannot read points file: {getattr(err, 'strerror', None) or err}"
         raise FormatError(msg, path) from err
     header = [cell.strip() for cell in first]

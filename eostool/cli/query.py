@@ -116,6 +116,8 @@ def query(material: str | None, **o: Any) -> None:
     \b
     $ eostool query Til_granite --P 1e9 --u 1e6 --rho-ref 2700 --flags
     """
+    if o["output"] is not None and str(o["output"]) == "-":
+        o["output"] = None  # -o - is stdout
     if query_density.wanted(o):
         query_density.run(material, o)
         return
@@ -136,4 +138,5 @@ def query(material: str | None, **o: Any) -> None:
         options = args.points_options(o, to_stdout=True)
         done = query_arrays(materials, rho, **{second: values}, output=o["output"], **options)
     args.warn_non_finite(done.non_finite, done.rows, done.float32)
+    args.warn_table_non_finite(materials)
     args.report(done.rows, o["output"])

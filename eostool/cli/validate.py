@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -97,12 +98,14 @@ def _check_output(output: Path | None, paths: tuple[Path, ...], force: bool) -> 
         raise click.BadParameter(msg, param_hint="'-o' / '--output'")
 
 
-def _emit(ctx: click.Context, text: str, output: Path | None, fmt: str, count: int, color: bool) -> None:
+def _emit(
+    ctx: click.Context, text: str, output: Path | None, fmt: str, count: int, color: bool, inputs: Any = ()
+) -> None:
     if output is None:
         click.echo(text, nl=False, color=color)
         return
     try:
-        with atomic_path(output, force=True) as tmp:
+        with atomic_path(output, force=True, inputs=inputs) as tmp:
             tmp.write_text(text, encoding="utf-8")
     except (EosToolError, OSError) as err:  # could not run, not "errors"
         click.echo(f"eostool: error: cannot write the report: {err}", err=True)
@@ -240,6 +243,7 @@ def validate(ctx: click.Context, paths: tuple[Path, ...], **options: Any) -> Non
     if not paths:
         raise click.UsageError("give at least one table file (or --list-checks, --show-config)")
     output, fmt = options["output"], _report_format(options["output_format"], options["output"])
+    output = None if output is not None and str(output) == "-" else output  # -o - is stdout
     _check_output(output, paths, options["force"])
     try:
         run = run_validation(paths, settings, material=options["material_name"], data_dir=options["data_dir"])
@@ -254,8 +258,20 @@ def validate(ctx: click.Context, paths: tuple[Path, ...], **options: Any) -> Non
         run.reports, fmt, color=color, strict=settings.strict, quiet=is_quiet(ctx),
         verbose=_verbosity(ctx) > 0, junit_warnings=options["junit_warnings"],
     )  # fmt: skip
-    _emit(ctx, text, output, fmt, len(run.reports), color)
+    _emit(ctx, _valid_text(text, fmt), output, fmt, len(run.reports), color, paths)
     if options["write_baseline"] is not None:
         _write_baseline(options["write_baseline"], run)
         ctx.exit(2 if run.exit_status == 2 else 0)
     ctx.exit(run.exit_status)
+
+
+_XML_FORBIDDEN = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f]")
+
+
+def _valid_text(text: str, output_format: str) -> str:
+    """The report as valid UTF-8: bytes of file names that are not UTF-8 (surrogates) become
+    ``\\xNN``, and in JUnit XML so do the control characters XML 1.0 cannot hold at all."""
+    text = text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+    if output_format == "junit":
+        text = _XML_FORBIDDEN.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+    return text
