@@ -325,8 +325,11 @@ def _value_band(found: list[Curve], floors: list[float | None]) -> tuple[float, 
     return 10**bottom, 10**top, 10 ** ((top + bottom) / 2), 10 ** (hi_log + 0.04 * span), lo
 
 
-def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None], yscale: str) -> Any:
-    """Set the value axis; returns the band (see :func:`_value_band`) for log axes, else None."""
+def _value_axis(
+    ax: Any, var: str, found: list[Curve], floors: list[float | None], yscale: str, names: str = "the inputs"
+) -> Any:
+    """Set the value axis; returns the band (see :func:`_value_band`) for log axes, else None.
+    ``names`` (the inputs' labels) begins the error when there is nothing to draw."""
     if yscale not in YSCALES:
         msg = f"unknown y scale {yscale!r}; choose {', '.join(YSCALES)}"
         raise PlotError(msg)
@@ -337,7 +340,7 @@ def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None
         band = _value_band(found, floors)
         if band is None:
             msg = (
-                f"no positive, physical {var} to draw on a log axis (only floors, <= 0 or NaN); "
+                f"{names}: no positive, physical {var} to draw on a log axis (only floors, <= 0 or NaN); "
                 "try a linear y scale"
             )
             raise PlotError(msg)
@@ -348,7 +351,7 @@ def _value_axis(ax: Any, var: str, found: list[Curve], floors: list[float | None
         return band
     values = np.concatenate([c.y[np.isfinite(c.y)] for c in found])
     if values.size == 0:
-        msg = f"no finite {var} to draw"
+        msg = f"{names}: no finite {var} to draw"
         raise PlotError(msg)
     if yscale == "symlog":
         magnitudes = np.abs(values[values != 0])
@@ -517,7 +520,8 @@ def _overlay(
     cols = draw.colours(len(values))
     every = [c for group in found for c in group]
     every_floor = [f for f, g in zip(floors, found, strict=True) for _ in g]
-    band = _value_axis(ax, var, every, every_floor, yscale)
+    names = ", ".join(s.label for s in sources)
+    band = _value_axis(ax, var, every, every_floor, yscale, names)
     for k, (group, floor) in enumerate(zip(found, floors, strict=True)):
         _plot_curves(ax, group, cols, k, floor, band)
     has_band = any(g.get_gid() == "floor-band" for g in ax.patches)
@@ -525,7 +529,6 @@ def _overlay(
         ax, found[0], cols, sources, _band_text(var, every, every_floor, band) if has_band else None
     )
     what = "isotherms" if kind == "T" else "at constant u"
-    names = ", ".join(s.label for s in sources)
     ax.set_title(title or f"{names}: {NAMES[var]} {what}", fontsize="medium")
     return fig
 
