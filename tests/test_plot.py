@@ -297,11 +297,18 @@ def test_isotherms_of_positive_values_use_a_log_axis():
 def test_isotherm_between_nodes_is_evaluated_at_the_table_rho_nodes_and_unmarked():
     table = sesame_table()
     source = PlotSource("t", table, _eos=LinearGas(table))
+    (curve,) = plot.curves(source, "P", T=[500.0])
+    np.testing.assert_allclose(curve.y, 2 / 3 * RHO[1:] * 1000 * 500.0)
+    # the look-up at 500 K uses the 100 K and 1000 K nodes; where one of them holds P = 100 rho T
+    # - 1e6 <= 0 (rho = 10 and 100), the value is derived from non-physical nodes: it goes to the band
+    bracket = 100.0 * RHO[1:, None] * np.array([100.0, 1000.0]) - 1.0e6
+    np.testing.assert_array_equal(curve.unphysical, (bracket <= 0).any(axis=1))
     ax = plot.isotherms_figure(source, "P", T=[500.0]).axes[0]
     (line,) = curve_lines(ax)
-    np.testing.assert_allclose(line.get_ydata(), 2 / 3 * RHO[1:] * 1000 * 500.0)
+    expected = np.where(curve.unphysical, np.nan, 2 / 3 * RHO[1:] * 1000 * 500.0)
+    np.testing.assert_allclose(line.get_ydata(), expected)
     assert line.get_marker() in ("", "None")
-    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["$T$ = 500 K"]
+    assert ax.get_legend().get_texts()[0].get_text() == "$T$ = 500 K"
 
 
 def test_isotherm_outside_the_table_is_an_error():
@@ -776,3 +783,198 @@ def test_sound_speed_isotherms_between_nodes_take_c_at_the_states_u():
     (line,) = curve_lines(ax)
     # u(rho, T) = 1000 T, c(rho, u) = sqrt(10/9 u): no (rho, T) sound speed needed
     np.testing.assert_allclose(line.get_ydata(), np.sqrt(10 / 9 * 1000 * 500.0))
+
+
+# --- referee fixes: bands from floor-derived values, dense coverage and findings, legends -------
+def placeholder_table() -> SesameTable:
+    """P = rho T (Pa), except a 1e-21 Pa placeholder block at rho <= 100 and T <= 1000 (ANEOS-like)."""
+    rho = np.geomspace(1.0, 1.0e4, 9)
+    T = np.geomspace(100.0, 1.0e5, 10)
+    R, TT = np.meshgrid(rho, T, indexing="ij")
+    P = R * TT
+    P[(R <= 100.0) & (TT <= 1000.0)] = 1.0e-21
+    return SesameTable(
+        rho,
+        T,
+        u=1000.0 * TT + R,
+        P=P,
+        c=np.sqrt(1e3 + TT),
+        s=np.log1p(TT),
+        version_date=20220714,
+        material="ph",
+    )
+
+
+def test_interpolation_between_placeholder_nodes_is_classed_with_the_floor():
+    table = placeholder_table()
+    source = PlotSource("ph", table, _eos=LinearGas(table))  # the model gives values far above 1e-21
+    T_between = float(np.sqrt(table.T[2] * table.T[3]))  # inside the placeholder block's T
+    (curve,) = plot.curves(source, "P", T=[T_between])
+    np.testing.assert_array_equal(curve.unphysical, table.rho <= 100.0)
+    ax = plot.isotherms_figure(source, "P", T=[T_between]).axes[0]
+    (line,) = curve_lines(ax)
+    assert np.all(np.isnan(line.get_ydata()[table.rho <= 100.0]))  # not drawn on the axis
+    (faint,) = [x for x in ax.lines if x.get_gid().startswith("band:")]
+    band = by_gid(ax.patches, "floor-band")
+    inside = np.isfinite(faint.get_ydata())
+    np.testing.assert_array_equal(inside, table.rho <= 100.0)
+    assert np.all(faint.get_ydata()[inside] < band.get_y() + band.get_height())
+    # the axis starts at the physical values: P = (2/3) rho u at rho = 1000
+    assert ax.get_ylim()[0] > 0.1 * (2 / 3 * 1000.0 * 1000.0 * T_between)
+
+
+def test_a_far_lower_group_of_values_goes_into_the_band():
+    from eostool.plot.figures import GAP_DECADES, axis_bottom
+
+    assert axis_bottom(np.array([1e-18, 1e4, 1e6, 1e9])) == 1e4  # 22 decades under the rest
+    assert axis_bottom(np.array([1e-3, 1e4, 1e9])) == 1e4  # the widest gap above GAP_DECADES
+    close = np.array([1.0, 10 ** (GAP_DECADES - 0.5), 10 ** (2 * GAP_DECADES - 1)])
+    assert axis_bottom(close) == 1.0  # no gap wider than GAP_DECADES: everything is shown
+
+
+def test_default_compare_of_the_irons_shows_condensed_pressures_not_the_floors(real_table):
+    aneos, sesame = real_table("swift/ANEOS_iron_S20.txt.gz"), real_table("swift/SESAME_iron_2140.txt")
+    fig = plot.compare_figure("Til_iron", aneos, sesame, T=[1000, 3000, 1e4, 1e5], rho_range=(1e3, 1e5))
+    ax = fig.axes[0]
+    band = by_gid(ax.patches, "floor-band")
+    lo, hi = ax.get_ylim()
+    assert lo > 1e3  # not 1e-20
+    assert 1e13 < hi < 1e15
+    for line in (x for x in ax.lines if str(x.get_gid()).startswith("curve:")):
+        y = line.get_ydata()
+        assert np.all(y[np.isfinite(y)] >= band.get_y() + band.get_height())  # no cliff below the axis
+    assert any(str(x.get_gid()).startswith("band:curve:1:") for x in ax.lines)  # ANEOS's 1000 K
+
+
+def test_coverage_marker_size_shrinks_with_the_node_count():
+    from eostool.plot.diagnostics import marker_area
+
+    areas = [marker_area(n) for n in (10, 500, 5000, 50000, 10**6)]
+    assert areas == sorted(areas, reverse=True)
+    assert areas[0] > areas[-1]
+    small = plot.coverage_figure(sesame_table()).axes[0]
+    size_small = by_gid(small.collections, "nodes:0:rho-T").get_sizes()[0]
+    big = plot.coverage_figure(placeholder_table()).axes[0]  # 90 nodes against 25
+    assert by_gid(big.collections, "nodes:0:rho-T").get_sizes()[0] <= size_small
+
+
+def dense_table(n: int, scale: float) -> SesameTable:
+    rho = np.geomspace(1e-3, 1e4, n) * scale
+    T = np.geomspace(10.0, 1e6, n)
+    R, TT = np.meshgrid(rho, T, indexing="ij")
+    return SesameTable(
+        rho,
+        T,
+        u=1e3 * TT + R,
+        P=R * TT,
+        c=np.sqrt(TT),
+        s=np.log1p(TT),
+        version_date=20220714,
+        material=f"d{n}",
+    )
+
+
+def test_dense_coverage_gives_each_table_a_row_and_colours_the_pixels_holding_nodes():
+    a, b = dense_table(150, 1.0), dense_table(40, 3.0)  # 22500 nodes: above DENSE_NODES
+    fig = plot.coverage_figure(a, b)
+    assert len(fig.axes) == 4  # two rows of (rho, T) and (rho, u) panels
+    top = fig.axes[0]
+    image = by_gid(top.collections, "nodes:0:rho-T")
+    coords = image.get_coordinates()
+    held = ~np.ma.getmaskarray(image.get_array()).reshape(coords.shape[0] - 1, coords.shape[1] - 1)
+    xe, ye = coords[0, :, 0], coords[:, 0, 1]
+    R, TT = np.meshgrid(a.rho, a.T, indexing="ij")
+    ix = np.searchsorted(xe, R.ravel()) - 1
+    iy = np.searchsorted(ye, TT.ravel()) - 1
+    inside = (ix >= 0) & (ix < xe.size - 1) & (iy >= 0) & (iy < ye.size - 1)
+    assert np.all(held[iy[inside], ix[inside]])  # every node's pixel is coloured
+    assert held.sum() == len({(i, j) for i, j in zip(ix[inside], iy[inside], strict=True)})  # and no other
+    assert by_gid(top.collections, "outline:1") is not None  # the other table's nodes outlined
+
+
+def _overlaps(one, other) -> bool:
+    return one.x0 < other.x1 and other.x0 < one.x1 and one.y0 < other.y1 and other.y0 < one.y1
+
+
+def many_checks_figure():
+    """Findings of nine checks and a file-wide one: a tall legend that squeezes the axes (where an
+    anchor at a fixed fraction of the axes height put the legend over the x label)."""
+    findings = [
+        SimpleNamespace(
+            check=f"check-{k}", severity="warning", indices=np.array([[k + 1, 2 * k + 1]]), message=""
+        )
+        for k in range(9)
+    ]
+    whole = SimpleNamespace(
+        check="grid-first-entry", severity="warning", indices=np.empty((0, 2), int), message="rho[0] not zero"
+    )
+    report = SimpleNamespace(status="warning", findings=[*findings, whole])
+    return plot.findings_figure(dense_table(40, 1e-3), report)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        many_checks_figure,
+        lambda: plot.findings_figure(sesame_table(), fake_report(sesame_table())),
+        lambda: plot.compare_figure(placeholder_table(), sesame_table(), T=[1000.0, 1e4]),
+        lambda: plot.map_figure(placeholder_table(), "P", flags=False),
+    ],
+)
+def test_legends_sit_below_the_x_label_and_inside_the_figure(make):
+    fig = make()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    ax = fig.axes[0]
+    legend = ax.get_legend().get_window_extent(renderer)
+    assert not _overlaps(legend, ax.xaxis.label.get_window_extent(renderer))
+    for tick in ax.get_xticklabels():
+        assert not _overlaps(legend, tick.get_window_extent(renderer))
+    page = fig.bbox
+    assert page.x0 - 1 <= legend.x0
+    assert legend.x1 <= page.x1 + 1
+    assert legend.y0 >= page.y0 - 1
+
+
+def test_a_check_with_many_points_is_shaded_cells_and_a_rare_one_markers_on_top():
+    table = dense_table(40, 1.0)
+    block = np.zeros((40, 40), bool)
+    block[:20, 10:30] = True
+    many = np.argwhere(block)  # 400 of 1600 nodes, no whole grid line: shaded cells
+    few = np.array([[5, 5], [6, 7]])
+    report = SimpleNamespace(
+        status="warning",
+        findings=[
+            SimpleNamespace(check="many", severity="warning", indices=many, message="m"),
+            SimpleNamespace(check="few", severity="warning", indices=few, message="f"),
+        ],
+    )
+    ax = plot.findings_figure(table, report).axes[0]
+    cells = by_gid(ax.collections, "finding:many")
+    shaded = ~np.ma.getmaskarray(cells.get_array()).reshape(40, 40)  # [i_T, i_rho]
+    expected = np.zeros((40, 40), bool)
+    expected[many[:, 0], many[:, 1]] = True
+    np.testing.assert_array_equal(shaded, expected.T)
+    marks = by_gid(ax.collections, "finding:few")
+    np.testing.assert_allclose(marks.get_offsets(), np.c_[table.rho[few[:, 0]], table.T[few[:, 1]]])
+    assert marks.get_zorder() > cells.get_zorder()
+
+
+def test_overlapping_shaded_checks_are_said_to_mix():
+    table = dense_table(40, 1.0)
+    one, two = np.zeros((40, 40), bool), np.zeros((40, 40), bool)
+    one[:20, 10:30] = True
+    two[10:30, 10:30] = True  # 10 x 20 nodes in both
+    report = SimpleNamespace(
+        status="warning",
+        findings=[
+            SimpleNamespace(check="one", severity="warning", indices=np.argwhere(one), message="1"),
+            SimpleNamespace(check="two", severity="warning", indices=np.argwhere(two), message="2"),
+        ],
+    )
+    ax = plot.findings_figure(table, report).axes[0]
+    texts = [t.get_text().replace("\n", " ") for t in ax.get_legend().get_texts()]
+    assert "where shaded checks overlap (200 cells), their colours mix" in texts
