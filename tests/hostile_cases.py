@@ -29,7 +29,6 @@ SERVED = {"HM80_ice.txt": HM80, "SESAME_iron_2140.txt": TABLE}
 TIMEOUT = 40  # s, for one subprocess: far more than any case needs, so a hang fails instead of stalling
 QUICK = ["--retries", "0", "--timeout", "2"]
 QUERY_T = ["--rho", "1500", "--T", "500"]
-PLOT13 = "plot's own checks of its options and of tables it cannot draw are issue 13's (another branch)"
 GRID_10K = ",".join(["1000"] * 10_000)
 
 

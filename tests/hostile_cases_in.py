@@ -6,7 +6,6 @@ from __future__ import annotations
 import gzip
 
 from hostile_cases import (
-    PLOT13,
     QUERY_T,
     TABLE,
     Case,
@@ -67,7 +66,6 @@ IN_CASES = [
         "n.txt",
         "n.txt",
         {"n.txt": _all_nan_table()},
-        xfail=PLOT13,
         absent=("unexpected", "Warning:"),
     ),
     # --- query --input -----------------------------------------------------------------------------

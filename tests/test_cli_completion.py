@@ -52,3 +52,19 @@ def test_the_readme_completion_scripts_are_produced(shell, marker):
     assert result.exit_code == 0
     assert marker in result.output
     assert "_EOSTOOL_COMPLETE" in result.output
+
+
+@pytest.mark.parametrize(
+    "line",
+    [
+        "eostool query ANEOS_",
+        "eostool validate ANEOS_",
+        "eostool fetch ANEOS_",
+        "eostool plot map ANEOS_",
+        "eostool hugoniot ANEOS_",
+        "eostool isentrope ANEOS_",
+        "eostool plot hugoniot ANEOS_",
+    ],
+)
+def test_every_command_completes_material_names(line):
+    assert complete(line) == ["ANEOS_forsterite", "ANEOS_iron", "ANEOS_Fe85Si15"]

@@ -10,7 +10,7 @@ from typing import Any
 import click
 
 from eostool.cli.main import configure_logging
-from eostool.cli.options import FiniteFloat, MirrorURL, is_quiet
+from eostool.cli.options import FiniteFloat, MirrorURL, complete_material_or_file, is_quiet
 from eostool.errors import FetchError
 from eostool.fetch import download as fetching
 from eostool.fetch.datadir import ENV_DATA_DIR
@@ -25,7 +25,7 @@ def _quiet(ctx: click.Context, param: click.Parameter, value: bool) -> None:
 
 
 @click.command("fetch")
-@click.argument("names", nargs=-1, metavar="[NAME]...")
+@click.argument("names", nargs=-1, metavar="[NAME]...", shell_complete=complete_material_or_file)
 @click.option("--all", "all_tables", is_flag=True, help="Every table in the manifest.")
 @click.option(
     "--dir",

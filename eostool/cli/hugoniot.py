@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import click
 
 from eostool.cli.options import (
+    complete_material_or_file,
     curve_format_option,
     cv_option,
     data_dir_option,
@@ -67,7 +68,7 @@ def emit(curve: ShockCurve, fmt: str | None, output: Path | None, force: bool) -
 
 
 @click.command()
-@click.argument("material", metavar="MATERIAL")
+@click.argument("material", metavar="MATERIAL", shell_complete=complete_material_or_file)
 @click.option("--rho0", type=POSITIVE, required=True, help="Initial density, kg/m^3.")
 @click.option("--T0", "T0", type=click.FloatRange(min=0), default=None, help="Initial temperature, K.")
 @click.option("--u0", type=float, default=None, help="Initial specific internal energy, J/kg.")

@@ -8,6 +8,7 @@ import click
 
 from eostool.cli.hugoniot import POSITIVE, check_output, emit, load
 from eostool.cli.options import (
+    complete_material_or_file,
     curve_format_option,
     cv_option,
     data_dir_option,
@@ -20,7 +21,7 @@ from eostool.cli.options import (
 
 
 @click.command()
-@click.argument("material", metavar="MATERIAL")
+@click.argument("material", metavar="MATERIAL", shell_complete=complete_material_or_file)
 @click.option("--rho", type=POSITIVE, required=True, help="Density of the starting state, kg/m^3.")
 @click.option("--T", "T", type=click.FloatRange(min=0), default=None, help="Its temperature, K.")
 @click.option("--u", "u", type=float, default=None, help="Its specific internal energy, J/kg.")

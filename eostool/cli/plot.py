@@ -18,6 +18,7 @@ from eostool.cli.options import (
     FIGURE_TYPES,
     T_range_option,
     T_values_option,
+    complete_material_or_file,
     data_dir_option,
     dpi_option,
     figsize_option,
@@ -242,7 +243,9 @@ levels_option = click.option(
     metavar="N|V1,V2,...",
     help="Contours: a number of levels, or values (SI units).",
 )
-inputs_argument = click.argument("inputs", nargs=-1, required=True, metavar=f"{INPUTS}...")
+inputs_argument = click.argument(
+    "inputs", nargs=-1, required=True, metavar=f"{INPUTS}...", shell_complete=complete_material_or_file
+)
 
 
 # --- the kinds -----------------------------------------------------------------------------------------

@@ -9,7 +9,14 @@ from typing import Any
 import click
 
 from eostool.cli.hugoniot import POSITIVE, check_output, load
-from eostool.cli.options import data_dir_option, force_option, is_quiet, points_option, table_option
+from eostool.cli.options import (
+    complete_material_or_file,
+    data_dir_option,
+    force_option,
+    is_quiet,
+    points_option,
+    table_option,
+)
 
 
 def _numbers(ctx: click.Context, param: click.Parameter, text: str | None) -> list[float] | None:
@@ -34,7 +41,9 @@ def _per_material(name: str, values: list[float] | None, count: int) -> list[flo
 
 
 @click.command("hugoniot")
-@click.argument("materials", nargs=-1, required=True, metavar="MATERIAL...")
+@click.argument(
+    "materials", nargs=-1, required=True, metavar="MATERIAL...", shell_complete=complete_material_or_file
+)
 @click.option("--rho0", callback=_numbers, required=True, metavar="R[,R...]", help="Initial density, kg/m^3.")
 @click.option("--T0", "T0", callback=_numbers, metavar="T[,T...]", help="Initial temperature, K.")
 @click.option("--u0", callback=_numbers, metavar="U[,U...]", help="Initial specific internal energy, J/kg.")

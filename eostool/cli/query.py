@@ -11,6 +11,7 @@ import click
 from eostool.cli import query_args as args
 from eostool.cli import query_density
 from eostool.cli.options import (
+    complete_material_or_file,
     cv_option,
     data_dir_option,
     force_option,
@@ -25,7 +26,7 @@ FILE = click.Path(dir_okay=False, path_type=Path)
 
 
 @click.command()
-@click.argument("material", metavar="[MATERIAL]", required=False)
+@click.argument("material", metavar="[MATERIAL]", required=False, shell_complete=complete_material_or_file)
 @click.option(
     "--table",
     "tables",

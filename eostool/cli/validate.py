@@ -10,7 +10,14 @@ from typing import Any
 
 import click
 
-from eostool.cli.options import data_dir_option, force_option, is_quiet, material_option, output_option
+from eostool.cli.options import (
+    complete_material_or_file,
+    data_dir_option,
+    force_option,
+    is_quiet,
+    material_option,
+    output_option,
+)
 from eostool.errors import EosToolError, MaterialError
 from eostool.files import atomic_path
 from eostool.validate import CHECKS, DEFAULT_THRESHOLDS, FORMATS, GROUPS
@@ -161,7 +168,7 @@ _checks = {"multiple": True, "metavar": "CHECKS"}
 
 
 @click.command("validate")
-@click.argument("paths", nargs=-1, type=click.Path(path_type=Path))
+@click.argument("paths", nargs=-1, type=click.Path(path_type=Path), shell_complete=complete_material_or_file)
 @material_option
 @click.option(
     "-f",
