@@ -166,7 +166,8 @@ def _one_line_warning(
 @click.version_option(__version__, prog_name="eostool")
 @click.pass_context
 def cli(ctx: click.Context, verbose: int, quiet: bool, debug: bool) -> None:
-    """Fetch, validate, convert, query and plot the EoS tables of SWIFT's planetary equations of state.
+    """Fetch, validate, convert, query and plot the EoS tables of SWIFT's planetary equations of state;
+    evaluate them per particle of a SWIFT snapshot; derive Hugoniots and isentropes.
 
     All quantities are SI: rho in kg/m^3, T in K, u in J/kg, P in Pa, c in m/s, s in J/K/kg.
 
@@ -174,6 +175,8 @@ def cli(ctx: click.Context, verbose: int, quiet: bool, debug: bool) -> None:
     $ eostool query Til_iron --rho 7800 --u 1e6
     $ eostool fetch ANEOS_iron
     $ eostool validate tables/*.txt
+    $ eostool query --snapshot snap_0100.hdf5 -o eos_0100.hdf5
+    $ eostool hugoniot ANEOS_forsterite --rho0 3220 --T0 298
     """
     verbosity = -1 if quiet else verbose
     ctx.ensure_object(dict)
