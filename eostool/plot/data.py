@@ -510,32 +510,6 @@ def group_findings(report: Any) -> tuple[dict[tuple[str, str], NDArray[np.int64]
     return merged, pointless
 
 
-def coverage_points(source: Any) -> dict[str, tuple[FloatArray, FloatArray]]:
-    """The table's nodes as points in each plane: ``{"rho-T": (rho, T), "rho-u": (rho, u)}``.
-
-    SESAME-style: the (rho_i, T_j) grid and the (rho_i, u_ij) it maps to; HM80: the (rho_i, u_j) grid
-    and the (rho_i, T_ij) it maps to. Points with a non-positive or non-finite coordinate are dropped.
-    """
-    src = resolve(source)
-    table = src.table
-    if table is None:
-        msg = f"{src.label} is a model without a table: it has no grid to show"
-        raise UnsupportedError(msg)
-    if isinstance(table, SesameTable):
-        rho, grid_y, mapped = np.asarray(table.rho), np.asarray(table.T), np.asarray(table.u)
-        grid_plane, mapped_plane = RHO_T, RHO_U
-    else:
-        rho, grid_y, mapped = np.exp(table.log_rho), np.exp(table.log_u), np.asarray(table.T)
-        grid_plane, mapped_plane = RHO_U, RHO_T
-    grid_rho, grid_yy = np.meshgrid(rho, grid_y, indexing="ij")
-    mapped_rho = np.broadcast_to(rho[:, None], mapped.shape)
-    out = {}
-    for plane, px, py in ((grid_plane, grid_rho, grid_yy), (mapped_plane, mapped_rho, mapped)):
-        keep = np.isfinite(py) & (py > 0) & (px > 0)
-        out[plane] = (px[keep], py[keep])
-    return out
-
-
 def num_nodes(table: SesameTable | HM80Table) -> int:
     """How many grid points the table has."""
     return table.num_rho * (table.num_T if isinstance(table, SesameTable) else table.num_u)

@@ -41,7 +41,6 @@ from eostool.plot.data import (
     PlotError,
     PlotSource,
     Range,
-    coverage_points,
     curves,
     resolve,
 )
@@ -60,7 +59,6 @@ __all__ = [
     "PlotSource",
     "compare_figure",
     "coverage_figure",
-    "coverage_points",
     "curves",
     "figure_type",
     "findings_figure",
