@@ -34,6 +34,14 @@ NET_CASES = [
         MANIFEST,
     ),
     Case(
+        "fetch-endless-empty-gzip-body",
+        [*FETCH, "HM80_ice", "--mirror", "{url}emptygzip/"],
+        1,
+        "sends more than 867 bytes for HM80_ice.txt",
+        "HM80_ice.txt",
+        MANIFEST,
+    ),
+    Case(
         "fetch-huge-content-length",
         [*FETCH, "HM80_ice", "--mirror", "{url}huge/"],
         1,

@@ -2,7 +2,8 @@
 
 The server chooses its misbehaviour from the first part of the path, so one server serves every
 case at once: ``<url>forever/X`` streams without end, ``gzipbomb/X`` sends a small gzip body that
-inflates far past X's size, ``slow/X`` drips one byte every 0.25 s, ``offhost/X`` redirects to
+inflates far past X's size, ``emptygzip/X`` streams a gzip body that inflates to nothing, without
+end, ``slow/X`` drips one byte every 0.25 s, ``offhost/X`` redirects to
 another server, ``samehost/X`` redirects to ``ok/X``, ``loop/X`` redirects to itself, ``huge/X``
 declares a Content-Length of 10 GB, ``auth/X`` wants HTTP basic credentials, ``ok/X`` serves X.
 Nothing is sent beyond the loopback address; every handler ends by itself within a few seconds.
@@ -96,6 +97,15 @@ class HostileServer:
                 body = server.bomb(name, data)
                 self._head(len(body), Content_Encoding="gzip")
                 self.wfile.write(body)
+
+            def _emptygzip(self, name: str, data: bytes) -> None:
+                self.close_connection = True  # one gzip member of empty deflate blocks, without end
+                self._head(None, Content_Encoding="gzip")
+                self.wfile.write(b"\x1f\x8b\x08\x00\x00\x00\x00\x00\x00\xff")
+                empty_block = b"\x00\x00\x00\xff\xff"  # stored, not final, no bytes: inflates to nothing
+                end = time.monotonic() + ENDLESS_SECONDS
+                while time.monotonic() < end and not server._stop.is_set():
+                    self.wfile.write(empty_block * 4096)
 
             def _slow(self, name: str, data: bytes) -> None:
                 self.close_connection = True

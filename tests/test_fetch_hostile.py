@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+import zlib
 
 import pytest
 from fetch_helpers import TableServer, hm80_text, listing, make_manifest, sesame_text
@@ -113,3 +114,47 @@ def test_a_download_that_drips_is_stopped_at_its_deadline(tmp_path):
     assert result.action == fetching.FAILED
     assert "within 0.6 s" in result.message  # not the 217 s that one byte every 0.25 s would take
     assert listing(tmp_path) == []
+
+
+# --- Content-Encoding, decoded by eostool itself ---------------------------------------------------
+@pytest.mark.parametrize(
+    ("encoding", "encode"),
+    [
+        ("gzip", lambda data: gzip.compress(data[:500]) + gzip.compress(data[500:])),  # two members
+        ("deflate", zlib.compress),
+        ("deflate", lambda data: zlib.compress(data)[2:-4]),  # raw deflate, as some servers send it
+        ("identity", lambda data: data),
+    ],
+)
+def test_a_body_decodes_the_same_fed_a_byte_at_a_time(encoding, encode):
+    from eostool.fetch.sources import _BodyDecoder
+
+    data = bytes(range(256)) * 8
+    body = encode(data)
+    decoder = _BodyDecoder(encoding, "127.0.0.1")
+    out = b"".join(decoder(body[i : i + 1], len(data) + 1) for i in range(len(body)))
+    decoder.finish("t.txt")
+    assert out == data
+
+
+def test_a_body_is_never_decoded_past_the_room_asked_for():
+    from eostool.fetch.sources import _BodyDecoder
+
+    decoder = _BodyDecoder("gzip", "127.0.0.1")
+    assert len(decoder(gzip.compress(b"x" * 1_000_000), 1001)) == 1001
+
+
+def test_a_body_cut_off_inside_its_gzip_stream_is_a_transfer_error():
+    from eostool.fetch.sources import TransferError, _BodyDecoder
+
+    decoder = _BodyDecoder("gzip", "127.0.0.1")
+    decoder(gzip.compress(b"abc" * 100)[:-6], 1000)
+    with pytest.raises(TransferError, match="cut off"):
+        decoder.finish("t.txt")
+
+
+def test_an_encoding_eostool_does_not_decode_is_refused():
+    from eostool.fetch.sources import TransferError, _BodyDecoder
+
+    with pytest.raises(TransferError, match="'br'"):
+        _BodyDecoder("br", "127.0.0.1")

@@ -129,7 +129,12 @@ class HttpSource:
             remaining = max(deadline - time.monotonic(), 0.001)
             wait = min(self.timeout, remaining)
             response = session.get(
-                url, stream=True, timeout=(wait, wait), allow_redirects=False, auth=self.auth
+                url,
+                stream=True,
+                timeout=(wait, wait),
+                allow_redirects=False,
+                auth=self.auth,
+                headers={"Accept-Encoding": "gzip, deflate"},  # what _BodyDecoder decodes
             )
             if not response.is_redirect:
                 response.raise_for_status()
@@ -150,27 +155,83 @@ class HttpSource:
     def _stream(
         self, response: Any, entry: ManifestEntry, sink: IO[bytes], deadline: float, allowed: float, bar: Any
     ) -> None:
+        """Copy the body to ``sink``, decoding its Content-Encoding here, so that every read of the
+        wire is counted and timed (a body that inflates to nothing cannot keep a read going)."""
         limit = size_limit(entry)
         where = urlsplit(response.url).netloc.rsplit("@", 1)[-1]
         declared = response.headers.get("Content-Length", "")
         if declared.isdigit() and int(declared) > limit and "Content-Encoding" not in response.headers:
             raise _too_large(entry, where)
-        raw = response.raw
+        decode = _BodyDecoder(response.headers.get("Content-Encoding", ""), where)
         wire_limit = limit + limit // 8 + 4096  # gzip of incompressible bytes is a little larger
-        written = 0
+        wire = written = 0
         while True:
             if time.monotonic() > deadline:
                 msg = f"{where} did not send {entry.file} within {allowed:.3g} s (too slow); gave up"
                 raise TransferError(msg, True)
-            chunk = raw.read1(_CHUNK, decode_content=True)
-            if not chunk:
+            data = response.raw.read1(_CHUNK, decode_content=False)
+            if not data:
                 break
+            wire += len(data)
+            chunk = decode(data, limit + 1 - written)
             written += len(chunk)
-            if written > limit or raw.tell() > wire_limit:
+            if written > limit or wire > wire_limit:
                 raise _too_large(entry, where)
             sink.write(chunk)
             if bar is not None:
                 bar.update(len(chunk))
+        decode.finish(entry.file)
+
+
+class _BodyDecoder:
+    """Inflates an HTTP body (``gzip``, several members allowed, or ``deflate``) chunk by chunk,
+    never producing more than asked for; ``identity`` (or none) passes it through."""
+
+    def __init__(self, encoding: str, where: str):
+        self.encoding = encoding.strip().lower()
+        if self.encoding not in ("", "identity", "gzip", "x-gzip", "deflate"):
+            msg = f"{where} sent the table with Content-Encoding {encoding!r}, which eostool does not decode"
+            raise TransferError(msg, False)
+        self.where = where
+        self._raw_tried = self._decoded = False
+        self._start = b""
+        self._inflater = self._new() if self.encoding not in ("", "identity") else None
+
+    def _new(self, raw_deflate: bool = False) -> Any:
+        if self.encoding == "deflate":
+            return zlib.decompressobj(-zlib.MAX_WBITS if raw_deflate else zlib.MAX_WBITS)
+        return zlib.decompressobj(16 + zlib.MAX_WBITS)
+
+    def __call__(self, data: bytes, room: int) -> bytes:
+        """The decoded bytes of ``data``, at most ``room`` of them (more would be too large anyway)."""
+        if self._inflater is None:
+            return data[:room]
+        out = b""
+        if not self._decoded and not self._raw_tried and self.encoding == "deflate":
+            self._start += data  # kept until the stream proves its kind (zlib-wrapped or raw deflate)
+        while data and len(out) < room:
+            try:
+                out += self._inflater.decompress(data, room - len(out))
+            except zlib.error as err:
+                if self.encoding == "deflate" and not self._raw_tried and not self._decoded:
+                    self._raw_tried = True  # some servers send raw deflate, without the zlib wrapper
+                    self._inflater, data = self._new(raw_deflate=True), self._start
+                    continue
+                msg = f"{self.where} sent a corrupt {self.encoding} body ({err})"
+                raise TransferError(msg, True) from err
+            if out:
+                self._decoded, self._start = True, b""
+            data = self._inflater.unconsumed_tail
+            if self._inflater.eof:  # the next gzip member, if any, starts in unused_data
+                data = self._inflater.unused_data + data
+                self._inflater = self._new() if data else self._inflater
+        return out
+
+    def finish(self, file: str) -> None:
+        """A compressed body must end with its stream (else it was cut off)."""
+        if self._inflater is not None and not self._inflater.eof:
+            msg = f"{self.where} sent {file} cut off inside its {self.encoding} stream"
+            raise TransferError(msg, True)
 
 
 def classify(err: Exception, url: str) -> TransferError:
