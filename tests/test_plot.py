@@ -978,3 +978,27 @@ def test_overlapping_shaded_checks_are_said_to_mix():
     ax = plot.findings_figure(table, report).axes[0]
     texts = [t.get_text().replace("\n", " ") for t in ax.get_legend().get_texts()]
     assert "where shaded checks overlap (200 cells), their colours mix" in texts
+
+
+def test_contour_labels_sit_inside_the_axes_one_per_level():
+    from eostool.plot.draw import _label_places
+
+    table = sesame_table()
+    fig = plot.map_figure(table, "P", levels=4)
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    labels = [t for t in ax.texts if t.get_text()]
+    box = ax.get_window_extent()
+    assert labels, "no contour labels were drawn"
+    for text in labels:
+        extent = text.get_window_extent()
+        assert box.x0 <= extent.x0 and extent.x1 <= box.x1, text.get_text()
+        assert box.y0 <= extent.y0 and extent.y1 <= box.y1, text.get_text()
+
+    class Contours:  # two levels: the label goes to the middle of each level's longest line
+        allsegs = [
+            [np.array([[0.0, 0.0], [1.0, 1.0]]), np.array([[0, 0], [1, 1], [2, 2], [3, 3], [4, 4]])],
+            [],
+        ]
+
+    assert _label_places(Contours()) == [(2.0, 2.0)]

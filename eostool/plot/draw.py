@@ -215,9 +215,29 @@ def draw_contours(ax: Any, x: FloatArray, y: FloatArray, masked: Any, norm: Norm
     contours = ax.contour(x, y, masked.T, levels=chosen, colors="white", linewidths=0.8)
     contours.set(path_effects=halo)
     contours.set_gid("contours")
-    labels = ax.clabel(contours, fontsize=7, fmt=num, colors="white", inline=True, inline_spacing=4)
+    labels = ax.clabel(
+        contours,
+        fontsize=7,
+        fmt=num,
+        colors="white",
+        inline=True,
+        inline_spacing=4,
+        manual=_label_places(contours),
+    )
     for text in labels:
         text.set_path_effects([patheffects.withStroke(linewidth=1.8, foreground="0.15")])
+
+
+def _label_places(contours: Any) -> list[tuple[float, float]]:
+    """One label place per level: the middle of its longest line, so that no label sits at (and is
+    cut by) the edge of the axes, where matplotlib's own placement often puts it."""
+    places = []
+    for segments in contours.allsegs:
+        longest = max(segments, key=len, default=None)
+        if longest is not None and len(longest) >= 2:
+            x, y = longest[len(longest) // 2]
+            places.append((float(x), float(y)))
+    return places
 
 
 # --- overlays ------------------------------------------------------------------------------------------
