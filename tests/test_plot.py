@@ -7,6 +7,7 @@ import os
 import subprocess
 import sys
 from types import SimpleNamespace
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -992,11 +993,13 @@ def test_contour_labels_sit_inside_the_axes_one_per_level():
     assert labels, "no contour labels were drawn"
     for text in labels:
         extent = text.get_window_extent()
-        assert box.x0 <= extent.x0 and extent.x1 <= box.x1, text.get_text()
-        assert box.y0 <= extent.y0 and extent.y1 <= box.y1, text.get_text()
+        assert box.x0 <= extent.x0, text.get_text()
+        assert extent.x1 <= box.x1, text.get_text()
+        assert box.y0 <= extent.y0, text.get_text()
+        assert extent.y1 <= box.y1, text.get_text()
 
     class Contours:  # two levels: the label goes to the middle of each level's longest line
-        allsegs = [
+        allsegs: ClassVar = [
             [np.array([[0.0, 0.0], [1.0, 1.0]]), np.array([[0, 0], [1, 1], [2, 2], [3, 3], [4, 4]])],
             [],
         ]
