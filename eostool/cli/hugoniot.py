@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import click
 
+from eostool import files
 from eostool.cli.options import (
     complete_material_or_file,
     curve_format_option,
@@ -18,8 +19,8 @@ from eostool.cli.options import (
     output_option,
     points_option,
     table_option,
+    text_format,
 )
-from eostool.errors import OutputExistsError
 from eostool.files import atomic_path
 
 if TYPE_CHECKING:
@@ -39,10 +40,9 @@ def load(
 
 
 def check_output(output: Path | None, force: bool) -> None:
-    """Refuse an existing output before any work is done."""
-    if output is not None and output.exists() and not force:
-        msg = f"{output} exists; use --force to overwrite it"
-        raise OutputExistsError(msg)
+    """Refuse an output before any work is done, as writing it would (see files.check_output)."""
+    if output is not None:
+        files.check_output(output, force=force)
 
 
 def emit(curve: ShockCurve, fmt: str | None, output: Path | None, force: bool) -> None:
@@ -50,10 +50,7 @@ def emit(curve: ShockCurve, fmt: str | None, output: Path | None, force: bool) -
     rows are flagged and why."""
     from eostool.shock.curve import render_curve
 
-    if fmt is None:
-        suffix = output.suffix.lower() if output is not None else ""
-        fmt = {".csv": "csv", ".json": "json"}.get(suffix, "table")
-    text = render_curve(curve, fmt)
+    text = render_curve(curve, text_format(fmt, output))
     if output is None:
         click.echo(text, nl=False)
     else:

@@ -327,3 +327,12 @@ gamma_option = click.option(
     default=None,
     help="Adiabatic index of the ideal gas, > 1 (default 5/3).",
 )
+
+
+def text_format(fmt: str | None, output: Path | None) -> str:
+    """The text format of a command's data: ``fmt`` if given, else what the -o suffix names (.csv,
+    .json), else an aligned table."""
+    if fmt is not None:
+        return fmt
+    suffix = output.suffix.lower() if output is not None else ""
+    return {".csv": "csv", ".json": "json"}.get(suffix, "table")

@@ -14,7 +14,7 @@ import click
 import numpy as np
 
 from eostool.bulk.dispatch import MaterialSet
-from eostool.errors import OutputExistsError
+from eostool.files import check_output
 from eostool.query import check_domain
 
 #: Output formats of each mode.
@@ -59,17 +59,15 @@ def mode_of(material: str | None, o: dict[str, Any]) -> str:
     points = any(o[k] is not None for k in ("rho", "u", "T"))
     if len(given) > 1 or (given and points):
         raise click.UsageError("give one of --snapshot, --input, or --rho with --u/--T")
-    output, force = o["output"], o["force"]
-    if output is not None and output.exists() and not force:
-        msg = f"{output} exists; use --force to overwrite it"
-        raise OutputExistsError(msg)  # before any work is done
+    if o["output"] is not None:
+        check_output(o["output"], force=o["force"])  # before any work is done
     if (o["jobs"] > 1 or o["scheduler"]) and not o["snapshot"]:
         raise click.UsageError("-j and --scheduler apply to --snapshot")
     if o["snapshot"] is not None:
         if o["fmt"] is not None and o["fmt"] not in SNAPSHOT_FORMATS:
             msg = f"snapshots write {', '.join(SNAPSHOT_FORMATS)}"
             raise click.BadParameter(msg, param_hint="--format")
-        if output is None:
+        if o["output"] is None:
             raise click.UsageError("--snapshot needs -o OUT.hdf5 (or .csv, .npy, .parquet)")
         return "snapshot"
     if o["fmt"] == "hdf5":

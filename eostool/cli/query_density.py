@@ -10,6 +10,7 @@ import click
 import numpy as np
 
 from eostool.cli import query_args as args
+from eostool.cli.options import text_format
 
 OPTIONS = ("P", "rho_ref", "rho_sph")
 
@@ -57,8 +58,7 @@ def run(material: str | None, o: dict[str, Any]) -> None:
     eos = args.material_set(material, o, "points").eos(o["material_name"] or material)
     result = density_points(eos, *arrays, with_flags=o["with_flags"])
     output = o["output"]
-    suffix = output.suffix.lower() if output is not None else ""
-    text = RENDERERS[o["fmt"] or {".csv": "csv", ".json": "json"}.get(suffix, "table")](result)
+    text = RENDERERS[text_format(o["fmt"], output)](result)
     if output is None:
         click.echo(text, nl=False)
         return

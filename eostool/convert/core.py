@@ -26,7 +26,8 @@ from eostool import materials
 from eostool.convert.lanl import from_sesame_table, to_sesame_table
 from eostool.convert.tabulate import resample_to_hm80, tabulate_hm80, tabulate_rho_T, uniform_log_grid
 from eostool.eos.base import EoS
-from eostool.errors import EosToolError, OutputExistsError, UnsupportedError
+from eostool.errors import EosToolError, UnsupportedError
+from eostool.files import check_output
 from eostool.formats.lanl import LanlFile
 from eostool.formats.registry import detect, read_table, write_table
 from eostool.model import HM80Table, SesameTable, TillotsonParams
@@ -343,9 +344,7 @@ def _resample(table: SesameTable, options: ConvertOptions, notes: list[str]) -> 
 def convert_file(source: str | Path, output: str | Path, options: ConvertOptions) -> Outcome:
     """Convert one file; errors propagate (EosToolError subclasses), warnings come back in the Outcome."""
     source, output = Path(source), Path(output)
-    if output.exists() and not options.force:
-        msg = f"{output} exists; use --force to overwrite it"
-        raise OutputExistsError(msg)
+    check_output(output, force=options.force, inputs=[source])
     obj, source_format = read_source(source)
     table, fmt, notes = coerce(obj, options.to, options)
     write_table(table, output, fmt, force=options.force, inputs=[source])
@@ -452,10 +451,7 @@ def tabulate_named(request: Tabulation, eos: EoS, output: str | Path, options: C
     if options.to == "swift" and request.hm80_grid is not None:
         msg = "a SWIFT SESAME-style table is on (rho, T): give T_grid=, not u_grid="
         raise UnsupportedError(msg, argument=("T_grid", "u_grid"))
-    output = Path(output)
-    if output.exists() and not options.force:
-        msg = f"{output} exists; use --force to overwrite it"
-        raise OutputExistsError(msg)
+    check_output(output, force=options.force)
     return tabulate_material(
         eos,
         output,
