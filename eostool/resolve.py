@@ -302,4 +302,13 @@ def _model(source: Source, gamma: float | None, c_v: float | None, precision: st
     if not isinstance(table, SesameTable):
         msg = f"{info.name} needs a SESAME-style table; this file holds an HM80 (rho, u) table"
         raise FormatError(msg, source.path)
-    return Sesame(table, precision=precision)
+    return Sesame(table, precision=precision, store=_derived_store(source))
+
+
+def _derived_store(source: Source) -> Any:
+    """Where the table's search buckets are kept between runs: beside its cached copy."""
+    if source.path is None or not Path(source.path).is_file():
+        return None
+    from eostool.formats.cache import derived_arrays
+
+    return derived_arrays(source.path)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from decimal import Decimal
 
 import h5py
 import numpy as np
@@ -117,7 +118,9 @@ def test_float32_results_print_in_their_shortest_float32_form(real_table, tmp_pa
         rows = list(csv.DictReader(f))
     expected = eostool.material("SESAME_iron", table=table).pressure(RHO[:50], U[:50])
     for row, value in zip(rows, expected, strict=True):
-        assert row["P"] == str(np.float32(value))  # numpy's str is the shortest round-trip form
+        # numpy's str is the shortest round-trip form: the same decimal number (29778657000.0 is
+        # 2.9778657e+10), never the float64 digits of the float32 (10.056533813476562)
+        assert Decimal(row["P"]) == Decimal(str(np.float32(value)))
         assert np.float32(float(row["P"])) == np.float32(value)
     assert shortest_text(np.array([10.056534], dtype=np.float32)) == ["10.056534"]
     assert shortest_text(np.array([10.056533813476562])) == ["10.056533813476562"]
@@ -168,3 +171,34 @@ def test_without_pyarrow_csv_still_works_and_parquet_says_which_extra(tmp_path, 
         assert np.array_equal(without[key].astype(float), with_arrow[key].astype(float))
     with pytest.raises(UnsupportedError, match=r"pip install 'eostool\[bulk\]'"):
         query_file(MaterialSet("Til_iron"), source, tmp_path / "o.parquet")
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".h5", ".parquet"])
+def test_threads_write_the_same_bytes_as_one_thread(real_table, tmp_path, suffix):
+    table = real_table("swift/SESAME_iron_2140.txt")
+    mat = np.where(np.arange(RHO.size) % 3 == 0, "Til_iron", "SESAME_iron")
+    source = write_inputs(tmp_path, ".csv", {"material": mat, "rho": RHO, "u": U, "note": ["x,y"] * RHO.size})
+    materials = MaterialSet(tables={"SESAME_iron": str(table)})
+    outputs = []
+    for threads in (1, 3):
+        out = tmp_path / f"out{threads}{suffix}"
+        done = query_file(materials, source, out, with_flags=True, chunk_rows=37, threads=threads)
+        assert done.rows == RHO.size
+        outputs.append(read_outputs(out))
+    assert list(outputs[0]) == list(outputs[1])
+    for name, values in outputs[0].items():
+        assert np.array_equal(values, outputs[1][name]), name
+    if suffix == ".csv":
+        assert (tmp_path / "out1.csv").read_bytes() == (tmp_path / "out3.csv").read_bytes()
+
+
+def test_cli_input_takes_j_threads_and_refuses_j_for_listed_points(tmp_path):
+    source = write_inputs(tmp_path, ".csv", {"rho": RHO, "u": U})
+    args = ["query", "Til_iron", "--input", str(source), "--chunk-size", "50"]
+    one = CliRunner().invoke(cli, [*args, "-j", "1", "-o", str(tmp_path / "one.csv")])
+    two = CliRunner().invoke(cli, [*args, "-j", "2", "-o", str(tmp_path / "two.csv")])
+    assert one.exit_code == two.exit_code == 0, one.output + two.output
+    assert (tmp_path / "one.csv").read_bytes() == (tmp_path / "two.csv").read_bytes()
+    listed = CliRunner().invoke(cli, ["query", "Til_iron", "--rho", "1", "--u", "1", "-j", "2"])
+    assert listed.exit_code == 2
+    assert "-j applies to --snapshot and --input" in listed.output

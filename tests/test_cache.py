@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+import eostool
+from eostool import resolve
+from eostool.eos.bracket import RowSearch
 from eostool.eos.sesame import Sesame
 from eostool.formats import cache
 from eostool.formats.registry import read_table
@@ -61,3 +66,66 @@ def test_an_unwritable_cache_is_skipped(real_table, tmp_path, monkeypatch):
     monkeypatch.setenv("EOSTOOL_CACHE_DIR", str(blocker))
     table = cache.read_table_cached(real_table("swift/HM80_ice.txt"))
     assert table.num_rho > 1
+
+
+# --- the search buckets kept beside the copy ---------------------------------------------------
+BUNDLED = Path(__file__).resolve().parents[1] / "tables" / "Til_iron_custom.txt"
+
+
+def _searches(path):
+    """A table's EoS built through the resolver (so with the cache), and its ln u and ln s searches."""
+    eos = eostool.material(path)
+    return eos, eos._u_cells, eos._s_cells
+
+
+def test_search_buckets_are_kept_and_the_second_run_uses_them(cache_dir):
+    first, u_first, _ = _searches(BUNDLED)
+    assert not u_first.restored
+    sets = sorted(p.name for p in cache_dir.glob("*.derived/*"))
+    assert sets == ["log_s-float32-rowsearch1", "log_u-float32-rowsearch1"]
+    resolve._load_cached.cache_clear()
+    second, u_second, s_second = _searches(BUNDLED)
+    assert u_second.restored
+    assert s_second.restored
+    rho, u = np.geomspace(10, 3e4, 5000), np.geomspace(1e3, 1e9, 5000)
+    for quantity in ("pressure", "temperature", "sound_speed"):
+        assert np.array_equal(getattr(first, quantity)(rho, u), getattr(second, quantity)(rho, u))
+
+
+def test_kept_entropy_buckets_give_the_same_u_from_s(real_table, cache_dir):
+    path = real_table("swift/SESAME_basalt_7530.txt")
+    first, _, _ = _searches(path)
+    rho = np.geomspace(10, 3e4, 5000)
+    s = first.entropy_from_temperature(rho, np.geomspace(10, 1e5, 5000))
+    u = first.internal_energy_from_entropy(rho, s)
+    resolve._load_cached.cache_clear()
+    second, _, s_search = _searches(path)
+    assert s_search.restored
+    assert np.array_equal(second.internal_energy_from_entropy(rho, s), u)
+
+
+def test_buckets_of_other_values_or_a_damaged_set_are_rebuilt(cache_dir):
+    path = BUNDLED
+    eos, search, _ = _searches(path)
+    state = search.state()
+    other = RowSearch(eos.prepared.log_u[:, ::-1].copy(), 1.0, state=state)  # other values
+    assert not other.restored
+    assert RowSearch(eos.prepared.log_u, 2.0, state=state).restored is False  # other buckets per node
+    assert RowSearch(eos.prepared.log_u, 1.0, state=state).restored
+    (folder,) = cache_dir.glob("*.derived/log_u-*")
+    next(folder.glob("level0.records.npy")).write_bytes(b"not an array")
+    resolve._load_cached.cache_clear()
+    _, rebuilt, _ = _searches(path)
+    assert not rebuilt.restored
+    rows = np.arange(2000) % eos.prepared.log_u.shape[0]
+    log_u = np.log(np.geomspace(1e3, 1e9, 2000)).astype(np.float32)
+    for got, want in zip(rebuilt.cells(rows, log_u), search.cells(rows, log_u), strict=True):
+        assert np.array_equal(got, want)
+
+
+def test_cache_off_keeps_no_buckets(monkeypatch):
+    monkeypatch.setenv("EOSTOOL_CACHE_DIR", "off")
+    resolve._load_cached.cache_clear()
+    eos, search, _ = _searches(BUNDLED)
+    assert eos.store is None
+    assert not search.restored

@@ -12,7 +12,8 @@ import contextlib
 import csv
 import io
 import sys
-from collections.abc import Sequence
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -20,13 +21,13 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from eostool.bulk.csv_text import csv_rows
 from eostool.bulk.dispatch import MaterialSet, evaluate_mixed, output_dtype, quantities_of
 from eostool.bulk.points import (
     CHUNK_ROWS,
     PointsChunk,
     arrow_of,
     arrow_text,
-    csv_bytes,
     header_line,
     open_points,
     require,
@@ -97,9 +98,21 @@ class Sink:
             raise InputError(msg)
 
     def write(self, columns: Columns) -> None:
-        writer = {"csv": self._write_csv, "parquet": self._write_parquet, "h5": self._write_h5}
-        writer.get(self.fmt, self._parts.append)(columns)
-        self._rows += len(columns.values[0]) if columns.values else 0
+        self.write_encoded(self.encode(columns))
+
+    def encode(self, columns: Columns) -> Any:
+        """What :meth:`write_encoded` takes: the CSV text of the rows, else the columns. Safe to
+        call from several threads at once."""
+        return self._csv_text(columns) if self.fmt == "csv" else columns
+
+    def write_encoded(self, encoded: Any) -> None:
+        """Write (or keep) one chunk, in the order of the rows."""
+        if self.fmt == "csv":
+            self._write_csv(*encoded)
+            return
+        writer = {"parquet": self._write_parquet, "h5": self._write_h5}
+        writer.get(self.fmt, self._parts.append)(encoded)
+        self._rows += len(encoded.values[0]) if encoded.values else 0
 
     def close(self) -> None:
         """Finish the output and rename it into place."""
@@ -120,23 +133,27 @@ class Sink:
                 self._handle.close()
         self._stack.__exit__(RuntimeError, RuntimeError("aborted"), None)
 
-    def _write_csv(self, columns: Columns) -> None:
+    def _csv_text(self, columns: Columns) -> tuple[list[str], bytes]:
         try:
-            text = [
-                self._flag_column(v) if n == "flags" else text_column(v)
-                for n, v in zip(columns.names, columns.values, strict=True)
-            ]
-            data = csv_bytes(text)
+            data = csv_rows(
+                [
+                    self._flag_column(v) if n == "flags" else v
+                    for n, v in zip(columns.names, columns.values, strict=True)
+                ]
+            )
         except ImportError:  # no pyarrow: Python's csv module, numpy's shortest text of each number
             values = [
                 np.asarray(flag_text(v, self.second), dtype=object) if n == "flags" else v
                 for n, v in zip(columns.names, columns.values, strict=True)
             ]
             data = _csv_bytes_python(values)
+        return columns.names, data
+
+    def _write_csv(self, names: list[str], data: bytes) -> None:
         if self._handle is None:
             if self.path is not None:  # closed by the sink's exit stack
                 self._handle = self._stack.enter_context(open(self._tmp, "wb"))  # noqa: SIM115
-            self._emit(header_line(columns.names))
+            self._emit(header_line(names))
         self._emit(data)
 
     def _flag_column(self, flags: NDArray[np.int64]) -> Any:
@@ -259,16 +276,19 @@ def query_file(
     chunk_rows: int = CHUNK_ROWS,
     force: bool = False,
     stream: IO[str] | None = None,
+    threads: int = 1,
 ) -> BulkSummary:
     """Evaluate every row of a points file (see :mod:`eostool.bulk`) and write the results a chunk
-    at a time to ``output`` (or ``stream``) in ``fmt`` (default: from the output's suffix)."""
+    at a time to ``output`` (or ``stream``) in ``fmt`` (default: from the output's suffix).
+    ``threads`` > 1 evaluates that many chunks at once; the output is the same to the byte."""
     _check_output(output, force, [input_path, *materials.tables.values()])
     source = open_points(input_path, chunk_rows)
     if source.material_column is not None and materials.default is not None:
         msg = f"{source.path} names each row's material (column {source.material_column}); give no material"
         raise InputError(msg)
+    chunks = source.chunks()
     return _stream(
-        materials, source.columns, source.second, source.chunks(), output, fmt, quantities, with_flags, stream
+        materials, source.columns, source.second, chunks, output, fmt, quantities, with_flags, stream, threads
     )
 
 
@@ -315,6 +335,7 @@ def _stream(
     quantities: Sequence[str] | None,
     with_flags: bool,
     stream: IO[str] | None,
+    threads: int = 1,
 ) -> BulkSummary:
     output = Path(output) if output is not None else None
     fmt = output_format(fmt, output)
@@ -322,21 +343,24 @@ def _stream(
     rows = non_finite = 0
     used: dict[str, Any] = {}
     chosen: tuple[str, ...] = ()
-    try:
-        for chunk in chunks:
+
+    def tasks() -> Iterator[Callable[[], tuple[Any, int, int]]]:
+        nonlocal sink, chosen
+        for chunk in chunks:  # read, and materials looked up, in this thread
             eoses = _materials_of(materials, chunk, used)
             # the columns are fixed by the first chunk; later materials give NaN for what they lack
             chosen = chosen or quantities_of(list(used.values()), second, quantities)
-            dtype = output_dtype(list(used.values()))
-            outputs, flags = evaluate_mixed(eoses, chunk.keys, chunk.rho, chunk.y, second, chosen, with_flags)
             if sink is None:
                 sink = Sink(fmt, output, second, stream, ", ".join(used))
-            sink.write(_columns(columns, second, chunk, outputs, flags, dtype))
-            rows += len(chunk)
-            finite = np.ones(len(chunk), dtype=bool)
-            for values in outputs.values():
-                finite &= np.isfinite(values)
-            non_finite += int(np.count_nonzero(~finite))
+            dtype = output_dtype(list(used.values()))
+            job = _ChunkJob(sink, eoses, chunk, columns, second, chosen, with_flags, dtype)
+            yield job.run
+
+    try:
+        for encoded, count, bad in ordered_map(tasks(), threads):
+            sink.write_encoded(encoded)
+            rows += count
+            non_finite += bad
     except BaseException:
         if sink is not None:
             sink.abort()
@@ -345,6 +369,61 @@ def _stream(
     sink.close()
     is_float32 = output_dtype(list(used.values())) is np.float32
     return BulkSummary(rows, non_finite, output, list(used), is_float32)
+
+
+@dataclass
+class _ChunkJob:
+    """The evaluation of one chunk and its encoding for the sink: work that may run in a thread."""
+
+    sink: Sink
+    eoses: dict[str, Any]
+    chunk: PointsChunk
+    names: list[str]
+    second: str
+    quantities: tuple[str, ...]
+    with_flags: bool
+    dtype: Any
+
+    def run(self) -> tuple[Any, int, int]:
+        """The sink's encoding of the results, the number of rows, and of rows with a non-finite output."""
+        chunk = self.chunk
+        outputs, flags = evaluate_mixed(
+            self.eoses, chunk.keys, chunk.rho, chunk.y, self.second, self.quantities, self.with_flags
+        )
+        finite = np.ones(len(chunk), dtype=bool)
+        for values in outputs.values():
+            finite &= np.isfinite(values)
+        result = _columns(self.names, self.second, chunk, outputs, flags, self.dtype)
+        return self.sink.encode(result), len(chunk), int(np.count_nonzero(~finite))
+
+
+def ordered_map(tasks: Iterator[Callable[[], Any]], threads: int) -> Iterator[Any]:
+    """The results of calling each task, in order; with ``threads`` > 1 they run in that many
+    threads (numpy lets go of the GIL in its loops), at most two per thread in flight so that
+    memory stays bounded. The first task runs alone, so that what the tables build on first use
+    is built once."""
+    if threads <= 1:
+        for task in tasks:
+            yield task()
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    first = next(tasks, None)
+    if first is None:
+        return
+    yield first()
+    with ThreadPoolExecutor(threads, thread_name_prefix="eostool") as pool:
+        pending: deque[Any] = deque()
+        try:
+            for task in tasks:
+                pending.append(pool.submit(task))
+                if len(pending) >= 2 * threads:
+                    yield pending.popleft().result()
+            while pending:
+                yield pending.popleft().result()
+        finally:
+            for future in pending:
+                future.cancel()
 
 
 def _materials_of(materials: MaterialSet, chunk: PointsChunk, used: dict[str, Any]) -> dict[str, Any]:

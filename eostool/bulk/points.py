@@ -378,7 +378,6 @@ def text_column(values: Any) -> Any:
 
 def csv_bytes(columns: list[Any]) -> bytes:
     """Rows of pyarrow string columns joined by commas and ended by newlines, as UTF-8 bytes."""
-    import pyarrow as pa
     import pyarrow.compute as pc
 
     count = len(columns[0])
@@ -386,6 +385,43 @@ def csv_bytes(columns: list[Any]) -> bytes:
     rows = pc.binary_join_element_wise(*columns, repeated_text(",", count), memory_pool=pool())
     ends = repeated_text("\n", count), repeated_text("", count)
     rows = pc.binary_join_element_wise(rows, *ends, memory_pool=pool())
+    return _text_bytes(rows)
+
+
+def with_separator(column: Any, separator: str) -> Any:
+    """A pyarrow string column with ``separator`` after every value."""
+    import pyarrow.compute as pc
+
+    count = len(column)
+    return pc.binary_join_element_wise(
+        column, repeated_text(separator, count), repeated_text("", count), memory_pool=pool()
+    )
+
+
+def csv_fragments(pieces: list[Any]) -> bytes:
+    """Rows made of pieces that each end in their own separator (pyarrow string arrays, or
+    :class:`~eostool.bulk.csv_text.FloatRows`), joined end to end, as bytes."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    arrays = []
+    for piece in pieces:
+        if isinstance(piece, pa.Array | pa.ChunkedArray):
+            arrays.append(piece)
+            continue
+        large = piece.text.size >= 1 << 31
+        offsets = piece.offsets.astype(np.int64 if large else np.int32)
+        kind = pa.large_string() if large else pa.string()
+        buffers = [None, pa.py_buffer(offsets), pa.py_buffer(piece.text)]
+        arrays.append(pa.Array.from_buffers(kind, len(piece), buffers))
+    rows = pc.binary_join_element_wise(*arrays, repeated_text("", len(arrays[0])), memory_pool=pool())
+    return _text_bytes(rows)
+
+
+def _text_bytes(rows: Any) -> bytes:
+    """The bytes of a pyarrow string array's values, end to end."""
+    import pyarrow as pa
+
     if isinstance(rows, pa.ChunkedArray):
         rows = rows.combine_chunks()
     offset_type = np.int64 if rows.type == pa.large_string() else np.int32

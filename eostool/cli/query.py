@@ -16,7 +16,6 @@ from eostool.cli.options import (
     data_dir_option,
     force_option,
     gamma_option,
-    jobs_option,
     material_option,
     output_option,
     precision_option,
@@ -86,7 +85,14 @@ FILE = click.Path(dir_okay=False, path_type=Path)
     show_default=True,
     help="Rows or particles evaluated at a time (memory grows with it).",
 )
-@jobs_option
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Workers: processes for --snapshot (default 1), threads for --input (default: the cores, "
+    "up to 4). The results are the same to the bit.",
+)
 @click.option(
     "--scheduler",
     default=None,

@@ -61,8 +61,10 @@ def mode_of(material: str | None, o: dict[str, Any]) -> str:
         raise click.UsageError("give one of --snapshot, --input, or --rho with --u/--T")
     if o["output"] is not None:
         check_output(o["output"], force=o["force"])  # before any work is done
-    if (o["jobs"] > 1 or o["scheduler"]) and not o["snapshot"]:
-        raise click.UsageError("-j and --scheduler apply to --snapshot")
+    if o["scheduler"] and not o["snapshot"]:
+        raise click.UsageError("--scheduler applies to --snapshot")
+    if (o["jobs"] or 1) > 1 and not (o["snapshot"] or o["input_path"]):
+        raise click.UsageError("-j applies to --snapshot and --input")
     if o["snapshot"] is not None:
         if o["fmt"] is not None and o["fmt"] not in SNAPSHOT_FORMATS:
             msg = f"snapshots write {', '.join(SNAPSHOT_FORMATS)}"
@@ -129,10 +131,10 @@ def snapshot_options(o: dict[str, Any]) -> dict[str, Any]:
         "fmt": "fmt",
         "force": "force",
         "chunk_rows": "chunk_rows",
-        "jobs": "jobs",
         "scheduler": "scheduler",
     }
-    return {name: o[key] for name, key in keys.items()} | {"progress": not is_quiet()}
+    options = {name: o[key] for name, key in keys.items()}
+    return options | {"jobs": o["jobs"] or 1, "progress": not is_quiet()}
 
 
 def points_options(o: dict[str, Any], to_stdout: bool = False) -> dict[str, Any]:
@@ -143,7 +145,16 @@ def points_options(o: dict[str, Any], to_stdout: bool = False) -> dict[str, Any]
         options["stream"] = stdout()
     else:
         options["chunk_rows"] = o["chunk_rows"]
+        options["threads"] = o["jobs"] or default_threads()
     return options
+
+
+def default_threads() -> int:
+    """Threads of ``query --input`` by default: the cores this process may use, at most 4."""
+    import os
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(4, cores or 1))
 
 
 def point_arrays(o: dict[str, Any], materials: MaterialSet) -> tuple[np.ndarray, str, np.ndarray]:

@@ -22,8 +22,9 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import zlib
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +33,18 @@ from eostool.errors import InputError
 from eostool.model import FloatArray
 
 IntArray = NDArray[np.intp]
+#: A row search's buckets as named arrays (:meth:`RowSearch.state`).
+StateArrays = dict[str, NDArray[Any]]
+
+
+class ArrayStore(Protocol):
+    """Somewhere to keep named sets of arrays between runs (the table cache gives one): ``load``
+    returns None for a set it does not have; ``save`` may silently keep nothing."""
+
+    def load(self, name: str) -> StateArrays | None: ...
+
+    def save(self, name: str, arrays: StateArrays) -> None: ...
+
 
 #: The precisions the table look-ups offer: float64, or float32 as SWIFT computes.
 PRECISIONS: dict[str, type[np.floating[Any]]] = {"float64": np.float64, "float32": np.float32}
@@ -141,13 +154,21 @@ class RowSearch:
     MAX_LEVELS = 3
     #: Most buckets per level (40 bytes each): huge tables get fewer buckets per node.
     MAX_BUCKETS = 1 << 21
+    #: The version of the layout of :meth:`state`: bumped whenever the buckets are made differently.
+    LAYOUT = 1
 
-    def __init__(self, table: FloatArray, buckets_per_node: float = 2.0):
+    def __init__(self, table: FloatArray, buckets_per_node: float = 2.0, state: StateArrays | None = None):
+        """Buckets over the rows of ``table``; or, with ``state`` (from :meth:`state` of a search
+        over the same values), the buckets saved there, checked against the table."""
         dtype = np.float32 if np.asarray(table).dtype == np.float32 else np.float64
         table = np.ascontiguousarray(table, dtype=dtype)
         self.dtype = table.dtype
         self.num_rows, self.n = num_rows, n = table.shape
         self.flat = table.ravel()
+        self.buckets_per_node = buckets_per_node
+        self.restored = state is not None and self._restore(state)
+        if self.restored:
+            return
         with np.errstate(invalid="ignore"):
             self.fast = bool(np.isfinite(table).all() and (np.diff(table, axis=1) >= 0).all())
         if not self.fast:
@@ -178,6 +199,46 @@ class RowSearch:
             self.levels.append(self._level(rows, k + 1, k + count, per_node, segment_of))
         # what told the next level where to go is not needed by queries (a third of the memory)
         self.levels = [dataclasses.replace(level, crowded=None) for level in self.levels]
+
+    def state(self) -> StateArrays:
+        """The buckets as named arrays, to save and give back to the constructor (which then
+        skips building them). They carry a checksum of the table they were made from."""
+        arrays: StateArrays = {"check": self._check(), "fast": np.array(self.fast)}
+        if not self.fast:
+            return arrays
+        arrays.update(run_end=self.run_end, low_scale=self.low_scale, buckets=np.array(self.buckets))
+        for i, level in enumerate(self.levels):
+            for name in ("low", "scale", "top", "top_float", "offset", "records", "segment_of"):
+                value = getattr(level, name)
+                if value is not None:
+                    arrays[f"level{i}.{name}"] = value
+        return arrays
+
+    def _check(self) -> NDArray[np.uint64]:
+        """What a saved state must match: the layout, the table's shape, type and CRC-32, and the
+        buckets per node asked for."""
+        crc = zlib.crc32(memoryview(self.flat).cast("B"))
+        shape = (self.LAYOUT, self.num_rows, self.n, self.dtype.itemsize, crc)
+        per_node = np.float64(self.buckets_per_node).view(np.uint64)
+        return np.array([*shape, per_node], dtype=np.uint64)
+
+    def _restore(self, state: StateArrays) -> bool:
+        """Take the buckets of a saved state, if it was made from this table; else False."""
+        check = state.get("check")
+        if check is None or not np.array_equal(check, self._check()):
+            return False
+        self.fast = bool(state["fast"])
+        if not self.fast:
+            return True
+        self.run_end, self.low_scale = state["run_end"], state["low_scale"]
+        self.buckets = int(state["buckets"])
+        self.levels = []
+        while f"level{len(self.levels)}.records" in state:
+            prefix = f"level{len(self.levels)}."
+            fields = ("low", "scale", "top", "top_float", "offset", "records", "segment_of")
+            values = {name: state.get(prefix + name) for name in fields}
+            self.levels.append(_Level(**values, crowded=None))
+        return True
 
     @functools.cached_property
     def pairs(self) -> NDArray[np.complexfloating[Any, Any]]:

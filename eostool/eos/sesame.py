@@ -65,6 +65,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from eostool.eos.base import EoS, Flag, FloatArray, as_float_arrays, vectorised
 from eostool.eos.bracket import (
+    ArrayStore,
     RowSearch,
     clamp_cell,
     complex_dtype,
@@ -225,8 +226,10 @@ class Sesame(EoS):
 
     quantities_rho_T: tuple[str, ...] = ("P", "u", "s")
 
-    def __init__(self, table: SesameTable, *, precision: str = "float64"):
+    def __init__(self, table: SesameTable, *, precision: str = "float64", store: ArrayStore | None = None):
+        """``store`` keeps the ln u and ln s searches' buckets between runs (see :class:`RowSearch`)."""
         self.dtype = precision_dtype(precision)
+        self.store = store
         self.precision = precision
         self.table = table
         self.prepared = prep = prepare_table(table, self.dtype)
@@ -249,7 +252,7 @@ class Sesame(EoS):
         buckets costs about as much as reading a large table, and (rho, T) look-ups never need it.
         One bucket per node: on ANEOS_iron (836 x 812) it builds in about half the time and 3/4 of
         the memory of two, and look-ups are as fast (the results are the same for any number)."""
-        return RowSearch(self.prepared.log_u, U_BUCKETS_PER_NODE)
+        return self._row_search("log_u", self.prepared.log_u)
 
     @functools.cached_property
     def _log_u_pairs(self) -> ComplexArray:
@@ -261,7 +264,16 @@ class Sesame(EoS):
 
     @functools.cached_property
     def _s_cells(self) -> RowSearch:
-        return RowSearch(self.prepared.log_s, U_BUCKETS_PER_NODE)
+        return self._row_search("log_s", self.prepared.log_s)
+
+    def _row_search(self, name: str, values: FloatArray) -> RowSearch:
+        """The bracket search along T of ``values``, its buckets from the store when it has them."""
+        key = f"{name}-{self.precision}-rowsearch{RowSearch.LAYOUT}"
+        state = self.store.load(key) if self.store is not None else None
+        search = RowSearch(values, U_BUCKETS_PER_NODE, state=state)
+        if self.store is not None and not search.restored:
+            self.store.save(key, search.state())
+        return search
 
     @functools.cached_property
     def _c_tables(self) -> tuple[ComplexArray, ComplexArray]:

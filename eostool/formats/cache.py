@@ -84,6 +84,55 @@ def read_table_cached(path: str | Path, format: str | None = None) -> Any:
     return table
 
 
+class DerivedArrays:
+    """Arrays computed from one table file (its search buckets, say), kept in the cache as ``.npy``
+    files, one folder per named set, and memory-mapped when loaded: a set costs nothing until its
+    pages are read. A set that cannot be read or written is skipped with a debug message."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+
+    def load(self, name: str) -> dict[str, Any] | None:
+        import numpy as np
+
+        folder = self.folder / name
+        if not folder.is_dir():
+            return None
+        try:
+            return {  # plain arrays over the mapped file: numpy's memmap class slows every index
+                p.name[:-4]: np.asarray(np.load(p, mmap_mode="r", allow_pickle=False))
+                for p in folder.glob("*.npy")
+            }
+        except Exception as err:  # a damaged set is re-made, not trusted
+            logger.debug("ignoring unreadable cached arrays %s: %s", folder, err)
+            return None
+
+    def save(self, name: str, arrays: dict[str, Any]) -> None:
+        import shutil
+
+        import numpy as np
+
+        folder = self.folder / name
+        part = folder.with_name(f"{name}.part{os.getpid()}")
+        try:  # written under a temporary name and renamed: readers never see half a set
+            part.mkdir(parents=True)
+            for key, values in arrays.items():
+                np.save(part / f"{key}.npy", np.asarray(values), allow_pickle=False)
+            os.rename(part, folder)
+        except Exception as err:  # the cache is an optimisation: never fail a look-up for it
+            logger.debug("could not cache %s: %s", folder, err)
+            shutil.rmtree(part, ignore_errors=True)
+
+
+def derived_arrays(path: str | Path) -> DerivedArrays | None:
+    """The store of arrays computed from the table file ``path``, keyed by its sha256, or None when
+    the cache is off."""
+    directory = cache_dir()
+    if directory is None:
+        return None
+    return DerivedArrays(directory / f"{sha256_of(path)}.v{CACHE_VERSION}.derived")
+
+
 def _with_source(table: Any, path: str | Path) -> Any:
     """The cached table, its provenance naming the original file rather than the copy."""
     if isinstance(table, SesameTable | HM80Table):

@@ -12,6 +12,7 @@ go token by token, to say which line holds what. A :class:`Locator` maps a numbe
 
 from __future__ import annotations
 
+import functools
 import re
 import warnings
 from dataclasses import dataclass
@@ -222,6 +223,7 @@ def decode_fixed(buf: bytearray, start: int, end: int, count: int) -> NDArray[np
     """All numbers of ``buf[start:end]`` when every token has the fixed form, else None."""
     if end - start < 14:
         return None
+    _keep_freed_chunks()
     out = np.empty(count)
     words, base = _aligned_words(buf)
     found = 0
@@ -236,6 +238,20 @@ def decode_fixed(buf: bytearray, start: int, end: int, count: int) -> NDArray[np
             return None
         position = stop
     return out if found == count else None
+
+
+@functools.cache
+def _keep_freed_chunks() -> None:
+    """Free one 16 MB block, once per process, so that glibc's malloc keeps the memory of freed
+    temporaries for the next chunk rather than handing it back and faulting it in again.
+
+    glibc returns the top of its heap to the system whenever 128 kB are free there, until a large
+    block (mapped on its own) is freed; then it raises that limit to twice the block's size (the
+    "dynamic mmap threshold" of mallopt(3), for blocks of up to 32 MB). Each chunk here frees some
+    7 MB of temporaries, so without this every chunk faulted them in afresh: 88 000 page faults
+    and twice the time for ANEOS_iron's 41 MB text in a new process (1.0 s -> 0.6 s with start-up).
+    The block is never touched, so it costs no memory; other mallocs ignore it."""
+    np.empty(1 << 24, dtype=np.uint8)
 
 
 def _aligned_words(buf: bytearray) -> tuple[NDArray[np.uint64], int]:
