@@ -119,6 +119,8 @@ def bench_query_input_csv() -> list[tuple[str, float, str]]:
         one = best_of([run_cli([*base, "--input", str(points), "-j", "1"]) for _ in range(3)])
         default = best_of([run_cli([*base, "--input", str(points)]) for _ in range(3)])
         fixed = best_of([run_cli([*base, "--input", str(few)]) for _ in range(3)])
+        outputs = iron.evaluate(rho, u)
+        text_cpu = best_cpu_time(lambda: _csv_text(rho, u, outputs), 3)
     label = "query --input 1e6 CSV rows"
     api_wall, api_cpu = evaluate_wall + parse_wall, evaluate_cpu + parse_cpu
     return [
@@ -146,7 +148,7 @@ def bench_query_input_csv() -> list[tuple[str, float, str]]:
         (f"{label}: of which start-up imports, CPU", _startup_cpu(), "s"),
         (
             f"{label}: of which shortest-text CSV of 6 columns, CPU",
-            best_cpu_time(lambda: _csv_text(rho, u, iron.evaluate(rho, u)), 3),
+            text_cpu,
             "s",
         ),
     ]
