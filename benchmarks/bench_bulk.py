@@ -231,15 +231,28 @@ def bench_snapshot() -> list[tuple[str, float, str]]:
             (f"{label}, -j 2: particles/s/core", PARTICLES / cpu_2, "1/s"),
             (f"{label}, -j 2: peak memory of one process", peak_2, "MB"),
         ]
-        with LocalCluster(
-            n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-        ) as cluster:
-            wall_d, _, peak_d = run_cli([*args, "--scheduler", cluster.scheduler_address])
-        rows += [
-            (f"{label}, Dask 2 workers: wall time", wall_d, "s"),
-            (f"{label}, Dask 2 workers: speed-up over 1 process", wall_1 / wall_d, "x"),
-            (f"{label}, Dask 2 workers: client peak memory", peak_d, "MB"),
-        ]
+        import dask
+
+        for name, trim in (("default", None), ("MALLOC_TRIM_THRESHOLD_=64MB", 64 << 20)):
+            setting = (
+                {} if trim is None else {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": trim}
+            )
+            with (
+                dask.config.set(setting),
+                LocalCluster(
+                    n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+                ) as cluster,
+            ):
+                wall_cold = run_cli([*args, "--scheduler", cluster.scheduler_address])[
+                    0
+                ]  # workers load tables
+                wall_d, _, peak_d = run_cli([*args, "--scheduler", cluster.scheduler_address])
+            rows += [
+                (f"{label}, Dask 2 workers ({name}): wall time, new workers", wall_cold, "s"),
+                (f"{label}, Dask 2 workers ({name}): wall time, workers that ran it before", wall_d, "s"),
+                (f"{label}, Dask 2 workers ({name}): speed-up over 1 process", wall_1 / wall_d, "x"),
+                (f"{label}, Dask 2 workers ({name}): client peak memory", peak_d, "MB"),
+            ]
     return rows
 
 

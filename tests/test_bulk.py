@@ -202,3 +202,22 @@ def test_cli_input_takes_j_threads_and_refuses_j_for_listed_points(tmp_path):
     listed = CliRunner().invoke(cli, ["query", "Til_iron", "--rho", "1", "--u", "1", "-j", "2"])
     assert listed.exit_code == 2
     assert "-j applies to --snapshot and --input" in listed.output
+
+
+@pytest.mark.parametrize(
+    "keys",
+    [
+        np.array([401, 400, 401, 0, 400], dtype=np.int32),
+        np.array([-1, 5, -1, 70000, 5]),  # negative and large IDs: sorted, not counted
+        np.array(["Til_iron", "ANEOS_iron", "Til_iron"]),
+        np.arange(30)[::-1] % 11,  # more than eight keys
+        np.array([], dtype=np.int64),
+    ],
+)
+def test_groups_give_each_key_its_rows_in_order(keys):
+    from eostool.bulk.dispatch import groups
+
+    found = groups(keys)
+    assert [k for k, _ in found] == sorted(set(keys.tolist()))
+    for key, rows in found:
+        assert rows.tolist() == [i for i, k in enumerate(keys.tolist()) if k == key]

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from eostool.bulk.dispatch import MaterialSet, evaluate_mixed, output_dtype
+from eostool.bulk.dispatch import MaterialSet, distinct, evaluate_mixed, output_dtype
 from eostool.snapshot.reader import SnapshotFile, read_particles
 
 
@@ -34,8 +34,7 @@ class ChunkResult:
 def evaluate_chunk(task: ChunkTask) -> ChunkResult:
     """Read and evaluate one chunk (in any process: materials are built once per process)."""
     ids, material_ids, rho, u = read_particles(task.file, task.start, task.stop)
-    keys = np.unique(material_ids)
-    eoses = {str(k): task.materials.eos(k) for k in keys.tolist()}
+    eoses = {str(k): task.materials.eos(k) for k in distinct(material_ids).tolist()}
     outputs, flags = evaluate_mixed(eoses, material_ids, rho, u, "u", task.quantities, True)
     dtype = output_dtype(list(eoses.values()))
     # float32 when the materials of the whole snapshot compute in float32 (decided by the caller)
