@@ -214,7 +214,7 @@ def bench_snapshot() -> list[tuple[str, float, str]]:
     with tempfile.TemporaryDirectory(prefix="eostool-bench-") as folder:
         snap, tables = _snapshot(Path(folder))
         args = ["query", "--snapshot", str(snap), *tables, "-o", f"{folder}/eos.hdf5", "--force"]
-        for spec in tables[1::2]:  # the tables' cached HDF5 copies, made before the timed runs
+        for spec in tables[1::2]:  # the tables' cached copies, made before the timed runs
             key, path = spec.split("=", 1)
             run_cli(["query", key, "--table", path, "--rho", "5000", "--u", "1e6"])
         label = f"snapshot {PARTICLES:.0e} particles"
@@ -258,7 +258,7 @@ def bench_snapshot() -> list[tuple[str, float, str]]:
 
 def bench_aneos_text_and_cached_load() -> list[tuple[str, float, str]]:
     """``material("ANEOS_iron", table=...)``: from the 41 MB text table and from its gzipped file
-    (cache off), from the cached HDF5 copy; and the first (rho, u) look-up, with its buckets built
+    (cache off), from the cached copy; and the first (rho, u) look-up, with its buckets built
     and with the buckets kept beside the copy."""
     gz = real_table(IRON)
     if gz is None:
@@ -289,7 +289,7 @@ def bench_aneos_text_and_cached_load() -> list[tuple[str, float, str]]:
     return [
         ("ANEOS_iron material() from its 41 MB text, cache off (CPU, target <= 0.3)", from_text[0], "s"),
         ("ANEOS_iron material() from the .txt.gz, cache off (CPU)", from_gz[0], "s"),
-        ("ANEOS_iron material() from the cached HDF5 copy (CPU)", cached[0], "s"),
+        ("ANEOS_iron material() from the cached copy (CPU)", cached[0], "s"),
         ("ANEOS_iron first (rho, u) look-up, buckets built (CPU)", from_text[1], "s"),
         ("ANEOS_iron first (rho, u) look-up, buckets kept from a run before (CPU)", cached[1], "s"),
     ]

@@ -226,7 +226,7 @@ def load_table(path: str | Path, format: str | None = None) -> Any:
 
 @functools.lru_cache(maxsize=16)
 def _load_cached(path: str, size: int, mtime_ns: int, format: str | None) -> Any:
-    from eostool.formats.cache import read_table_cached  # a text table is parsed once, then read from HDF5
+    from eostool.formats.cache import read_table_cached  # a text table is parsed once, then memory-mapped
 
     return read_table_cached(path, format)
 

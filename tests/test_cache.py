@@ -1,4 +1,5 @@
-"""The checksum-keyed HDF5 copies of text tables: same table to the bit, keyed by content."""
+"""The checksum-keyed copies of text tables and of what the core derives from them: the same table
+to the bit, keyed by content, rebuilt when damaged, skipped when the cache is off or unwritable."""
 
 from __future__ import annotations
 
@@ -25,10 +26,11 @@ def test_cached_copy_holds_the_same_table_to_the_bit(real_table, cache_dir):
     path = real_table("swift/SESAME_iron_2140.txt")
     direct = read_table(path)
     first = cache.read_table_cached(path)
-    copies = list(cache_dir.glob("*.h5"))
+    copies = list(cache_dir.glob("*/table-auto"))
     assert len(copies) == 1
-    assert copies[0].name.startswith(cache.sha256_of(path))
+    assert copies[0].parent.name == f"{cache.sha256_of(path)}.v{cache.CACHE_VERSION}"
     second = cache.read_table_cached(path)  # now from the copy
+    assert second.meta["cached_from"] == str(path)
     for name in ("rho", "T", "u", "P", "c", "s"):
         assert np.array_equal(getattr(second, name), getattr(direct, name), equal_nan=True)
         assert np.array_equal(getattr(first, name), getattr(direct, name), equal_nan=True)
@@ -41,6 +43,22 @@ def test_cached_copy_holds_the_same_table_to_the_bit(real_table, cache_dir):
     )
 
 
+def test_an_hm80_copy_is_the_same_table_and_a_damaged_copy_is_read_again(real_table, cache_dir):
+    path = real_table("swift/HM80_ice.txt")
+    direct = read_table(path)
+    cache.read_table_cached(path)
+    kept = cache.read_table_cached(path)
+    assert np.array_equal(kept.P, direct.P)
+    assert np.array_equal(kept.T, direct.T)
+    for name in ("log_rho_min", "log_rho_max", "log_u_min", "log_u_max", "version_date", "header"):
+        assert getattr(kept, name) == getattr(direct, name)
+    kept.P[0, 0] = -1.0  # copy-on-write: the cached file is not changed
+    assert cache.read_table_cached(path).P[0, 0] == direct.P[0, 0]
+    (fields,) = cache_dir.glob("*/table-auto/fields.npy")
+    fields.write_bytes(b"damaged")
+    assert np.array_equal(cache.read_table_cached(path).P, direct.P)
+
+
 def test_a_changed_file_gets_a_new_copy(real_table, cache_dir, tmp_path):
     text = real_table("swift/SESAME_iron_2140.txt").read_text()
     path = tmp_path / "table.txt"
@@ -49,7 +67,7 @@ def test_a_changed_file_gets_a_new_copy(real_table, cache_dir, tmp_path):
     lines = text.splitlines(keepends=True)
     path.write_text("".join(lines[:-1]) + lines[-1].replace("e", "E"))  # same numbers, new bytes
     cache.read_table_cached(path)
-    assert len(list(cache_dir.glob("*.h5"))) == 2
+    assert len(list(cache_dir.glob("*/table-auto"))) == 2
 
 
 def test_cache_off_writes_nothing(real_table, tmp_path, monkeypatch):
@@ -81,8 +99,13 @@ def _searches(path):
 def test_search_buckets_are_kept_and_the_second_run_uses_them(cache_dir):
     first, u_first, _ = _searches(BUNDLED)
     assert not u_first.restored
-    sets = sorted(p.name for p in cache_dir.glob("*.derived/*"))
-    assert sets == ["log_s-float32-rowsearch1", "log_u-float32-rowsearch1"]
+    sets = sorted(p.name for p in cache_dir.glob("*/*"))
+    assert sets == [
+        "log_s-float32-rowsearch1",
+        "log_u-float32-rowsearch1",
+        "prepared-float32-v1",
+        "table-auto",
+    ]
     resolve._load_cached.cache_clear()
     second, u_second, s_second = _searches(BUNDLED)
     assert u_second.restored
@@ -112,7 +135,7 @@ def test_buckets_of_other_values_or_a_damaged_set_are_rebuilt(cache_dir):
     assert not other.restored
     assert RowSearch(eos.prepared.log_u, 2.0, state=state).restored is False  # other buckets per node
     assert RowSearch(eos.prepared.log_u, 1.0, state=state).restored
-    (folder,) = cache_dir.glob("*.derived/log_u-*")
+    (folder,) = cache_dir.glob("*/log_u-*")
     next(folder.glob("level0.records.npy")).write_bytes(b"not an array")
     resolve._load_cached.cache_clear()
     _, rebuilt, _ = _searches(path)
@@ -129,3 +152,20 @@ def test_cache_off_keeps_no_buckets(monkeypatch):
     eos, search, _ = _searches(BUNDLED)
     assert eos.store is None
     assert not search.restored
+
+
+def test_kept_prepared_values_are_the_computed_ones(cache_dir):
+    import dataclasses
+
+    computed = eostool.material(BUNDLED).prepared
+    assert list(cache_dir.glob("*/prepared-float32-v1"))
+    resolve._load_cached.cache_clear()
+    kept = eostool.material(BUNDLED).prepared
+    for field in dataclasses.fields(computed):
+        a, b = getattr(computed, field.name), getattr(kept, field.name)
+        assert np.array_equal(a, b), field.name
+        assert np.asarray(a).dtype == np.asarray(b).dtype, field.name
+    (numbers,) = cache_dir.glob("*/prepared-float32-v1/numbers.npy")
+    numbers.unlink()  # a set of another layout: prepared again
+    resolve._load_cached.cache_clear()
+    assert eostool.material(BUNDLED).prepared.u_fixed == computed.u_fixed

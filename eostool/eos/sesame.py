@@ -56,6 +56,7 @@ rounding, results below 1.4e-45 underflow to 0); elsewhere they agree to about 1
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 from typing import Any
@@ -147,6 +148,27 @@ class PreparedTable:
     c_tiny: float
     s_tiny: float
     u_fixed: int
+    has_entropy: bool  # whether any s of the table is positive
+
+    def to_arrays(self) -> dict[str, NDArray[Any]]:
+        """The prepared table as named arrays (its numbers in one float64 array), to be kept."""
+        arrays = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in _NUMBERS}
+        arrays["numbers"] = np.array([getattr(self, name) for name in _NUMBERS], dtype=np.float64)
+        return arrays
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, NDArray[Any]]) -> PreparedTable:
+        """The prepared table of :meth:`to_arrays`."""
+        numbers = dict(zip(_NUMBERS, np.asarray(arrays["numbers"]).tolist(), strict=True))
+        numbers["u_fixed"], numbers["has_entropy"] = int(numbers["u_fixed"]), bool(numbers["has_entropy"])
+        names = [f.name for f in dataclasses.fields(cls) if f.name not in _NUMBERS]
+        return cls(**{name: arrays[name] for name in names}, **numbers)
+
+
+#: The numbers of a prepared table (the rest are arrays).
+_NUMBERS = ("u_tiny", "P_tiny", "c_tiny", "s_tiny", "u_fixed", "has_entropy")
+#: The version of :func:`prepare_table`'s output: bumped when it changes, so kept copies are not used.
+PREPARED_LAYOUT = 1
 
 
 def _as_precision(values: ArrayLike, dtype: Any) -> FloatArray:
@@ -189,9 +211,9 @@ def prepare_table(table: SesameTable, dtype: Any = np.float64) -> PreparedTable:
     P[P <= 0] = P_tiny
     with np.errstate(divide="ignore", invalid="ignore"):
         logs = [log(a) for a in (rho, T, u, P, s)]
-    return PreparedTable(
-        rho, T, u, P, c, s, *logs, u_tiny=u_tiny, P_tiny=P_tiny, c_tiny=c_tiny, s_tiny=s_tiny, u_fixed=u_fixed
-    )
+    has_entropy = bool((_as_precision(table.s, dtype) > 0).any())
+    tiny = {"u_tiny": u_tiny, "P_tiny": P_tiny, "c_tiny": c_tiny, "s_tiny": s_tiny}
+    return PreparedTable(rho, T, u, P, c, s, *logs, **tiny, u_fixed=u_fixed, has_entropy=has_entropy)
 
 
 @dataclass(frozen=True, eq=False)
@@ -232,7 +254,7 @@ class Sesame(EoS):
         self.store = store
         self.precision = precision
         self.table = table
-        self.prepared = prep = prepare_table(table, self.dtype)
+        self.prepared = prep = self._prepare(table)
         self.num_rho, self.num_T = prep.rho.size, prep.T.size
         # the grids get finer buckets: they are small, and their spacing can vary a lot
         self._rho_cells = RowSearch(prep.log_rho[None, :], GRID_BUCKETS // self.num_rho + 2)
@@ -241,9 +263,23 @@ class Sesame(EoS):
         self._P_falls = (prep.P[:, :-1] > prep.P[:, 1:]).ravel()
         nonpositive = prep.P <= 0  # only left where P_tiny is 0; SWIFT then returns P = 0
         self._P_nonpositive = _pairs_along_T(nonpositive) if nonpositive.any() else None
-        self.has_entropy = bool((_as_precision(table.s, self.dtype) > 0).any())
+        self.has_entropy = prep.has_entropy
         self.quantities_rho_u = ("P", "c", "T", "s") if self.has_entropy else ("P", "c", "T")
         self.quantities_rho_T = ("P", "u", "s") if self.has_entropy else ("P", "u")
+
+    def _prepare(self, table: SesameTable) -> PreparedTable:
+        """:func:`prepare_table`, or the prepared values the store kept from a run before."""
+        key = f"prepared-{self.precision}-v{PREPARED_LAYOUT}"
+        kept = self.store.load(key) if self.store is not None else None
+        if kept is not None:
+            try:
+                return PreparedTable.from_arrays(kept)
+            except (KeyError, TypeError, ValueError):  # another layout: made again
+                pass
+        prep = prepare_table(table, self.dtype)
+        if self.store is not None:
+            self.store.save(key, prep.to_arrays())
+        return prep
 
     # --- shared machinery ---------------------------------------------------------------------
     @functools.cached_property

@@ -1,12 +1,17 @@
-"""A checksum-keyed HDF5 copy of every text table read, so that a table is parsed from text once.
+"""A checksum-keyed copy of every text table read, so that a table is parsed from text once, and
+what the evaluation core derives from it (prepared values, search buckets), so that it is made once.
 
-Reading ANEOS_iron's 41 MB text table takes most of a second; its HDF5 copy (eostool's own layout,
-:mod:`eostool.formats.hdf5`, every value float64 as read, so the table is the same to the bit) loads
-in about 10 ms. Copies live in ``<user cache dir>/eostool/tables/<sha256 of the file>.h5``; the key
-is the file's content, so an edited table gets a new copy and a renamed one keeps its own.
+Reading ANEOS_iron's 41 MB text table takes 0.3-0.7 s; its copy loads in about a millisecond. Each
+table file has a folder ``<user cache dir>/eostool/tables/<sha256 of the file>.v2/``, with one
+sub-folder per named set of arrays (``table-auto``: the table itself, every value float64 as read,
+so the same to the bit; ``log_u-float32-rowsearch1``: buckets, ...), each array an ``.npy`` file,
+memory-mapped when loaded: a set costs nothing until its pages are read. The key is the file's
+content, so an edited table gets a new folder and a renamed one keeps its own; a set's name carries
+the version of the layout that made it.
 
 ``EOSTOOL_CACHE_DIR`` sets the directory; ``EOSTOOL_CACHE_DIR=off`` turns the cache off. A cache that
-cannot be written (read-only home, full disk) is skipped with a debug message, never an error.
+cannot be read or written (read-only home, full disk, a damaged file) is skipped with a debug
+message, never an error.
 """
 
 from __future__ import annotations
@@ -24,8 +29,8 @@ logger = logging.getLogger("eostool")
 
 #: The environment variable naming the cache directory, or ``off``.
 CACHE_ENV = "EOSTOOL_CACHE_DIR"
-#: Bumped when the cached layout changes, so that old copies are not read.
-CACHE_VERSION = 1
+#: Bumped when the folders' layout changes, so that old copies are not read.
+CACHE_VERSION = 2
 _HASH_BLOCK = 1 << 22
 
 
@@ -62,26 +67,59 @@ def _sha256_cached(path: str, size: int, mtime_ns: int) -> str:
 
 
 def read_table_cached(path: str | Path, format: str | None = None) -> Any:
-    """``read_table(path, format)``, from the HDF5 copy in the cache when there is one.
+    """``read_table(path, format)``, from the copy in the cache when there is one.
 
-    Only SESAME-style and HM80 tables read from a non-HDF5 file are cached (the HDF5 layout holds
-    exactly those); everything else is read directly.
+    Only SESAME-style and HM80 tables read from a non-HDF5 file are kept; everything else is read
+    directly.
     """
     from eostool.formats.registry import detect, read_table
 
-    directory = cache_dir()
-    if directory is None or format == "hdf5" or (format is None and detect(path).name == "hdf5"):
+    if format == "hdf5" or Path(path).suffix.lower() in (".h5", ".hdf5") or not Path(path).is_file():
+        return read_table(path, format)  # (which refuses devices and FIFOs before hashing blocks on one)
+    store = derived_arrays(path)
+    if store is None:
         return read_table(path, format)
-    copy = directory / f"{sha256_of(path)}.v{CACHE_VERSION}.{format or 'auto'}.h5"
-    if copy.is_file():
+    name = f"table-{format or 'auto'}"
+    kept = store.load(name, writable=True)
+    if kept is not None:
         try:
-            return _with_source(read_table(copy, "hdf5"), path)
+            return _with_source(_table_of(kept), path)
         except Exception as err:  # a damaged copy is re-made, not trusted
-            logger.debug("ignoring unreadable cached table %s: %s", copy, err)
+            logger.debug("ignoring unreadable cached table %s: %s", store.folder / name, err)
+    if format is None and detect(path).name == "hdf5":
+        return read_table(path, format)
     table = read_table(path, format)
     if isinstance(table, SesameTable | HM80Table):
-        _write_copy(table, copy)
+        store.save(name, _arrays_of(table))
     return table
+
+
+#: The arrays of each kind of table; its other fields are kept as JSON.
+_TABLE_ARRAYS = {"sesame": ("rho", "T", "u", "P", "c", "s"), "hm80": ("P", "T")}
+
+
+def _arrays_of(table: SesameTable | HM80Table) -> dict[str, Any]:
+    import dataclasses
+    import json
+
+    import numpy as np
+
+    kind = "sesame" if isinstance(table, SesameTable) else "hm80"
+    fields = {f.name: getattr(table, f.name) for f in dataclasses.fields(table)}
+    arrays = {name: np.asarray(fields.pop(name)) for name in _TABLE_ARRAYS[kind]}
+    fields |= {"kind": kind, "header": list(fields["header"])}
+    arrays["fields"] = np.frombuffer(json.dumps(fields).encode(), dtype=np.uint8)
+    return arrays
+
+
+def _table_of(arrays: dict[str, Any]) -> SesameTable | HM80Table:
+    import json
+
+    fields = json.loads(bytes(arrays["fields"]))
+    kind = fields.pop("kind")
+    fields["header"] = tuple(fields["header"])
+    values = {name: arrays[name] for name in _TABLE_ARRAYS[kind]}
+    return (SesameTable if kind == "sesame" else HM80Table)(**values, **fields)
 
 
 class DerivedArrays:
@@ -92,15 +130,19 @@ class DerivedArrays:
     def __init__(self, folder: Path):
         self.folder = folder
 
-    def load(self, name: str) -> dict[str, Any] | None:
+    def load(self, name: str, writable: bool = False) -> dict[str, Any] | None:
+        """The arrays of a set, or None; ``writable`` maps them copy-on-write (changes stay in
+        memory), else read-only."""
         import numpy as np
 
         folder = self.folder / name
         if not folder.is_dir():
             return None
         try:
-            return {  # plain arrays over the mapped file: numpy's memmap class slows every index
-                p.name[:-4]: np.asarray(np.load(p, mmap_mode="r", allow_pickle=False))
+            mode = "c" if writable else "r"
+            return {  # plain arrays over the mapped file (numpy's memmap class slows every index);
+                # small files are read (an empty array cannot be mapped)
+                p.name[:-4]: np.asarray(np.load(p, mmap_mode=mode if p.stat().st_size > 4096 else None))
                 for p in folder.glob("*.npy")
             }
         except Exception as err:  # a damaged set is re-made, not trusted
@@ -130,7 +172,7 @@ def derived_arrays(path: str | Path) -> DerivedArrays | None:
     directory = cache_dir()
     if directory is None:
         return None
-    return DerivedArrays(directory / f"{sha256_of(path)}.v{CACHE_VERSION}.derived")
+    return DerivedArrays(directory / f"{sha256_of(path)}.v{CACHE_VERSION}")
 
 
 def _with_source(table: Any, path: str | Path) -> Any:
@@ -138,13 +180,3 @@ def _with_source(table: Any, path: str | Path) -> Any:
     if isinstance(table, SesameTable | HM80Table):
         table.meta["cached_from"] = str(path)
     return table
-
-
-def _write_copy(table: SesameTable | HM80Table, copy: Path) -> None:
-    from eostool.formats.registry import write_table
-
-    try:  # write_table writes to a temporary name and renames it: readers never see half a copy
-        copy.parent.mkdir(parents=True, exist_ok=True)
-        write_table(table, copy, "hdf5", force=True)
-    except Exception as err:  # the cache is an optimisation: never fail a read for it
-        logger.debug("could not cache %s: %s", copy, err)
