@@ -233,9 +233,9 @@ def bench_snapshot() -> list[tuple[str, float, str]]:
         ]
         import dask
 
-        for name, trim in (("default", None), ("MALLOC_TRIM_THRESHOLD_=64MB", 64 << 20)):
-            setting = (
-                {} if trim is None else {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": trim}
+        for name, mmap in (("default", None), ("MALLOC_MMAP_THRESHOLD_=32MB", 32 << 20)):
+            setting = (  # README, "On a cluster": what the workers' malloc needs
+                {} if mmap is None else {"distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": mmap}
             )
             with (
                 dask.config.set(setting),
