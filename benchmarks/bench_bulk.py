@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from common import plain_copy, real_table
+from common import best_time, plain_copy, real_table
 
 IRON, FORSTERITE = "swift/ANEOS_iron_S20.txt.gz", "swift/ANEOS_forsterite_S19.txt.gz"
 ROWS = 1_000_000
@@ -74,16 +74,6 @@ def best_cpu_time(func: Any, repeats: int) -> float:
     return min(times)
 
 
-def best_wall_time(func: Any, repeats: int) -> float:
-    func()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
 def _points_csv(folder: Path, rows: int = ROWS) -> tuple[Path, np.ndarray, np.ndarray]:
     rng = np.random.default_rng(1)
     rho, u = 10 ** rng.uniform(2, 4.5, rows), 10 ** rng.uniform(4, 8, rows)
@@ -111,9 +101,9 @@ def bench_query_input_csv() -> list[tuple[str, float, str]]:
         few, _, _ = _points_csv(Path(folder), 10)
         iron = eostool.material("ANEOS_iron", table=table)
         evaluate_cpu = best_cpu_time(lambda: iron.evaluate(rho, u), 3)
-        evaluate_wall = best_wall_time(lambda: iron.evaluate(rho, u), 3)
+        evaluate_wall = best_time(lambda: iron.evaluate(rho, u), 3)
         parse_cpu = best_cpu_time(lambda: pa_csv.read_csv(points), 3)
-        parse_wall = best_wall_time(lambda: pa_csv.read_csv(points), 3)
+        parse_wall = best_time(lambda: pa_csv.read_csv(points), 3)
         base = ["query", "ANEOS_iron", "--table", str(table), "-o", f"{folder}/o.csv", "--force"]
         run_cli([*base, "--input", str(few)])  # warm: the table's cached copy and buckets exist
         one = best_of([run_cli([*base, "--input", str(points), "-j", "1"]) for _ in range(3)])
