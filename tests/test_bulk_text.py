@@ -111,3 +111,17 @@ def test_csv_rows_of_no_rows_is_empty():
 
     assert csv_rows([np.empty(0), np.empty(0, dtype=np.float32)]) == b""
     assert csv_rows([np.empty(0)]) == b""
+
+
+def test_without_orjson_pyarrow_prints_the_same_numbers(monkeypatch):
+    from eostool.bulk.csv_text import csv_rows
+
+    rng = np.random.default_rng(5)
+    columns = [10 ** rng.uniform(-10, 20, 300), (10 ** rng.uniform(-10, 20, 300)).astype(np.float32)]
+    columns[1][::7] = np.nan
+    fast = _cells(csv_rows(columns))
+    monkeypatch.setitem(__import__("sys").modules, "orjson", None)  # import orjson now raises ImportError
+    slow = _cells(csv_rows(columns))
+    assert len(slow) == len(fast) == 300
+    for a, b in zip(fast, slow, strict=True):
+        assert np.array_equal(np.array(a, dtype=float), np.array(b, dtype=float), equal_nan=True)

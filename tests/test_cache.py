@@ -140,6 +140,8 @@ def test_buckets_of_other_values_or_a_damaged_set_are_rebuilt(cache_dir):
     resolve._load_cached.cache_clear()
     _, rebuilt, _ = _searches(path)
     assert not rebuilt.restored
+    resolve._load_cached.cache_clear()
+    assert _searches(path)[1].restored  # the damaged set was replaced
     rows = np.arange(2000) % eos.prepared.log_u.shape[0]
     log_u = np.log(np.geomspace(1e3, 1e9, 2000)).astype(np.float32)
     for got, want in zip(rebuilt.cells(rows, log_u), search.cells(rows, log_u), strict=True):

@@ -2,14 +2,16 @@
 compiled float printer.
 
 Runs of neighbouring float columns of one type (float64 inputs, float32 results) are printed by
-orjson's Ryu-style printer, row after row in one call: a float32 prints as the fewest digits that
+orjson's compiled shortest round-trip printer, row after row in one call: a float32 prints as the fewest digits that
 read back as the same float32 (``10.056534``), a float64 as the fewest that read back as the same
 float64. Non-finite values are written ``nan``, ``inf`` and ``-inf``. Other columns (integers,
 text carried over from the input) go through pyarrow, text quoted where CSV needs it. The pieces
 of a row are joined by pyarrow's compiled string join.
 
-orjson and pyarrow come with the extra ``eostool[bulk]``; :func:`csv_rows` raises ImportError
-without them, and the caller falls back to a slower writer with the same numbers.
+orjson and pyarrow come with the extra ``eostool[bulk]``. Without orjson, pyarrow prints every column;
+without pyarrow, :func:`csv_rows` raises ImportError and the caller uses Python's csv module; the
+numbers are the same either way, only some texts differ (``7.56255e+11`` where orjson writes
+``756255000000.0``).
 """
 
 from __future__ import annotations
@@ -19,23 +21,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-#: The text orjson gives a placeholder of each non-finite value (orjson writes null for them), and
-#: the text of the same length that replaces it.
+#: Each non-finite value (orjson would write null), the finite value printed in its place, and the
+#: text of the same length written over that.
 _NON_FINITE = ((np.nan, 0.0, b"nan"), (np.inf, 0.0, b"inf"), (-np.inf, -0.0, b"-inf"))
 _COMMA, _NEWLINE = ord(","), ord("\n")
 
 
 def csv_rows(columns: list[Any]) -> bytes:
     """The CSV text of rows made of ``columns`` (numpy arrays, or pyarrow text), each row ended
-    by a newline."""
-    import orjson  # noqa: F401  (checked here: without it the caller uses its fallback)
+    by a newline. Without orjson, pyarrow prints every column (5x slower, the same numbers)."""
+    from eostool.bulk.points import csv_bytes, csv_fragments, text_column
 
+    try:
+        import orjson  # noqa: F401
+    except ImportError:
+        return csv_bytes([text_column(column) for column in columns])
     pieces = _pieces(columns)
-    if len(pieces) == 1:
-        return pieces[0].tobytes()
-    from eostool.bulk.points import csv_fragments
-
-    return csv_fragments(pieces)
+    return pieces[0].tobytes() if len(pieces) == 1 else csv_fragments(pieces)
 
 
 def _pieces(columns: list[Any]) -> list[Any]:

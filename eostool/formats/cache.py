@@ -20,6 +20,7 @@ import functools
 import hashlib
 import logging
 import os
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -155,11 +156,15 @@ class DerivedArrays:
         import numpy as np
 
         folder = self.folder / name
-        part = folder.with_name(f"{name}.part{os.getpid()}")
+        part = folder.with_name(f"{name}.part{os.getpid()}-{threading.get_ident()}")
         try:  # written under a temporary name and renamed: readers never see half a set
             part.mkdir(parents=True)
             for key, values in arrays.items():
                 np.save(part / f"{key}.npy", np.asarray(values), allow_pickle=False)
+            if folder.exists():  # a set that was damaged or made from other values: replaced
+                old = folder.with_name(f"{name}.old{os.getpid()}-{threading.get_ident()}")
+                os.rename(folder, old)
+                shutil.rmtree(old, ignore_errors=True)
             os.rename(part, folder)
         except Exception as err:  # the cache is an optimisation: never fail a look-up for it
             logger.debug("could not cache %s: %s", folder, err)
