@@ -2,11 +2,11 @@
 compiled float printer.
 
 Runs of neighbouring float columns of one type (float64 inputs, float32 results) are printed by
-orjson's compiled shortest round-trip printer, row after row in one call: a float32 prints as the fewest digits that
-read back as the same float32 (``10.056534``), a float64 as the fewest that read back as the same
-float64. Non-finite values are written ``nan``, ``inf`` and ``-inf``. Other columns (integers,
-text carried over from the input) go through pyarrow, text quoted where CSV needs it. The pieces
-of a row are joined by pyarrow's compiled string join.
+orjson's compiled shortest round-trip printer, row after row in one call: a float32 prints as the
+fewest digits that read back as the same float32 (``10.056534``), a float64 as the fewest that read
+back as the same float64. Non-finite values are written ``nan``, ``inf`` and ``-inf``. Other
+columns (integers, text carried over from the input) go through pyarrow, text quoted where CSV
+needs it. The pieces of a row are joined by pyarrow's compiled string join.
 
 orjson and pyarrow come with the extra ``eostool[bulk]``. Without orjson, pyarrow prints every column;
 without pyarrow, :func:`csv_rows` raises ImportError and the caller uses Python's csv module; the
