@@ -223,14 +223,16 @@ def bench_snapshot() -> list[tuple[str, float, str]]:
         ]
         import dask
 
-        for name, mmap in (("default", None), ("MALLOC_MMAP_THRESHOLD_=32MB", 32 << 20)):
-            setting = (  # README, "On a cluster": what the workers' malloc needs
+        # README, "On a cluster": eostool's tasks raise the workers' mmap threshold; a user's own
+        # MALLOC_MMAP_THRESHOLD_ of 128 kB shows what Dask's trim setting alone gives
+        for name, mmap in (("Dask's settings", None), ("mmap threshold kept at 128 kB", 128 << 10)):
+            setting = (
                 {} if mmap is None else {"distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": mmap}
             )
             with (
                 dask.config.set(setting),
                 LocalCluster(
-                    n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+                    n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0"
                 ) as cluster,
             ):
                 wall_cold = run_cli([*args, "--scheduler", cluster.scheduler_address])[

@@ -95,3 +95,46 @@ def test_material_methods_take_dask_arrays(real_table, local_cluster):
     assert len(keys) == 1  # the EoS (and its table) is one key of the graph, shipped once per worker
     with distributed.Client(local_cluster.scheduler_address) as client:
         assert np.array_equal(client.compute(lazy).result(), eos.pressure(rho, u))
+
+
+def test_heap_for_blocks_applies_only_under_dasks_trim_setting_on_a_worker(monkeypatch):
+    import platform
+
+    from eostool.eos import lazy
+
+    def check(expected):
+        lazy.heap_for_blocks.cache_clear()
+        assert lazy.heap_for_blocks() is expected
+        lazy.heap_for_blocks.cache_clear()
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
+    monkeypatch.setattr(lazy, "_in_dask_worker", lambda: True)
+    check(False)  # no trim setting: glibc's defaults are left alone
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")
+    monkeypatch.setenv("MALLOC_MMAP_THRESHOLD_", "1048576")
+    check(False)  # the user's own mmap threshold wins
+    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_")
+    monkeypatch.setattr(lazy, "_in_dask_worker", lambda: False)
+    check(False)  # not in a worker: the user's process is not touched
+    monkeypatch.setattr(lazy, "_in_dask_worker", lambda: True)
+    check(platform.libc_ver()[0] == "glibc")
+
+
+def test_a_nanny_started_worker_gets_the_heap_setting():
+    distributed = pytest.importorskip("distributed")
+    from eostool.eos.lazy import heap_for_blocks
+
+    with (
+        distributed.LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
+            silence_logs=40,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        import platform
+
+        assert client.submit(heap_for_blocks, pure=False).result() is (platform.libc_ver()[0] == "glibc")

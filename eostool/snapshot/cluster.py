@@ -25,7 +25,6 @@ def run_on_cluster(tasks: list[Any], address: str) -> Iterator[Any]:
     results in task order."""
     distributed = require("distributed", "dask", "running on a Dask cluster")
     from eostool.errors import EosToolError
-    from eostool.snapshot.chunks import evaluate_chunk
 
     try:
         client = distributed.Client(address, timeout="20s", set_as_default=False)
@@ -36,12 +35,20 @@ def run_on_cluster(tasks: list[Any], address: str) -> Iterator[Any]:
         threads = max(1, sum(client.nthreads().values()))
         pending: deque[Any] = deque()
         for i, task in enumerate(tasks):
-            pending.append(
-                client.submit(evaluate_chunk, task, key=f"eostool-chunk-{i}-{id(tasks)}", pure=False)
-            )
+            pending.append(client.submit(_on_worker, task, key=f"eostool-chunk-{i}-{id(tasks)}", pure=False))
             if len(pending) >= IN_FLIGHT_PER_WORKER * threads:
                 yield pending.popleft().result()
         while pending:
             yield pending.popleft().result()
     finally:
         client.close()
+
+
+def _on_worker(task: Any) -> Any:
+    """:func:`~eostool.snapshot.chunks.evaluate_chunk` on a worker, its malloc set for the look-ups
+    (:func:`eostool.eos.lazy.heap_for_blocks`)."""
+    from eostool.eos.lazy import heap_for_blocks
+    from eostool.snapshot.chunks import evaluate_chunk
+
+    heap_for_blocks()
+    return evaluate_chunk(task)
