@@ -189,9 +189,16 @@ def groups(keys: NDArray[Any]) -> list[tuple[Any, NDArray[np.intp]]]:
 
 
 def distinct(keys: NDArray[Any]) -> NDArray[Any]:
-    """The distinct keys in increasing order: counted for small non-negative integers (material
-    IDs), else sorted."""
+    """The distinct keys in increasing order."""
+    return counts_of(keys)[0]
+
+
+def counts_of(keys: NDArray[Any]) -> tuple[NDArray[Any], NDArray[np.intp]]:
+    """The distinct keys in increasing order and how often each occurs: counted for small
+    non-negative integers (SWIFT's material IDs), else sorted."""
     keys = np.asarray(keys)
     if keys.dtype.kind in "iu" and keys.size and 0 <= keys.min() and keys.max() < 1 << 16:
-        return np.flatnonzero(np.bincount(keys)).astype(keys.dtype)
-    return np.unique(keys)
+        counts = np.bincount(keys)
+        present = np.flatnonzero(counts)
+        return present.astype(keys.dtype), counts[present]
+    return np.unique(keys, return_counts=True)

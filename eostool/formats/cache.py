@@ -1,7 +1,7 @@
 """A checksum-keyed copy of every text table read, so that a table is parsed from text once, and
 what the evaluation core derives from it (prepared values, search buckets), so that it is made once.
 
-Reading ANEOS_iron's 41 MB text table takes 0.3-0.7 s; its copy loads in about a millisecond. Each
+Reading ANEOS_iron's 41 MB text table takes 0.3-0.7 s; its copy is mapped in about a millisecond. Each
 table file has a folder ``<user cache dir>/eostool/tables/<sha256 of the file>.v2/``, with one
 sub-folder per named set of arrays (``table-auto``: the table itself, every value float64 as read,
 so the same to the bit; ``log_u-float32-rowsearch1``: buckets, ...), each array an ``.npy`` file,

@@ -20,12 +20,12 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import h5py
 import numpy as np
 from numpy.typing import NDArray
 
+from eostool.bulk.dispatch import counts_of
 from eostool.errors import FormatError
 
 GROUP = "PartType0"
@@ -173,16 +173,7 @@ def material_counts(snapshot: Snapshot, chunk_rows: int) -> dict[int, int]:
         with h5py.File(file.path, "r") as f:
             dataset = f[GROUP][MATERIALS]
             for start in range(0, file.count, chunk_rows):
-                ids, n = _counts(dataset[start : start + chunk_rows])
+                ids, n = counts_of(dataset[start : start + chunk_rows])
                 for i, c in zip(ids.tolist(), n.tolist(), strict=True):
                     counts[int(i)] = counts.get(int(i), 0) + int(c)
     return counts
-
-
-def _counts(ids: NDArray[Any]) -> tuple[NDArray[Any], NDArray[np.intp]]:
-    """The distinct IDs and their counts: counted for small non-negative IDs (SWIFT's), else sorted."""
-    if ids.dtype.kind in "iu" and ids.size and 0 <= ids.min() and ids.max() < 1 << 16:
-        counts = np.bincount(ids)
-        present = np.flatnonzero(counts)
-        return present, counts[present]
-    return np.unique(ids, return_counts=True)
