@@ -135,6 +135,9 @@ def test_buckets_of_other_values_or_a_damaged_set_are_rebuilt(cache_dir):
     assert not other.restored
     assert RowSearch(eos.prepared.log_u, 2.0, state=state).restored is False  # other buckets per node
     assert RowSearch(eos.prepared.log_u, 1.0, state=state).restored
+    for missing in ("level0.records", "level1.segment_of", "run_end"):  # an incomplete set
+        partial = {k: v for k, v in state.items() if k != missing}
+        assert not RowSearch(eos.prepared.log_u, 1.0, state=partial).restored, missing
     (folder,) = cache_dir.glob("*/log_u-*")
     next(folder.glob("level0.records.npy")).write_bytes(b"not an array")
     resolve._load_cached.cache_clear()

@@ -227,17 +227,22 @@ class RowSearch:
         check = state.get("check")
         if check is None or not np.array_equal(check, self._check()):
             return False
-        self.fast = bool(state["fast"])
-        if not self.fast:
-            return True
-        self.run_end, self.low_scale = state["run_end"], state["low_scale"]
-        self.buckets = int(state["buckets"])
-        self.levels = []
-        while f"level{len(self.levels)}.records" in state:
-            prefix = f"level{len(self.levels)}."
-            fields = ("low", "scale", "top", "top_float", "offset", "records", "segment_of")
+        fields = ("low", "scale", "top", "top_float", "offset", "records")
+        levels = []
+        while f"level{len(levels)}.records" in state:
+            prefix = f"level{len(levels)}."
             values = {name: state.get(prefix + name) for name in fields}
-            self.levels.append(_Level(**values, crowded=None))
+            segment_of = state.get(prefix + "segment_of")
+            if any(v is None for v in values.values()) or (levels and segment_of is None):
+                return False  # an incomplete set
+            levels.append(_Level(**values, segment_of=segment_of, crowded=None))
+        fast = bool(state.get("fast", False))
+        if fast and not (levels and all(k in state for k in ("run_end", "low_scale", "buckets"))):
+            return False
+        self.fast, self.levels = fast, levels
+        if fast:
+            self.run_end, self.low_scale = state["run_end"], state["low_scale"]
+            self.buckets = int(state["buckets"])
         return True
 
     @functools.cached_property
