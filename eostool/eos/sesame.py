@@ -174,8 +174,8 @@ PREPARED_LAYOUT = 1
 def _as_precision(values: ArrayLike, dtype: Any) -> FloatArray:
     """A copy of ``values`` in ``dtype``: float32 rounds to nearest as ``fscanf("%f")`` does, with
     values beyond its range becoming inf."""
-    with np.errstate(over="ignore"):
-        return np.array(values, dtype=np.float64).astype(dtype, copy=False)
+    with np.errstate(over="ignore"):  # (one copy, in the precision's own size)
+        return np.asarray(values, dtype=np.float64).astype(dtype, copy=True)
 
 
 def prepare_table(table: SesameTable, dtype: Any = np.float64) -> PreparedTable:
@@ -194,6 +194,7 @@ def prepare_table(table: SesameTable, dtype: Any = np.float64) -> PreparedTable:
             msg = f"{name} has shape {arrays[name].shape}, the grids need {shape}"
             raise FormatError(msg)
     u, P, c, s = arrays["u"], arrays["P"], arrays["c"], arrays["s"]
+    has_entropy = bool((s > 0).any())
     # SWIFT multiplies by the double 1e-5, then stores the product as float
     if rho[0] == 0:
         rho[0] = float(rho[1]) * FIRST_ZERO_FRACTION
@@ -211,7 +212,6 @@ def prepare_table(table: SesameTable, dtype: Any = np.float64) -> PreparedTable:
     P[P <= 0] = P_tiny
     with np.errstate(divide="ignore", invalid="ignore"):
         logs = [log(a) for a in (rho, T, u, P, s)]
-    has_entropy = bool((_as_precision(table.s, dtype) > 0).any())
     tiny = {"u_tiny": u_tiny, "P_tiny": P_tiny, "c_tiny": c_tiny, "s_tiny": s_tiny}
     return PreparedTable(rho, T, u, P, c, s, *logs, **tiny, u_fixed=u_fixed, has_entropy=has_entropy)
 
