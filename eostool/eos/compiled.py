@@ -1,0 +1,76 @@
+"""Compiled kernels: the optional fast path of the evaluation core.
+
+With the ``fast`` extra (``pip install 'eostool[fast]'``, which brings numba) the hot look-ups of each
+family also exist as compiled loops over the points, one pass over memory per quantity, that let go
+of the GIL (so the threads of :mod:`eostool.eos.parallel` run them on every core). They give the same
+numbers as the numpy path: each kernel is tested bit for bit against it.
+
+Importing numba and loading the kernels costs about half a second, once per process, so by default
+(``EOSTOOL_KERNELS=auto``) they are used only where that pays: for arrays of at least
+:data:`COMPILED_MIN` points, or of :data:`LOADED_MIN` once they are loaded. ``EOSTOOL_KERNELS=numpy``
+never uses them; ``EOSTOOL_KERNELS=compiled`` uses them for every array (an error when numba is not
+installed). The kernels live in ``eostool/eos/kernels/``, one module per family, and are imported only
+through :func:`kernels`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import os
+import threading
+from types import ModuleType
+
+from eostool.errors import UnsupportedError
+
+#: The environment variable that chooses the kernels: ``auto`` (default), ``numpy`` or ``compiled``.
+KERNELS_ENV = "EOSTOOL_KERNELS"
+#: In ``auto`` mode, arrays of at least this many points load the compiled kernels.
+COMPILED_MIN = 1 << 20
+#: Once a family's kernels are loaded, arrays of at least this many points use them.
+LOADED_MIN = 1 << 12
+_MODES = ("auto", "numpy", "compiled")
+_LOADED: dict[str, ModuleType] = {}
+_LOCK = threading.Lock()
+_HAVE_NUMBA: bool | None = None
+
+
+def mode() -> str:
+    """The kernel mode from ``EOSTOOL_KERNELS``: ``auto``, ``numpy`` or ``compiled``."""
+    value = os.environ.get(KERNELS_ENV, "").strip().lower() or "auto"
+    if value not in _MODES:
+        msg = f"{KERNELS_ENV}={value!r} is not one of {', '.join(_MODES)}"
+        raise UnsupportedError(msg)
+    return value
+
+
+def numba_installed() -> bool:
+    """Whether numba can be imported (looked up once, without importing it)."""
+    global _HAVE_NUMBA
+    if _HAVE_NUMBA is None:
+        _HAVE_NUMBA = importlib.util.find_spec("numba") is not None
+    return _HAVE_NUMBA
+
+
+def kernels(family: str, size: int) -> ModuleType | None:
+    """The compiled kernels module of ``family`` (``eostool.eos.kernels.<family>``) when they should
+    evaluate an array of ``size`` points, else None (use the numpy path)."""
+    chosen = mode()
+    if chosen == "numpy":
+        return None
+    if chosen == "auto":
+        loaded = family in _LOADED
+        if not numba_installed() or size < (LOADED_MIN if loaded else COMPILED_MIN):
+            return None
+    elif not numba_installed():
+        msg = f"{KERNELS_ENV}=compiled needs numba: pip install 'eostool[fast]'"
+        raise UnsupportedError(msg)
+    return _load(family)
+
+
+def _load(family: str) -> ModuleType:
+    with _LOCK:
+        module = _LOADED.get(family)
+        if module is None:
+            module = _LOADED[family] = importlib.import_module(f"eostool.eos.kernels.{family}")
+        return module
