@@ -304,7 +304,13 @@ def test_iron_hugoniot_matches_measured_iron_shock_data():
     assert 0 < first_free < 40
     assert not floor[first_free:].any()
     assert (curve.P[floor] < 1e9).all()
-    assert not curve.flagged[first_free:].any()
+    # past them, only the cells across the melting plateau: the Hugoniot melts at 227-249 GPa and
+    # 5100-5300 K in this model (measured: melting on iron's Hugoniot from ~225 GPa, Nguyen & Holmes,
+    # Nature 427, 339, 2004)
+    edge = curve.flags[first_free:] == Flag.PHASE_EDGE
+    assert not (curve.flagged[first_free:] & ~edge).any()
+    assert edge.any()
+    assert (curve.P[first_free:][edge] > 2.0e11).all() and (curve.P[first_free:][edge] < 2.7e11).all()
     for u_p, U_s, source in IRON_SHOCK_DATA:
         model = np.interp(u_p * 1e3, curve.u_p[first_free:], curve.U_s[first_free:])
         assert model == pytest.approx(U_s * 1e3, rel=0.03), source

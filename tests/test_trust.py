@@ -211,24 +211,29 @@ def test_aneos_iron_floor_is_flagged_and_its_dome_is_not_held(real_table):
     j = int(np.argmin(np.abs(np.asarray(table.T) - 1896.0)))
     plateau = P[:, j] == P[150, j]
     assert plateau.sum() > 100
-    assert not trust.bits[plateau, j].any()
+    assert not (trust.bits[plateau, j] & ~np.uint8(Kind.PHASE_EDGE)).any()
+    # only the plateau's two ends border a single phase: the vapour and the liquid edge
+    edge = np.nonzero(plateau & trust.mask(Kind.PHASE_EDGE)[:, j])[0]
+    assert edge.tolist() == [np.nonzero(plateau)[0][0], np.nonzero(plateau)[0][-1]]
     # the held nodes: the cold 50-144 K columns above 9605 kg/m^3, one region
     (held,) = [r for r in trust.regions() if r.kind == Kind.HELD]
     assert (held.rho_min, held.rho_max, held.T_min, held.T_max) == (9605.0, 29900.0, 50.0, 144.0)
 
 
 #: What each real table holds, as the data shows (see the report of issue 19): kinds with regions.
+#: Phase edges wherever a table has flat-P plateaus: the ANEOS domes and melting, SESAME iron's dome,
+#: SS08's sublimation plateau, CMS19's flat runs.
 CONTENTS = {
-    "ANEOS_forsterite_S19.txt.gz": {Kind.FLOOR, Kind.HELD, Kind.BELOW_COLD},
-    "ANEOS_iron_S20.txt.gz": {Kind.FLOOR, Kind.HELD, Kind.BELOW_COLD},
+    "ANEOS_forsterite_S19.txt.gz": {Kind.FLOOR, Kind.HELD, Kind.BELOW_COLD, Kind.PHASE_EDGE},
+    "ANEOS_iron_S20.txt.gz": {Kind.FLOOR, Kind.HELD, Kind.BELOW_COLD, Kind.PHASE_EDGE},
     # floor: the rho = 0 placeholder row (P = 0); held: u flat in T at >2.8e5 kg/m^3
-    "SESAME_iron_2140.txt": {Kind.FLOOR, Kind.HELD, Kind.TENSION},
+    "SESAME_iron_2140.txt": {Kind.FLOOR, Kind.HELD, Kind.TENSION, Kind.PHASE_EDGE},
     "SESAME_basalt_7530.txt": {Kind.FLOOR, Kind.HELD, Kind.TENSION},
     "SESAME_water_7154.txt": {Kind.FLOOR, Kind.TENSION, Kind.BELOW_COLD},
     # its sublimation plateau is not held; P zig-zags in T by ~3 % at 4667-5000 kg/m^3, 1800-2600 K
-    "SS08_water.txt": {Kind.FLOOR, Kind.P_FALLS, Kind.TENSION, Kind.BELOW_COLD},
-    "CMS19_H.txt": {Kind.FLOOR, Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD},  # floor: one u = inf node
-    "CMS19_He.txt": {Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD},
+    "SS08_water.txt": {Kind.FLOOR, Kind.P_FALLS, Kind.TENSION, Kind.BELOW_COLD, Kind.PHASE_EDGE},
+    "CMS19_H.txt": {Kind.FLOOR, Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD, Kind.PHASE_EDGE},  # floor: one u = inf node
+    "CMS19_He.txt": {Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD, Kind.PHASE_EDGE},
     "CD21_HHe.txt": {Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD},
 }
 
@@ -278,3 +283,46 @@ def test_the_classification_is_kept_in_the_store_and_read_back():
     again = Sesame(table_of(P, u), store=store).trust
     assert again.mask(Kind.TENSION)[0, 0]
     np.testing.assert_array_equal(again.mask(Kind.HELD), first.mask(Kind.HELD))
+
+
+def test_a_cell_across_the_dome_edge_is_flagged_and_one_off_it_is_not(real_table):
+    # ANEOS_iron's 1-bar liquid at 2000 K (rho ~6865 kg/m^3) is a fraction 1e-6 of its bulk modulus
+    # away from the dome's liquid edge, so its cell has corners in the dome, where the table's c is
+    # the two-phase mixture's (~3e-6 m/s): ln c interpolated across the edge gives ~1.5 m/s, where
+    # liquid iron's is ~3.8 km/s. The look-up says so.
+    table = real(real_table, "ANEOS_iron_S20.txt.gz")
+    eos = Sesame(table)
+    rho, T = eos.density_from_pressure_temperature(1e5, 2000.0), 2000.0
+    assert 6800 < rho < 6950
+    u = eos.internal_energy_from_temperature(rho, T)
+    assert eos.sound_speed(rho, u) < 100  # the interpolation across the edge
+    assert eos.flags(rho, u) & Flag.PHASE_EDGE
+    assert eos.flags_rho_T(rho, T) & Flag.PHASE_EDGE
+    # at 10 GPa the same liquid is well inside the condensed branch: c is a liquid's, no flag
+    rho_deep = eos.density_from_pressure_temperature(1e10, 2000.0)
+    u_deep = eos.internal_energy_from_temperature(rho_deep, T)
+    assert 3000 < eos.sound_speed(rho_deep, u_deep) < 6000
+    assert not eos.flags(rho_deep, u_deep) & Flag.PHASE_EDGE
+    assert not eos.flags_rho_T(rho_deep, T) & Flag.PHASE_EDGE
+
+
+def test_phase_edges_of_a_tabulated_vdw_fluid_follow_its_exact_binodal():
+    from tests.vdw_fluid import VdW, vdw_grid, vdw_table
+
+    fluid = VdW()
+    rho, T = vdw_grid(fluid)
+    table = vdw_table(fluid, rho, T)
+    trust = classify(table.rho, table.T, table.P, table.u)
+    edge = trust.mask(Kind.PHASE_EDGE)
+    assert edge.any()
+    cell = np.diff(np.log(rho)).max()
+    for j in np.nonzero(edge.any(axis=0))[0]:
+        if T[j] > 0.95 * fluid.T_c:  # few nodes near T_c: the edges of neighbouring isotherms meet
+            continue
+        _, rho_l, rho_v = fluid.binodal(T[j])
+        at = rho[edge[:, j]]
+        # every marked node of the isotherm is within two cells of one of the two exact edges
+        near = np.minimum(np.abs(np.log(at / rho_l)), np.abs(np.log(at / rho_v)))
+        assert (near < 2 * cell).all(), T[j]
+    # no node above T_c borders a plateau
+    assert not edge[:, T > 1.05 * fluid.T_c].any()

@@ -43,6 +43,9 @@ class Flag(enum.IntFlag):
     #: an inverse solve (:mod:`eostool.eos.inverse`) saw several roots; it returned the one its rule picks
     MULTIPLE_ROOTS = 8192
     PATH_END = 16384  #: an isentrope stops here, short of its P_min: no state beyond it in the model's range
+    #: a corner of the point's cell is on a step between a coexistence plateau and a single phase: the
+    #: look-up interpolates across the dome's edge (c and derivatives mix two phases)
+    PHASE_EDGE = 32768
 
     @classmethod
     def describe(cls, value: int, y: str = "u") -> str:

@@ -20,6 +20,12 @@ Each node (rho_i, T_j) of the table as read (not SWIFT's prepared copy) gets a b
   max(P, rho abs(dP/drho)_T), between two non-floor nodes outside a plateau (the single-phase part of the
   table), neither in tension. Both nodes of the falling step are marked.
 - ``TENSION``: P < 0 (SWIFT replaces the value by P_tiny, so a look-up there does not return it).
+- ``PHASE_EDGE``: both nodes of a grid step between a coexistence plateau (see ``HELD``) and a
+  single-phase node, along rho or T: a look-up in such a cell interpolates across the edge of the
+  dome and mixes two phases. P is still bracketed by its corners, but c and the derivatives are not
+  those of either phase: ANEOS_iron's 1-bar liquid at 2000 K (rho 6865 kg/m^3) lies in the cell
+  above the dome's edge, where ln c interpolates between 3e-6 and 4e3 m/s and gives 1.5 m/s (liquid
+  iron: about 3.8 km/s). It is a limit of the table's resolution, not a defect of its values.
 - ``BELOW_COLD``: below the cold curve. The tables carry no separate cold curve; at each density the
   coldest state bounds u from below (u rises with T), so a node whose u lies below that of a colder
   node of its density is below the cold curve through that node. Marked are such nodes and the
@@ -74,6 +80,7 @@ class Kind(enum.IntFlag):
     P_FALLS = 4
     TENSION = 8
     BELOW_COLD = 16
+    PHASE_EDGE = 32
 
 
 #: Each kind's name and what it means, as reports and legends give them.
@@ -86,6 +93,10 @@ DESCRIPTIONS: dict[Kind, tuple[str, str]] = {
     Kind.P_FALLS: ("P falls with T", "P falls with T at fixed rho in a single-phase region"),
     Kind.TENSION: ("tension", "P < 0 (SWIFT uses P_tiny there)"),
     Kind.BELOW_COLD: ("below cold curve", "u below that of a colder node at the same rho"),
+    Kind.PHASE_EDGE: (
+        "phase edge",
+        "a step between a coexistence plateau and a single phase (a cell across the dome's edge)",
+    ),
 }
 
 
@@ -96,9 +107,10 @@ FLAG_OF: dict[Kind, Flag] = {
     Kind.P_FALLS: Flag.P_FALLS_WITH_T,
     Kind.TENSION: Flag.TENSION,
     Kind.BELOW_COLD: Flag.BELOW_COLD_CURVE,
+    Kind.PHASE_EDGE: Flag.PHASE_EDGE,
 }
 #: The version of the kept bits (bumped when the classification changes, so kept copies are not used).
-TRUST_LAYOUT = 2
+TRUST_LAYOUT = 3
 
 
 def flag_table(bits: NDArray[np.uint8]) -> NDArray[np.int64]:
@@ -383,4 +395,13 @@ def classify(rho: FloatArray, T: FloatArray, P: FloatArray, u: FloatArray) -> No
     above = np.zeros(P.shape, bool)
     above[:, :-1] = good[:, :-1] & (u[:, :-1] > hotter_min[:, 1:] + U_FALL_RTOL * np.abs(u[:, :-1]))
     bits[below | above] |= np.uint8(Kind.BELOW_COLD)
+    bits[_phase_edges(in_plateau, good & ~tension)] |= np.uint8(Kind.PHASE_EDGE)
     return NodeTrust(rho, T, bits)
+
+
+def _phase_edges(in_plateau: BoolArray, usable: BoolArray) -> BoolArray:
+    """Both nodes of each step, along rho or T, from a plateau node to a usable node off it."""
+    on, off = in_plateau & usable, ~in_plateau & usable
+    along_rho = (on[1:] & off[:-1]) | (off[1:] & on[:-1])
+    along_T = (on[:, 1:] & off[:, :-1]) | (off[:, 1:] & on[:, :-1])
+    return _both_sides(along_rho, 0) | _both_sides(along_T, 1)

@@ -36,6 +36,7 @@ FLAG_GROUPS = (
     ("P falls with T", Flag.P_FALLS_WITH_T),
     ("tension, P < 0", Flag.TENSION),
     ("u below the cold curve", Flag.BELOW_COLD_CURVE),
+    ("across a phase edge", Flag.PHASE_EDGE),
 )
 
 
@@ -119,9 +120,12 @@ def table_trust(eos: Any, table: SesameTable) -> NodeTrust:
     return classify(table.rho, table.T, table.P, table.u)
 
 
-def trust_masks(trust: NodeTrust, kinds: Kind = ~Kind.FLOOR) -> list[tuple[str, BoolArray]]:
+def trust_masks(
+    trust: NodeTrust, kinds: Kind = ~(Kind.FLOOR | Kind.PHASE_EDGE)
+) -> list[tuple[str, BoolArray]]:
     """``(label, mask)`` of each kind of untrusted node that the table has (labels as FLAG_GROUPS
-    names the flag the kind raises); floors are left out by default (maps grey them already)."""
+    names the flag the kind raises); floors (maps grey them already) and phase edges (the dome's
+    outline draws them) are left out by default."""
     labels = {int(bits): label for label, bits in FLAG_GROUPS}
     out = []
     for kind, flag in FLAG_OF.items():
