@@ -323,3 +323,14 @@ def test_error_for_corrupt_gzip_data(tmp_path, real_table):
     data[40:60] = bytes(20)  # damage the deflate stream, not the length
     (tmp_path / "corrupt.txt.gz").write_bytes(bytes(data))
     assert "gzip" in read_error(tmp_path / "corrupt.txt.gz").reason
+
+
+@pytest.mark.parametrize("tail", [b"", b"\n", b" \n\t\r\n", b"\n" * 9000 + b" " * 5000])
+@pytest.mark.parametrize("start", [0, 3])
+def test_text_end_is_the_length_rstrip_keeps(tail, start):
+    body = b"1 2\n3.0e+00 4\n" * 700 + b"x"
+    for text in (body + tail, tail):
+        buf = bytearray(text)
+        expected = start + len(bytes(buf[start:]).rstrip(b" \t\n\r\v\f")) if len(buf) > start else start
+        assert swift_numbers._text_end(buf, start, len(buf), chunk=4096) == expected
+        assert swift_numbers._text_end(buf, start, len(buf), chunk=7) == expected

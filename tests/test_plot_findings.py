@@ -130,3 +130,34 @@ def test_an_ideal_gas_is_refused_in_one_line(tmp_path):
     assert result.exit_code == 1
     assert "no grid to show" in result.output
     assert "Traceback" not in result.output
+
+
+def test_unique_nodes_are_the_distinct_rows_in_row_order():
+    from eostool.plot import regions
+
+    rng = np.random.default_rng(3)
+    indices = rng.integers(0, 7, size=(200, 2))
+    np.testing.assert_array_equal(regions.unique_nodes(indices, (7, 9)), np.unique(indices, axis=0))
+
+
+def test_whole_grid_lines_are_file_wide_even_when_listed_twice():
+    from eostool.plot import regions
+
+    column = np.array([[i, 3] for i in range(40)] * 2)  # every rho at T index 3, twice over
+    assert regions.is_file_wide(column, (40, 40))
+    assert not regions.is_file_wide(column[:39], (40, 40))  # one node short of the whole line
+
+
+def test_small_multiples_share_the_grey_pixels_and_label_decades_in_plain_text():
+    fig = plot.findings_figure(grid_table(), report_of(overlapping(4)))
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    greys = [next(a for a in ax.artists if a.get_gid() == "values") for ax in fig.eostool_panels]
+    assert len({id(g.cache) for g in greys}) == 1 and len(greys[0].cache) == 1  # made once for all
+    for grey in greys[1:]:
+        np.testing.assert_array_equal(grey.get_array(), greys[0].get_array())
+        assert grey.get_array() is not greys[0].get_array()
+    labels = [t.get_text() for t in fig.eostool_panels[0].get_yticklabels() if t.get_text()]
+    expected = [f"10{str(e).translate(findings._SUPERSCRIPTS)}" for e in range(1, 7)]  # T 10..1e6 K
+    assert set(expected) <= set(labels), labels
+    assert not any("$" in label for label in labels)

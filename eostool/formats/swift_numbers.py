@@ -123,6 +123,19 @@ def token_locator(buf: bytearray, start: int, end: int, first_line: int) -> Loca
     return Locator(np.arange(starts.size, dtype=np.int64), lines.astype(np.int64), ones)
 
 
+def _text_end(buf: bytearray, start: int, end: int, chunk: int = 4096) -> int:
+    """The offset after the last non-whitespace byte of ``buf[start:end]`` (``start`` when none), found
+    from the end a chunk at a time: a table's text is tens of MB, not to be copied for its tail."""
+    stop = end
+    while stop > start:
+        lo = max(start, stop - chunk)
+        kept = len(bytes(buf[lo:stop]).rstrip(_WHITESPACE))
+        if kept:
+            return lo + kept
+        stop = lo
+    return start
+
+
 def regular_locator(
     buf: bytearray, start: int, end: int, first_line: int, segments: list[tuple[int, int]], total_lines: int
 ) -> Locator | None:
@@ -135,8 +148,7 @@ def regular_locator(
     first_nl = buf.find(b"\n", start, end)
     if first_nl < 0 or bytes(buf[start:first_nl]).strip():
         return None
-    core = len(bytes(buf[start:end]).rstrip(_WHITESPACE))
-    if buf.count(b"\n", start, start + core) != total_lines:
+    if buf.count(b"\n", start, _text_end(buf, start, end)) != total_lines:
         return None
     pos = first_nl + 1
     for _, per_line in segments[:-1]:

@@ -9,6 +9,7 @@ nodes are markers on the first panel. Analytic materials are tabulated on the fl
 
 from __future__ import annotations
 
+import re
 import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -16,13 +17,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib import colormaps
+from matplotlib import colormaps, rcParams
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import ListedColormap, to_rgba
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import NullLocator
+from matplotlib.ticker import LogFormatterSciNotation, NullLocator
 
 from eostool.model import SesameTable
 from eostool.plot import analytic, data, draw, panels, regions
@@ -80,7 +81,7 @@ def split_findings(report: Any, shape: tuple[int, int]) -> tuple[dict[tuple[str,
                 file_wide.append(textwrap.shorten(line, 110, placeholder=" …"))
         else:
             located.setdefault(key, []).append(indices)
-    return {k: np.unique(np.concatenate(v), axis=0) for k, v in located.items()}, file_wide
+    return {k: regions.unique_nodes(np.concatenate(v), shape) for k, v in located.items()}, file_wide
 
 
 def findings_figure(
@@ -185,9 +186,11 @@ def _findings(
     bar.solids.set_rasterized(True)
     colours = np.round(colours * 255).astype(np.uint8)  # once for every panel
     shown = np.ma.masked_invalid(_shown(values))
+    grey: dict[Any, Any] = {}  # the panels share one size and window: the grey map's pixels are made once
     for ax in axes:
-        ax.add_artist(grid.raster(ax, colours=colours, cells=shown, gid="values"))
+        ax.add_artist(grid.raster(ax, colours=colours, cells=shown, gid="values", cache=grey))
         draw.log_axes(ax, plane, window)
+    _plain_decades([bar.ax.yaxis, *(axis for ax in axes for axis in (ax.xaxis, ax.yaxis))])
     marks: dict[int, Any] = {}
     for check in checks:
         if check.dense and together:
@@ -336,3 +339,35 @@ def _markers(ax: Any, check: Check, nodes_x: FloatArray, nodes_y: FloatArray) ->
         label=check.label,
     )
     return Line2D([], [], ls="", marker=marker, color=check.colour, mec="black", ms=6, label=check.label)
+
+
+_SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_DECADE = re.compile(r"\$\\mathdefault\{10\^\{(-?[0-9]+)\}\}\$")
+
+
+class PlainDecades(LogFormatterSciNotation):
+    """matplotlib's log labels with the powers of ten in Unicode superscripts (10⁻⁶) instead of
+    mathtext ($10^{-6}$): the same labels, without a mathtext parse of each (a tenth of a second on
+    nine panels); labels that are not a power of ten stay as matplotlib writes them."""
+
+    def __call__(self, x: float, pos: int | None = None) -> str:
+        label = super().__call__(x, pos)
+        found = _DECADE.fullmatch(label)
+        return "10" + found.group(1).translate(_SUPERSCRIPTS) if found else label
+
+
+def _plain_decades(axes: Sequence[Any]) -> None:
+    """Plain-text decade labels on the log ``axes`` when the font in use has the superscripts."""
+    if rcParams["text.usetex"] or not _font_has_superscripts():
+        return
+    for axis in axes:
+        if axis.get_scale() == "log":
+            axis.set_major_formatter(PlainDecades())
+
+
+def _font_has_superscripts() -> bool:
+    from matplotlib import font_manager
+    from matplotlib.ft2font import FT2Font
+
+    font = FT2Font(font_manager.findfont(font_manager.FontProperties()))
+    return all(font.get_char_index(ord(c)) for c in "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")

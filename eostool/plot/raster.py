@@ -50,8 +50,10 @@ def mask_pixels(
     width, height = size
     x0, x1 = pixel_cells(log_x, window[0], window[1], width)
     y0, y1 = pixel_cells(log_y, window[2], window[3], height)
-    area = np.zeros((mask.shape[0] + 1, mask.shape[1] + 1), np.int64)
-    area[1:, 1:] = np.cumsum(np.cumsum(mask, axis=0), axis=1)  # summed-area table
+    kind = np.int32 if mask.size < 2**31 else np.int64  # half the memory traffic of int64
+    area = np.zeros((mask.shape[0] + 1, mask.shape[1] + 1), kind)
+    np.cumsum(mask, axis=0, dtype=kind, out=area[1:, 1:])  # summed-area table
+    np.cumsum(area[1:, 1:], axis=1, out=area[1:, 1:])
     ok = (x0 <= x1)[None, :] & (y0 <= y1)[:, None]
     a0, a1 = np.clip(x0, 0, mask.shape[0])[None, :], np.clip(x1 + 1, 0, mask.shape[0])[None, :]
     b0, b1 = np.clip(y0, 0, mask.shape[1])[:, None], np.clip(y1 + 1, 0, mask.shape[1])[:, None]
@@ -68,7 +70,8 @@ class CellRaster(BboxImage):
     its centre) or ``mask`` ([i_x, i_y] bool) and ``colour`` (a pixel touching a masked cell takes
     the colour).
     ``x_edges``/``y_edges`` are the cells' edges (data units, positive); ``cells`` keeps what was
-    given (values or mask) for inspection.
+    given (values or mask) for inspection. Rasters of the same cells on panels of the same size and
+    limits (small multiples) may share a ``cache`` dict, so that the pixels are made once.
     """
 
     def __init__(
@@ -81,6 +84,7 @@ class CellRaster(BboxImage):
         mask: Any = None,
         colour: Any = None,
         cells: Any = None,
+        cache: dict[Any, Any] | None = None,
         **kwargs: Any,
     ) -> None:
         super().__init__(ax.bbox, origin="lower", interpolation="nearest", **kwargs)
@@ -92,15 +96,23 @@ class CellRaster(BboxImage):
         self.mask = None if mask is None else np.asarray(mask, bool)
         self.colour = colour
         self.cells = cells if cells is not None else self.mask
+        self.cache = cache
         self.set_clip_box(ax.bbox)
 
     def pixels(self, width: int, height: int) -> Any:
         """The image for an axes box of ``width`` x ``height`` pixels at the axes' current limits."""
         x_lim, y_lim = np.log10(self._ax.get_xlim()), np.log10(self._ax.get_ylim())
         window = (x_lim[0], x_lim[1], y_lim[0], y_lim[1])
+        key = (*window, width, height)
+        if self.cache is not None and key in self.cache:
+            return self.cache[key].copy()
         if self.colours is not None:
-            return colour_pixels(self.colours, self.log_x, self.log_y, window, (width, height))
-        return mask_pixels(self.mask, self.colour, self.log_x, self.log_y, window, (width, height))
+            pixels = colour_pixels(self.colours, self.log_x, self.log_y, window, (width, height))
+        else:
+            pixels = mask_pixels(self.mask, self.colour, self.log_x, self.log_y, window, (width, height))
+        if self.cache is not None:
+            self.cache[key] = pixels.copy()
+        return pixels
 
     def draw(self, renderer: Any) -> None:
         disabled = getattr(renderer.draw_image, "__wrapped__", None) is RendererBase.draw_image

@@ -213,10 +213,18 @@ def is_file_wide(indices: NDArray[np.int64], shape: tuple[int, int]) -> bool:
     if indices.size == 0:
         return True
     n_rho, n_y = shape
-    if len(np.unique(indices, axis=0)) >= 0.5 * n_rho * n_y:
+    nodes = unique_nodes(indices, shape)
+    if len(nodes) >= 0.5 * n_rho * n_y:
         return True
     for axis, length in ((0, n_y), (1, n_rho)):
-        _, counts = np.unique(indices[:, axis], return_counts=True)
-        if np.all(counts >= length):
+        counts = np.bincount(nodes[:, axis])
+        if np.all(counts[counts > 0] >= length):
             return True
     return False
+
+
+def unique_nodes(indices: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.int64]:
+    """The distinct rows (i, j) of ``indices`` [n, 2] on a grid of ``shape``, sorted by i then j (as
+    ``np.unique(indices, axis=0)``, by one sort of flat indices instead of rows)."""
+    flat = np.unique(np.ravel_multi_index((indices[:, 0], indices[:, 1]), shape))
+    return np.stack(np.unravel_index(flat, shape), axis=1).astype(np.int64)
