@@ -153,7 +153,8 @@ def test_small_multiples_share_the_grey_pixels_and_label_decades_in_plain_text()
     canvas = FigureCanvasAgg(fig)
     canvas.draw()
     greys = [next(a for a in ax.artists if a.get_gid() == "values") for ax in fig.eostool_panels]
-    assert len({id(g.cache) for g in greys}) == 1 and len(greys[0].cache) == 1  # made once for all
+    assert len({id(g.cache) for g in greys}) == 1  # one cache for all the panels
+    assert len(greys[0].cache) == 1  # made once
     for grey in greys[1:]:
         np.testing.assert_array_equal(grey.get_array(), greys[0].get_array())
         assert grey.get_array() is not greys[0].get_array()
