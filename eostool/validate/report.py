@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import re
 import textwrap
-import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
 from eostool.model import HM80Table, SesameTable
@@ -188,6 +187,8 @@ def render_junit(reports: Sequence[FileReport], *, strict: bool = False, warning
     if warnings not in JUNIT_WARNINGS:
         msg = f"junit warnings must be one of {', '.join(JUNIT_WARNINGS)}, not {warnings!r}"
         raise ValueError(msg)
+    import xml.etree.ElementTree as ET  # only junit output needs it (not plot findings' validation)
+
     failing = {"error", "warning"} if warnings == "failure" else {"error"}
     version = reports[0].swift_version if reports else ""
     root = ET.Element("testsuites", name=f"eostool validate (SWIFT {version})".replace(" ()", ""))
