@@ -14,6 +14,7 @@ from eostool.eos.sesame import Sesame
 from eostool.eos.tillotson import PARAMS
 from eostool.errors import InputError
 from eostool.shock import hugoniot, isentrope
+from eostool.shock.stability import ShockFlag
 from tests.conftest import REPO, real_table_path
 
 # --- reference data (facts carried over, with their sources) -----------------------------------------
@@ -298,13 +299,14 @@ def test_iron_hugoniot_matches_measured_iron_shock_data():
     curve = hugoniot(iron, rho0=7850, T0=298, rho_max=21000, n=400)
     assert_energy_equation_holds(curve)
     # from 7850 kg/m^3 the no-tension table holds P at its 1e-21 Pa floor up to about 8000 kg/m^3:
-    # those first rows, and only those, are flagged
+    # those first rows, and only those, are floor rows; after them, only NOT_SINGLE_SHOCK is set (the
+    # crush-up with U_s < c_0: see test_stability)
     floor = (curve.flags & Flag.FLOOR).astype(bool)
     first_free = int(np.argmin(floor))
     assert 0 < first_free < 40
     assert not floor[first_free:].any()
     assert (curve.P[floor] < 1e9).all()
-    assert not curve.flagged[first_free:].any()
+    assert not (curve.flags[first_free:] & ~int(ShockFlag.NOT_SINGLE_SHOCK)).any()
     for u_p, U_s, source in IRON_SHOCK_DATA:
         model = np.interp(u_p * 1e3, curve.u_p[first_free:], curve.U_s[first_free:])
         assert model == pytest.approx(U_s * 1e3, rel=0.03), source

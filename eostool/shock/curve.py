@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from eostool.eos.base import Flag
 from eostool.errors import InputError
 from eostool.model import FloatArray
+from eostool.query import QueryResult
 
 #: The most states (rows) of one Hugoniot or isentrope: far more than a figure or a table needs, and
 #: an isentrope costs about 2 ms per state (``-n 1e6`` took half an hour).
@@ -111,8 +111,19 @@ class ShockCurve:
         return self.flags != 0
 
     def flag_names(self) -> list[str]:
-        """Each row's flags as ``|``-joined names (empty when none)."""
-        return [Flag.describe(f, self.y) for f in self.flags.tolist()]
+        """Each row's flags as ``|``-joined names (empty when none), the look-ups' :class:`Flag` and
+        the shock module's own (:class:`~eostool.shock.stability.ShockFlag`)."""
+        from eostool.shock.stability import describe
+
+        return [describe(f, self.y) for f in self.flags.tolist()]
+
+    @property
+    def single_shock(self) -> NDArray[np.bool_]:
+        """Rows a single steady shock reaches (False where NOT_SINGLE_SHOCK: U_s below c_0 or below
+        an earlier row's U_s; see :mod:`eostool.shock.stability`)."""
+        from eostool.shock.stability import ShockFlag
+
+        return (self.flags & int(ShockFlag.NOT_SINGLE_SHOCK)) == 0
 
     def flag_counts(self) -> dict[str, int]:
         """How many rows carry each flag name."""
@@ -150,7 +161,7 @@ def render_curve(curve: ShockCurve, fmt: str) -> str:
     method), columns in SI units and a ``flags`` column."""
     import json
 
-    from eostool.query import RENDERERS, QueryResult
+    from eostool.query import RENDERERS
 
     if fmt not in RENDERERS:
         msg = f"unknown format {fmt!r}: choose one of {', '.join(FORMATS)}"
@@ -158,10 +169,20 @@ def render_curve(curve: ShockCurve, fmt: str) -> str:
     y = curve.y if curve.y in curve.columns else "rho"
     inputs = {"rho": curve.rho, y: curve.columns[y]}
     outputs = {k: v for k, v in curve.columns.items() if k not in inputs}
-    text = RENDERERS[fmt](QueryResult(curve.material, inputs, outputs, curve.flags))
+    text = RENDERERS[fmt](CurveRows(curve.material, inputs, outputs, curve.flags))
     if fmt != "json":
         return text
     document = json.loads(text)
     initial = {k: (v if np.isfinite(v) else None) for k, v in curve.initial.items()}
     document = {"kind": curve.kind, **document, "initial": initial, "method": curve.method}
     return json.dumps(document, indent=2) + "\n"
+
+
+class CurveRows(QueryResult):
+    """A curve's rows for the query renderers, its flags named with the shock module's too."""
+
+    def flag_names(self) -> list[str]:
+        from eostool.shock.stability import describe
+
+        assert self.flags is not None
+        return [describe(f, self.second) for f in self.flags.tolist()]

@@ -9,6 +9,8 @@ tables and for u on every other model (see :mod:`eostool.shock.states`). The fir
 lowest candidate is taken: the table's temperature nodes, or u0 + du for du from 2^-40 to 2^60 times
 the first guess (P(rho, u0) + P0)(1/rho0 - 1/rho) / 2. Then the particle and shock velocities follow
 from the mass and momentum equations: u_p = sqrt((P - P0)(1/rho0 - 1/rho)), U_s = u_p / (1 - rho0/rho).
+Rows that no single steady shock reaches (U_s below the start state's sound speed c_0, or below the
+U_s of a state before them: see :mod:`eostool.shock.stability`) carry NOT_SINGLE_SHOCK.
 SI units: rho kg/m^3, T K, u J/kg, P Pa, s J/K/kg, u_p and U_s m/s.
 """
 
@@ -22,7 +24,7 @@ import numpy as np
 from eostool.eos.base import EoS
 from eostool.errors import InputError
 from eostool.model import FloatArray
-from eostool.shock import roots
+from eostool.shock import roots, stability
 from eostool.shock.curve import ShockCurve, check_states
 from eostool.shock.states import (
     State,
@@ -62,7 +64,10 @@ def hugoniot(
     reaches the pressure ``P_max`` (Pa), geometrically spaced; the default end is 2 rho0, or the
     table's highest density if that is lower. ``material`` is an EoS (``eostool.material(...)``) or a
     name, ID or table file, loaded in float64. Rows where the energy equation has no root among the
-    candidates (for tables: within the table's temperatures) carry the NO_ROOT flag and NaN values.
+    candidates (for tables: within the table's temperatures) carry the NO_ROOT flag and NaN values;
+    rows no single steady shock reaches (U_s < c_0, or below an earlier row's U_s) carry
+    NOT_SINGLE_SHOCK (:mod:`eostool.shock.stability`). ``initial`` holds the start state with its
+    sound speed ``c`` (m/s).
     """
     eos = as_eos(material)
     rho0 = positive("rho0", rho0)  # type: ignore[assignment]
@@ -113,8 +118,11 @@ def curve(eos: EoS, start: State, rho: FloatArray) -> ShockCurve:
     columns = {"rho": rho, "T": T, "P": P, "u": u, "s": s, "u_p": u_p, "U_s": U_s}
     columns = _available(eos, columns)
     flags = row_flags(eos, rho, u, T, found)
+    c0 = stability.start_sound_speed(eos, start.rho, start.u)
+    flags[stability.not_single_shock(rho, U_s, c0, flags)] |= int(stability.ShockFlag.NOT_SINGLE_SHOCK)
     method = f"Rankine-Hugoniot energy equation solved for {y_name} at each density"
-    return ShockCurve("hugoniot", eos.name, columns, flags, y_name, start.as_dict(), method)
+    initial = {**start.as_dict(), "c": c0}  # c0: the sound speed a single shock must exceed
+    return ShockCurve("hugoniot", eos.name, columns, flags, y_name, initial, method)
 
 
 def _available(eos: EoS, columns: dict[str, FloatArray]) -> dict[str, FloatArray]:
