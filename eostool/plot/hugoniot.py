@@ -27,6 +27,7 @@ from eostool.errors import FormatError, InputError
 from eostool.files import read_text
 from eostool.model import FloatArray
 from eostool.shock import ShockCurve, hugoniot, isentrope
+from eostool.shock.stability import ShockFlag
 
 logger = logging.getLogger("eostool")
 
@@ -322,14 +323,32 @@ def hugoniot_figure(
     handles.append(Line2D([], [], color="0.3", marker="o", mfc="white", ls="none", label="initial state"))
     if isentropes:
         handles.append(Line2D([], [], color="0.3", lw=1.2, ls="--", label="release isentrope"))
-    if any(c.flagged.any() for c in [*curves, *isentropes]):
-        handles.append(Line2D([], [], color="0.3", lw=1, ls=":", label="flagged rows (see flags)"))
+    handles += _flag_entries([*curves, *isentropes])
     handles += axes[0].get_legend_handles_labels()[0] + axes[1].get_legend_handles_labels()[0]
     fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4), frameon=False)
     names = ", ".join(colours)
     fig.suptitle(title or f"principal Hugoniot of {names}", fontsize="medium")
     convert_units(fig, **({"P": "GPa"} | (units or {})))
     return fig
+
+
+#: What the legend says of rows that no single steady shock reaches (see eostool.shock.stability).
+NOT_SINGLE_SHOCK_NAME = ShockFlag.NOT_SINGLE_SHOCK.name.lower()  # type: ignore[union-attr]
+NOT_SINGLE_SHOCK_TEXT = "not a single shock (U$_s$ below c$_0$ or an earlier U$_s$: the wave splits)"
+
+
+def _flag_entries(curves: Sequence[ShockCurve]) -> list[Line2D]:
+    """The legend entry of the dotted rows, saying what their flags mean."""
+    names: dict[str, int] = {}
+    for curve in curves:
+        for name, count in curve.flag_counts().items():
+            names[name] = names.get(name, 0) + count
+    reasons = [NOT_SINGLE_SHOCK_TEXT] if names.pop(NOT_SINGLE_SHOCK_NAME, 0) else []
+    if names:
+        reasons.append(f"{', '.join(sorted(names))} (see the flags)")
+    if not reasons:
+        return []
+    return [Line2D([], [], color="0.3", lw=1, ls=":", label="dotted: " + "; ".join(reasons))]
 
 
 def _finish_axes(axes: Any, curves: Sequence[ShockCurve], isentropes: Sequence[ShockCurve]) -> None:
@@ -422,10 +441,8 @@ def hugoniot_plot(
 
 
 def _sound_speed(eos: Any, curve: ShockCurve) -> float | None:
-    try:
-        return float(eos.sound_speed(curve.initial["rho"], curve.initial["u"]))
-    except Exception:  # a model without c: the marker is left out
-        return None
+    c0 = curve.initial.get("c", float("nan"))  # the start's sound speed, as the hugoniot found it
+    return float(c0) if np.isfinite(c0) else None  # a model without c: the marker is left out
 
 
 def _release(item: Material, P: float, P_min: float) -> ShockCurve:
