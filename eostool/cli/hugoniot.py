@@ -105,7 +105,9 @@ def hugoniot(
     Each row is the state a single shock reaches at one density, from the Rankine-Hugoniot energy
     equation u - u0 = (P + P0)(1/rho0 - 1/rho)/2: rho (kg/m^3), T (K) or u (J/kg) as solved for, then
     P (Pa), s (J/K/kg, where the material has it), particle and shock velocities u_p and U_s (m/s), and
-    flags (no_root: no state in the table; floor, lowest_t_fallback, *_above/_below: see
+    flags (no_root: no state in the table; not_single_shock: U_s below the start's sound speed c0 or
+    below an earlier row's U_s, so no single steady shock reaches the row: a precursor runs ahead or
+    the wave splits at a phase transition; floor, lowest_t_fallback, *_above/_below: see
     `eostool query --flags`). Computed in float64. MATERIAL is a SWIFT material name or ID, or a table file.
 
     \b
