@@ -278,3 +278,42 @@ def test_the_classification_is_kept_in_the_store_and_read_back():
     again = Sesame(table_of(P, u), store=store).trust
     assert again.mask(Kind.TENSION)[0, 0]
     np.testing.assert_array_equal(again.mask(Kind.HELD), first.mask(Kind.HELD))
+
+
+def _reference_by_rows(trust, P, nodes):
+    """The reference pressure the slow way: each row's trusted nodes, the nearest each side of j."""
+    logT = np.log(np.where(trust.T > 0, trust.T, np.nan))
+    out = np.full(len(nodes), np.nan)
+    for k, (i, j) in enumerate(nodes):
+        good = [t for t in range(trust.T.size) if trust.bits[i, t] == 0 and np.isfinite(P[i, t] + logT[t])]
+        if not good:
+            continue
+        after = [t for t in good if t >= j]
+        above = after[0] if after else good[-1]
+        earlier = [t for t in good if t < above]
+        below = earlier[-1] if earlier else above
+        x0, x1 = logT[below], logT[above]
+        w = float(np.clip((logT[j] - x0) / (x1 - x0), 0, 1)) if x1 != x0 else 0.0
+        out[k] = P[i, below] + w * (P[i, above] - P[i, below])
+    return out
+
+
+def test_held_nodes_are_measured_against_the_trusted_nodes_beside_them_in_log_T():
+    from eostool.eos.trust import NodeTrust
+    from eostool.validate.trust import _reference_pressure
+
+    rng = np.random.default_rng(7)
+    rho, T = np.geomspace(1.0, 1e4, 30), np.concatenate(([0.0], np.geomspace(10.0, 1e5, 24)))
+    bits = (rng.random((30, 25)) < 0.4).astype(np.uint8)
+    bits[3] = 1  # a row with no trusted node: NaN
+    bits[4, :] = 1
+    bits[4, 0] = 0  # only T = 0 trusted in that row: log T undefined, so none
+    bits[5, :-1] = 1  # only the last node trusted
+    P = rng.random((30, 25)) * 1e9
+    P[7, 10] = np.nan
+    nodes = np.argwhere(np.ones((30, 25), bool))
+    found = _reference_pressure(NodeTrust(rho, T, bits), P, nodes)
+    np.testing.assert_allclose(found, _reference_by_rows(NodeTrust(rho, T, bits), P, nodes), rtol=1e-12)
+    assert np.isnan(found[nodes[:, 0] == 3]).all()
+    assert np.isnan(found[nodes[:, 0] == 4]).all()
+    np.testing.assert_allclose(found[nodes[:, 0] == 5], P[5, -1])

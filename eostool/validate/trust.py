@@ -47,23 +47,30 @@ def _extent(region: Region) -> str:
 
 def _reference_pressure(trust: NodeTrust, P: np.ndarray, nodes: np.ndarray) -> np.ndarray:
     """At each node (i, j), P interpolated in log T between the nearest trusted nodes of its density
-    row below and above it (the one there is, at an edge); NaN where the row has none."""
+    row below and above it (the one there is, at an edge); NaN where the row has none. Vectorised: the
+    nearest trusted node each way comes from running extrema of the trusted indices along T."""
     logT = np.log(np.where(trust.T > 0, trust.T, np.nan))
+    n_T = trust.bits.shape[1]
+    rows = np.unique(nodes[:, 0])
+    good = (trust.bits[rows] == 0) & np.isfinite(P[rows]) & np.isfinite(logT)[None, :]
+    index = np.arange(n_T)
+    # the last trusted index before j, and the first at or after j (-1 and n_T where there is none)
+    up_to = np.maximum.accumulate(np.where(good, index, -1), axis=1)
+    before = np.concatenate([np.full((rows.size, 1), -1), up_to[:, :-1]], axis=1)
+    after = np.minimum.accumulate(np.where(good, index, n_T)[:, ::-1], axis=1)[:, ::-1]
+    r, j = np.searchsorted(rows, nodes[:, 0]), nodes[:, 1]
+    last = np.where(good[r, -1], n_T - 1, before[r, -1])  # the row's last trusted index (-1: none)
+    above = np.where(after[r, j] < n_T, after[r, j], last)
+    below = np.where(after[r, j] < n_T, before[r, j], before[r, np.clip(last, 0, None)])
+    below = np.where(below >= 0, below, above)  # one trusted node on that side only: use it
     out = np.full(len(nodes), np.nan)
-    for i in np.unique(nodes[:, 0]):
-        at = np.flatnonzero(nodes[:, 0] == i)
-        good = np.flatnonzero((trust.bits[i] == 0) & np.isfinite(P[i]) & np.isfinite(logT))
-        if good.size == 0:
-            continue
-        j = nodes[at, 1]
-        hi = np.clip(np.searchsorted(good, j), 0, good.size - 1)
-        lo = np.clip(hi - 1, 0, good.size - 1)
-        below, above = good[lo], good[hi]
-        x0, x1, x = logT[below], logT[above], logT[j]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            w = np.where(x1 != x0, (x - x0) / (x1 - x0), 0.0)
-        w = np.clip(np.nan_to_num(w), 0.0, 1.0)
-        out[at] = P[i, below] + w * (P[i, above] - P[i, below])
+    has = last >= 0
+    i, hi, lo = nodes[has, 0], above[has], below[has]
+    x0, x1, x = logT[lo], logT[hi], logT[j[has]]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.where(x1 != x0, (x - x0) / (x1 - x0), 0.0)
+    w = np.clip(np.nan_to_num(w), 0.0, 1.0)
+    out[has] = P[i, lo] + w * (P[i, hi] - P[i, lo])
     return out
 
 
