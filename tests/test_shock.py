@@ -310,3 +310,40 @@ def test_iron_hugoniot_matches_measured_iron_shock_data():
     for u_p, U_s, source in IRON_SHOCK_DATA:
         model = np.interp(u_p * 1e3, curve.u_p[first_free:], curve.U_s[first_free:])
         assert model == pytest.approx(U_s * 1e3, rel=0.03), source
+
+
+def _floor_corner(eos, rho, T=None, u=None):
+    """Whether each state's cell has a corner at or below the file's smallest positive P (the rule the
+    shock module had of its own), re-derived from the file's P and the look-ups' cells."""
+    prep, P_file = eos.prepared, np.asarray(eos.table.P, dtype=np.float64)
+    floor = P_file[P_file > 0].min()
+    if T is not None:
+        i = np.clip(np.searchsorted(prep.rho, rho) - 1, 0, prep.rho.size - 2)
+        j = np.clip(np.searchsorted(prep.T, T) - 1, 0, prep.T.size - 2)
+        corners = [P_file[i + a, j + b] for a in (0, 1) for b in (0, 1)]
+    else:
+        cells = eos._locate(rho.astype(eos.dtype), u.astype(eos.dtype))
+        i, j1, j2 = cells.i_rho, cells.i_u_1, cells.i_u_2
+        corners = [P_file[i, j1], P_file[i, j1 + 1], P_file[i + 1, j2], P_file[i + 1, j2 + 1]]
+    return np.logical_or.reduce([c <= floor for c in corners])
+
+
+def test_floor_rows_are_the_shared_classifications_and_those_of_cells_with_a_floor_corner(forsterite):
+    iron = eostool.material(
+        "ANEOS_iron", table=real_table_path("swift/ANEOS_iron_S20.txt.gz"), precision="float64"
+    )
+    curves = [(iron, hugoniot(iron, rho0=7850, T0=298, P_max=5e11, n=300), "T")]
+    for P_shock in (5e10, 3e11):
+        shocked = hugoniot(forsterite, rho0=3220, T0=298, P_max=P_shock, n=1)
+        start = {"rho": shocked.rho[-1], "T": shocked.T[-1], "rho_min": 0.6 * shocked.rho[-1], "n": 40}
+        curves.append((forsterite, isentrope(forsterite, **start, method="integrate"), "u"))
+    curves.append((iron, isentrope(iron, rho=9000, T=300, rho_min=2700, n=60, method="integrate"), "u"))
+    floored = 0
+    for eos, curve, on in curves:
+        ok = (curve.flags & Flag.NO_ROOT) == 0
+        r = curve.rho[ok]
+        corner = _floor_corner(eos, r, T=curve.T[ok]) if on == "T" else _floor_corner(eos, r, u=curve.u[ok])
+        np.testing.assert_array_equal((curve.flags[ok] & Flag.FLOOR) != 0, corner)
+        assert not (curve.flags[ok] & Flag.TENSION).any()  # no-tension tables: no P < 0 corner
+        floored += int(corner.sum())
+    assert floored > 60  # the iron Hugoniot's first rows, the releases to P = 0

@@ -196,26 +196,6 @@ def internal_energy_at(eos: EoS, rho: float, T: float) -> float:
     return float(u[0])
 
 
-def table_floor(eos: Any, rho: FloatArray, T: FloatArray | None = None, u: FloatArray | None = None) -> Any:
-    """Where a state's table cell has a corner whose pressure is a floor, not the model's: not positive
-    in the file (SWIFT's preparation replaces it by the tiny P_tiny) or equal to the file's smallest
-    positive pressure (the placeholder of "no tension" tables, 1e-21 Pa in Stewart's ANEOS tables).
-    The cell is that of the (rho, T) look-ups for ``T``, or of SWIFT's P(rho, u) look-up for ``u``."""
-    prep = eos.prepared
-    P_file = np.asarray(eos.table.P, dtype=np.float64)
-    positive = P_file[P_file > 0]
-    P_floor = float(positive.min()) if positive.size else 0.0
-    if T is not None:
-        i = np.clip(np.searchsorted(prep.rho, rho) - 1, 0, prep.rho.size - 2)
-        j = np.clip(np.searchsorted(prep.T, T) - 1, 0, prep.T.size - 2)
-        corners = [P_file[i + di, j + dj] for di in (0, 1) for dj in (0, 1)]
-    else:
-        cells = eos._locate(rho.astype(eos.dtype), np.asarray(u).astype(eos.dtype))
-        i, j_1, j_2 = cells.i_rho, cells.i_u_1, cells.i_u_2
-        corners = [P_file[i, j_1], P_file[i, j_1 + 1], P_file[i + 1, j_2], P_file[i + 1, j_2 + 1]]
-    return np.logical_or.reduce([c <= P_floor for c in corners])
-
-
 def row_flags(
     eos: EoS,
     rho: FloatArray,
@@ -226,8 +206,9 @@ def row_flags(
 ) -> Any:
     """:class:`Flag` bits of solved states: those of the look-ups the states were solved with, on
     ``on`` = ``"T"`` ((rho, T) tables; default for them) or ``"u"``; on (rho, T) also SWIFT's P(rho, u)
-    fall-back and floors; on tables, FLOOR where the state's cell holds floored pressures (see
-    :func:`table_floor`). NO_ROOT where no state was found."""
+    fall-back and floors. On tables the look-up flags carry the shared classification of the nodes
+    (:mod:`eostool.eos.trust`): FLOOR where the state's cell has a floor or placeholder corner (the
+    1e-21 Pa of "no tension" tables), TENSION where one has P < 0. NO_ROOT where no state was found."""
     flags = np.full(rho.shape, int(Flag.NO_ROOT), dtype=np.int64)
     if not found.any():
         return flags
@@ -238,8 +219,5 @@ def row_flags(
         bits |= np.asarray(eos.flags(r, e), dtype=np.int64) & int(RHO_U_RULES)
     else:
         bits = np.asarray(eos.flags(r, e), dtype=np.int64)
-    if solves_in_T(eos):  # a (rho, T) table: is the state in a cell of floored pressures?
-        floor = table_floor(eos, r, T=T[found]) if on == "T" else table_floor(eos, r, u=e)
-        bits |= np.where(floor, int(Flag.FLOOR), 0)
     flags[found] = bits
     return flags
