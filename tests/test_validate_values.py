@@ -273,3 +273,26 @@ def test_hm80_temperature_beyond_float32_is_an_error_swift_does_not_read(tmp_pat
     assert [f.indices.tolist() for f in found] == [[[1, 1]]]
     assert not found[0].swift_fails
     assert report.swift_loads
+
+
+def test_axis_spikes_are_the_decades_above_or_below_both_neighbours_of_one_sign():
+    from eostool.validate.values import _axis_spikes
+
+    rng = np.random.default_rng(5)
+    log = rng.normal(scale=2.0, size=(12, 9))
+    log[rng.random(log.shape) < 0.1] = np.nan
+    sign = np.where(rng.random(log.shape) < 0.8, 1.0, -1.0)
+    for axis in (0, 1):
+        found = _axis_spikes(log, sign, axis)
+        view, s = (log, sign) if axis == 0 else (log.T, sign.T)
+        expected = np.zeros(view.shape)
+        for i in range(1, view.shape[0] - 1):
+            for j in range(view.shape[1]):
+                b, c, a = view[i - 1, j], view[i, j], view[i + 1, j]
+                if not (s[i - 1, j] == s[i, j] == s[i + 1, j]) or np.isnan([a, b, c]).any():
+                    continue
+                if c > max(a, b):
+                    expected[i, j] = c - max(a, b)
+                elif c < min(a, b):
+                    expected[i, j] = c - min(a, b)
+        np.testing.assert_allclose(found if axis == 0 else found.T, expected, rtol=0, atol=1e-12)

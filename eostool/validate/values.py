@@ -555,10 +555,11 @@ def _axis_spikes(log: FloatArray, sign: FloatArray, axis: int) -> FloatArray:
     centre, before, after = log[tuple(mid)], log[tuple(prev)], log[tuple(nxt)]
     same = (sign[tuple(prev)] == sign[tuple(mid)]) & (sign[tuple(nxt)] == sign[tuple(mid)])
     with np.errstate(invalid="ignore"):
-        up = np.minimum(centre - before, centre - after)
-        down = np.minimum(before - centre, after - centre)
-        inner = np.where(up > 0, up, np.where(down > 0, -down, 0.0))
-    jump[tuple(mid)] = np.where(same & np.isfinite(inner), inner, 0.0)
+        rise, fall = centre - before, centre - after
+        up = np.minimum(rise, fall)  # > 0: above both neighbours
+        down = np.maximum(rise, fall)  # < 0: below both
+        inner = np.where(up > 0, up, np.where(down < 0, down, 0.0))  # NaN compares False: 0
+    jump[tuple(mid)] = np.where(same, inner, 0.0)
     return jump
 
 
