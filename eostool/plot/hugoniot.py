@@ -22,6 +22,7 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.ticker import MaxNLocator
 
 from eostool.errors import FormatError, InputError
 from eostool.files import read_text
@@ -356,6 +357,7 @@ def _finish_axes(axes: Any, curves: Sequence[ShockCurve], isentropes: Sequence[S
     ax_P.set_xlabel(r"density $\rho$ (kg m$^{-3}$)")
     ax_P.set_ylabel(r"pressure $P$ (Pa)")
     ax_P.set_ylim(bottom=0)
+    ax_P.xaxis.set_major_locator(MaxNLocator(5))  # five-digit densities: more labels run together
     ax_P.set_title("P–ρ", fontsize="medium")
     ax_U.set_xlabel(r"particle velocity $u_p$ (km s$^{-1}$)")
     ax_U.set_ylabel(r"shock velocity $U_s$ (km s$^{-1}$)")
