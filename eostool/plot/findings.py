@@ -23,7 +23,7 @@ from matplotlib.colors import ListedColormap, to_rgba
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import LogFormatterSciNotation, NullLocator
+from matplotlib.ticker import LogFormatterSciNotation, LogLocator, NullLocator
 
 from eostool.model import SesameTable
 from eostool.plot import analytic, data, draw, panels, regions
@@ -356,12 +356,26 @@ class PlainDecades(LogFormatterSciNotation):
         return "10" + found.group(1).translate(_SUPERSCRIPTS) if found else label
 
 
+class InViewLogLocator(LogLocator):
+    """matplotlib's log ticks without those beyond the axis' limits: the same ticks drawn, without
+    making the tick artists that are never shown (two an axis, on nine panels)."""
+
+    def __call__(self) -> Any:
+        locs = np.asarray(super().__call__())
+        lo, hi = sorted(self.axis.get_view_interval())  # type: ignore[union-attr]
+        return locs[(locs >= lo * (1 - 1e-9)) & (locs <= hi * (1 + 1e-9))]
+
+
 def _plain_decades(axes: Sequence[Any]) -> None:
-    """Plain-text decade labels on the log ``axes`` when the font in use has the superscripts."""
-    if rcParams["text.usetex"] or not _font_has_superscripts():
-        return
-    for axis in axes:
-        if axis.get_scale() == "log":
+    """Plain-text decade labels on the log ``axes`` when the font in use has the superscripts, and
+    only the ticks in view (the colour bar's first axis keeps its own locator)."""
+    plain = not rcParams["text.usetex"] and _font_has_superscripts()
+    for n, axis in enumerate(axes):
+        if axis.get_scale() != "log":
+            continue
+        if n:
+            axis.set_major_locator(InViewLogLocator())
+        if plain:
             axis.set_major_formatter(PlainDecades())
 
 
