@@ -162,3 +162,15 @@ def test_small_multiples_share_the_grey_pixels_and_label_decades_in_plain_text()
     expected = [f"10{str(e).translate(findings._SUPERSCRIPTS)}" for e in range(1, 7)]  # T 10..1e6 K
     assert set(expected) <= set(labels), labels
     assert not any("$" in label for label in labels)
+
+
+def test_small_multiples_make_tick_artists_only_for_ticks_in_view():
+    fig = plot.findings_figure(grid_table(), report_of(overlapping(4)))
+    FigureCanvasAgg(fig).draw()
+    for ax in fig.eostool_panels:
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            locs = axis.get_majorticklocs()
+            assert ((locs >= lo * (1 - 1e-9)) & (locs <= hi * (1 + 1e-9))).all()
+            assert len(axis.majorTicks) == max(len(locs), 1)  # no tick made beyond the limits
+            assert len(locs) >= 3  # the decades in view are all there
