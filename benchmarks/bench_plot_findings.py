@@ -29,7 +29,7 @@ def _compile_eostool() -> None:
 
 def _run(command: list[str], env: dict[str, str]) -> tuple[float, float]:
     """CPU time (s, user + system) and peak resident set (MB) of one command, from wait4."""
-    process = subprocess.Popen(command, env=env)
+    process = subprocess.Popen(command, env=env, cwd=REPO)  # -m imports from the cwd first: this repo's
     _, status, usage = os.wait4(process.pid, 0)
     process.returncode = os.waitstatus_to_exitcode(status)
     if process.returncode != 0:
