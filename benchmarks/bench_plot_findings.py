@@ -1,6 +1,6 @@
 """``eostool plot findings`` on an ANEOS table: CPU time and peak memory of the whole command, best of 3
 (issue 23: under 3 s and 300 MB; before the draw-time images it took 6.9-8.4 s and 430-530 MB, then
-2.9-4.1 s and 240-250 MB; 2.5-3.0 s and 207-215 MB since, measured on a 2-core machine shared with
+2.8-4.1 s and 240-250 MB; 2.5-3.0 s and 207-215 MB since, measured on a 2-core machine shared with
 other work, whose load moves CPU times by 20-30 %).
 
 eostool's bytecode is compiled first (as ``bench_bulk`` does): a real install has it, while a sandbox
