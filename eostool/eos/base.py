@@ -85,17 +85,29 @@ def on_arrays(func: Callable[..., Any], values: tuple[ArrayLike, ...], *extra: A
     return result
 
 
-def vectorised(func: Callable[..., Any]) -> Callable[..., Any]:
+def vectorised(
+    func: Callable[..., Any] | None = None, *, kernel: tuple[str, Callable[..., Any]] | None = None
+) -> Any:
     """Decorate a method ``f(self, a, b, ...)`` that works on broadcast float64 arrays.
 
     Inputs are converted and broadcast before the call; a float is returned for all-scalar inputs.
+    ``kernel=(family, choose)``: large arrays go to a compiled kernel of ``family`` when
+    ``choose(self, module)`` gives one (:func:`eostool.eos.compiled.evaluate`), else to ``f``.
     """
+    if func is None:
+        return lambda f: vectorised(f, kernel=kernel)
 
     def wrapper(self: Any, *args: ArrayLike, **kwargs: Any) -> Any:
         if any(hasattr(a, "__dask_graph__") for a in args):  # dask arrays: the same, block by block
             from eostool.eos.lazy import map_blocks
 
             return map_blocks(func.__name__, self, *args, **kwargs)
+        if kernel is not None and not kwargs:
+            from eostool.eos.compiled import evaluate
+
+            result = evaluate(kernel[0], args, lambda module: kernel[1](self, module))
+            if result is not NotImplemented:
+                return result
         from eostool.eos.parallel import split_map
 
         return on_arrays(lambda *arrays: split_map(lambda *a: func(self, *a, **kwargs), list(arrays)), args)

@@ -17,9 +17,14 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import math
 import os
 import threading
+from collections.abc import Callable
 from types import ModuleType
+from typing import Any
+
+import numpy as np
 
 from eostool.errors import UnsupportedError
 
@@ -74,3 +79,40 @@ def _load(family: str) -> ModuleType:
         if module is None:
             module = _LOADED[family] = importlib.import_module(f"eostool.eos.kernels.{family}")
         return module
+
+
+#: The input types the kernels read as they are (others go through numpy's float64 conversion).
+_KERNEL_DTYPES = (np.dtype(np.float64), np.dtype(np.float32))
+
+
+def evaluate(family: str, values: tuple[Any, ...], choose: Callable[[ModuleType], Any]) -> Any:
+    """A look-up of ``values`` (array-likes, broadcast together) by a compiled kernel of ``family``,
+    or :data:`NotImplemented` when the numpy path should do it (small arrays, no numba, inputs of
+    other types, or ``choose(module)`` returning None: the numpy path is faster there).
+
+    ``choose(module)`` gives ``(kernel, extra)``: ``kernel(*flat_inputs, *extra, out)`` writes the
+    float64 results. float32 and float64 inputs are read as they are, without a float64 copy (a
+    float32 kernel rounds float64 inputs to float32 itself, as the numpy path does); the output is a
+    float64 array of the broadcast shape (a float when every value was a scalar), cut over the
+    threads of :mod:`eostool.eos.parallel`."""
+    arrays = [v if isinstance(v, np.ndarray) else np.asarray(v) for v in values]
+    if any(a.dtype not in _KERNEL_DTYPES for a in arrays):
+        return NotImplemented
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    except ValueError:
+        return NotImplemented  # the numpy path says which shapes do not broadcast
+    size = math.prod(shape)
+    module = kernels(family, size)
+    chosen = None if module is None else choose(module)
+    if chosen is None:
+        return NotImplemented
+    kernel, extra = chosen
+    from eostool.eos.parallel import split_into
+
+    flat = [np.ravel(a) if a.shape == shape else np.ravel(np.broadcast_to(a, shape)) for a in arrays]
+    out = np.empty(size)
+    split_into(lambda *parts: kernel(*parts[:-1], *extra, parts[-1]), flat, out)
+    if all(a.ndim == 0 for a in arrays):
+        return out.item()
+    return out.reshape(shape)

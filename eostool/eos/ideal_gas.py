@@ -10,6 +10,15 @@ SWIFT's "entropy" here is the entropic function A = P / rho^gamma (units Pa m^(3
 not a specific entropy in J/K/kg; the functions below keep SWIFT's meaning and say so. SWIFT's
 ideal gas has no temperature (T(rho, u) and rho(P, T) are "not yet implemented" there), so neither
 does this one.
+
+``IdealGas(precision="float32")`` computes P, c and A as SWIFT does, in float32 with gamma the
+float32 ``hydro_gamma`` (``1.66666666666666667f``, ``adiabatic_index.h``) and C's order of
+operations (``(gamma - 1.f) * u * density``, ``sqrtf(u * gamma * (gamma - 1.f))``,
+``(gamma - 1.f) * u * powf(density, 1.f - gamma)``); ``powf`` is the float64 power rounded to
+float32. The default float64 results, rounded to float32, differ from SWIFT's in the last bit at
+half the points or more: gamma - 1 = 2/3 is rounded once in float32 and every product again.
+With the ``fast`` extra large arrays use compiled kernels (:mod:`eostool.eos.kernels.ideal_gas`),
+the same numbers.
 """
 
 from __future__ import annotations
@@ -108,7 +117,12 @@ class IdealGas(EoS):
     quantities_rho_u = ("P", "c")
     quantities_rho_T = ()
 
-    def __init__(self, gamma: float = DEFAULT_GAMMA, c_v: float | None = None):
+    def __init__(self, gamma: float = DEFAULT_GAMMA, c_v: float | None = None, precision: str = "float64"):
+        from eostool.eos.bracket import precision_dtype
+
+        precision_dtype(precision)  # an unknown precision raises InputError
+        #: "float64" (the default) or "float32": P, c, A and T(rho, u) in SWIFT's float32 arithmetic
+        self.precision = precision
         gamma = float(gamma)
         if not gamma > 1.0 or not np.isfinite(gamma):
             msg = f"the ideal gas needs an adiabatic index gamma > 1, got {gamma}"
@@ -147,23 +161,38 @@ class IdealGas(EoS):
         return UnsupportedError(message)
 
     def __repr__(self) -> str:
-        if self.c_v is None:
-            return f"IdealGas(gamma={self.gamma!r})"
-        return f"IdealGas(gamma={self.gamma!r}, c_v={self.c_v!r})"
+        extra = "" if self.c_v is None else f", c_v={self.c_v!r}"
+        extra += "" if self.precision == "float64" else f", precision={self.precision!r}"
+        return f"IdealGas(gamma={self.gamma!r}{extra})"
 
-    @vectorised
+    def _kernel(self, module: Any, name: str, parameter: float) -> Any:
+        """The compiled kernel ``name`` (``name32`` in float32) and its parameter."""
+        return getattr(module, name + ("32" if self.precision == "float32" else "")), (parameter,)
+
+    @vectorised(kernel=("ideal_gas", lambda self, m: self._kernel(m, "pressure", self.gamma)))
     def pressure(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """P = (gamma - 1) u rho (Pa) from rho (kg/m^3) and u (J/kg)."""
+        if self.precision == "float32":
+            g = np.float32(self.gamma)
+            return ((g - np.float32(1)) * u.astype(np.float32) * rho.astype(np.float32)).astype(np.float64)
         return ideal_gas_pressure(rho, u, self.gamma)
 
-    @vectorised
+    @vectorised(kernel=("ideal_gas", lambda self, m: self._kernel(m, "sound_speed", self.gamma)))
     def sound_speed(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """c = sqrt(gamma (gamma - 1) u) (m/s) from u (J/kg)."""
+        if self.precision == "float32":
+            g = np.float32(self.gamma)
+            return np.sqrt(u.astype(np.float32) * g * (g - np.float32(1))).astype(np.float64)
         return ideal_gas_sound_speed(rho, u, self.gamma)
 
-    @vectorised
+    @vectorised(kernel=("ideal_gas", lambda self, m: self._kernel(m, "entropy", self.gamma)))
     def entropy(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """SWIFT's entropic function A = (gamma - 1) u rho^(1 - gamma) (not J/K/kg)."""
+        if self.precision == "float32":
+            g = np.float32(self.gamma)
+            f4 = np.float32
+            power = np.power(rho.astype(f4).astype(np.float64), float(f4(1) - g)).astype(f4)
+            return ((g - f4(1)) * u.astype(f4) * power).astype(np.float64)
         return ideal_gas_entropy(rho, u, self.gamma)
 
     @vectorised
@@ -186,9 +215,11 @@ class IdealGas(EoS):
         """c = sqrt(gamma P / rho) (m/s) from rho (kg/m^3) and P (Pa)."""
         return ideal_gas_sound_speed_from_pressure(rho, P, self.gamma)
 
-    @vectorised
+    @vectorised(kernel=("ideal_gas", lambda self, m: self._kernel(m, "temperature", self._need_c_v("T"))))
     def temperature(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """T = u / c_v (K) from u (J/kg); needs ``c_v``."""
+        if self.precision == "float32":
+            return (u.astype(np.float32) / np.float32(self._need_c_v("T(rho, u)"))).astype(np.float64)
         return u / self._need_c_v("T(rho, u)")
 
     @vectorised

@@ -56,18 +56,57 @@ def _pool(count: int) -> ThreadPoolExecutor:
         return pool
 
 
+def _parts(size: int) -> Any:
+    """The edges of the contiguous parts of ``size`` points, or None to run in the calling thread."""
+    count = min(threads(), max(size // (PARALLEL_MIN // 2), 1))
+    if size < PARALLEL_MIN or count < 2 or threading.current_thread() is not threading.main_thread():
+        return None
+    return np.linspace(0, size, count + 1).astype(np.int64)
+
+
 def split_map(func: Callable[..., Any], arrays: list[Any]) -> Any:
     """``func(*arrays)`` on broadcast arrays of one shape, cut into contiguous parts evaluated in
     threads when the arrays are large and the caller is the main thread; a result (an array, or a
-    tuple of arrays, of the inputs' shape) the same as one call on the whole arrays."""
+    tuple of arrays, of the inputs' shape) the same as one call on the whole arrays.
+
+    Each thread copies its part of the result into one output allocated by the first thread to
+    finish (no serial concatenation in the calling thread)."""
     size = arrays[0].size if arrays else 0
-    count = min(threads(), max(size // (PARALLEL_MIN // 2), 1))
-    if size < PARALLEL_MIN or count < 2 or threading.current_thread() is not threading.main_thread():
+    edges = _parts(size)
+    if edges is None:
         return func(*arrays)
     shape = arrays[0].shape
     flat = [np.ravel(a) for a in arrays]
-    edges = np.linspace(0, size, count + 1).astype(np.int64)
-    parts = list(_pool(count).map(lambda k: func(*(a[edges[k] : edges[k + 1]] for a in flat)), range(count)))
-    if isinstance(parts[0], tuple):
-        return tuple(np.concatenate(group).reshape(shape) for group in zip(*parts, strict=True))
-    return np.concatenate(parts).reshape(shape)
+    outputs: list[Any] = []
+    lock = threading.Lock()
+
+    def run(k: int) -> bool:
+        part = func(*(a[edges[k] : edges[k + 1]] for a in flat))
+        group = part if isinstance(part, tuple) else (part,)
+        with lock:
+            if not outputs:
+                outputs.extend(np.empty(size, dtype=np.asarray(p).dtype) for p in group)
+        for out, p in zip(outputs, group, strict=True):
+            out[edges[k] : edges[k + 1]] = p
+        return isinstance(part, tuple)
+
+    tuples = list(_pool(len(edges) - 1).map(run, range(len(edges) - 1)))
+    results = tuple(out.reshape(shape) for out in outputs)
+    return results if tuples[0] else results[0]
+
+
+def split_into(kernel: Callable[..., Any], arrays: list[Any], out: Any) -> Any:
+    """``kernel(*arrays, out)`` for a kernel that writes its result into ``out`` (1-D arrays of one
+    size), cut into contiguous parts run in threads as :func:`split_map` cuts them; returns ``out``.
+    Compiled kernels let go of the GIL, so the parts run at once."""
+    edges = _parts(out.size)
+    if edges is None:
+        kernel(*arrays, out)
+        return out
+
+    def run(k: int) -> None:
+        s, e = edges[k], edges[k + 1]
+        kernel(*(a[s:e] for a in arrays), out[s:e])
+
+    list(_pool(len(edges) - 1).map(run, range(len(edges) - 1)))
+    return out

@@ -61,6 +61,8 @@ _COLD_NODE_MAX = 1.0e5  # set_Til_u_cold: rho_max = 100000.f
 _U_COLD_START = 1e-9  # J/kg, compute_u_cold: u_cold = 1e-9, where each node's integration starts
 _BLOCK = 1 << 15  # points per block in the hot path: keeps temporaries in cache
 _MAX_BISECTIONS = 200  # Til_density_from_pressure_and_temperature: max_counter = 200
+#: float32 look-ups where numpy (its SIMD exp) beats the compiled kernels (measured, benchmarks/)
+_NUMPY_FASTER_32: frozenset[str] = frozenset()
 
 
 #: SWIFT's built-in materials, by registry name, transcribed from v2026.04 ``tillotson.h``, one
@@ -683,7 +685,26 @@ class Tillotson(EoS):
         :mod:`eostool.eos.inverse` searches."""
         return {"rho": (self.params.rho_min, self.params.rho_max), "u": (1e-3, 1e12)}
 
-    @vectorised
+    def _kernel(self, module: Any, name: str) -> Any:
+        """The compiled kernel ``name`` of this precision and its parameters (see
+        :func:`eostool.eos.compiled.evaluate`), or None where the numpy path is faster."""
+        if self.precision == "float32":
+            if name in _NUMPY_FASTER_32:
+                return None
+            from eostool.eos.tillotson_f32 import _Params32
+
+            kernel = getattr(module, name + "32")
+            q = _Params32(self.params)
+        else:
+            kernel = getattr(module, name)
+            q = self.params
+        if name == "temperature":
+            self._cold_curve()
+            c = _cold_table(self.params)
+            return kernel, (c.u, c.slope, float(c.lo), float(c.hi), float(c.drho), float(self.params.C_V))
+        return kernel, (module.params32(q) if self.precision == "float32" else module.params64(q),)
+
+    @vectorised(kernel=("tillotson", lambda self, m: self._kernel(m, "pressure")))
     def pressure(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Pressure P (Pa) from rho (kg/m^3) and u (J/kg)."""
         if self.precision == "float32":
@@ -692,7 +713,7 @@ class Tillotson(EoS):
             return pressure32(rho, u, self.params)
         return _pressure(rho, u, self.params)
 
-    @vectorised
+    @vectorised(kernel=("tillotson", lambda self, m: self._kernel(m, "sound_speed")))
     def sound_speed(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Sound speed c (m/s) from rho (kg/m^3) and u (J/kg); c^2 >= A / rho_0."""
         if self.precision == "float32":
@@ -701,7 +722,7 @@ class Tillotson(EoS):
             return sound_speed32(rho, u, self.params)
         return _sound_speed(rho, u, self.params)
 
-    @vectorised
+    @vectorised(kernel=("tillotson", lambda self, m: self._kernel(m, "temperature")))
     def temperature(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Temperature T (K) = max(0, (u - u_cold(rho)) / C_V), rho in kg/m^3, u in J/kg."""
         self._cold_curve()
