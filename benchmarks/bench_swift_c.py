@@ -15,8 +15,10 @@ FAMILY is ``til_iron``, ``hm80_rock``, ``sesame`` (TABLE: a SWIFT SESAME-style t
 ``idg`` (gamma 5/3); QUANTITY one of P, c, T, s; IN holds n float32 rho (kg/m^3) then n float32 u
 (J/kg); the oracle writes n float32 results to OUT and prints the best wall time (s) of REPEATS
 loops over the states. C and eostool are timed alternately, best of ``ROUNDS``: on a shared machine
-single runs drift by 2x. Where SWIFT's C does not provide a quantity (Tillotson s, HM80 T and s,
-SESAME s, which it returns as 0, ideal-gas T) only eostool's time is printed.
+single runs drift by 2x. Each eostool path is timed with the numpy kernels and, with the ``fast``
+extra, the compiled ones (``EOSTOOL_KERNELS``). Where SWIFT's C does not provide a quantity
+(Tillotson s, HM80 T and s, SESAME s, which it returns as 0, ideal-gas T) only eostool's time is
+printed.
 """
 
 from __future__ import annotations
@@ -103,7 +105,7 @@ def _families(folder: Path) -> list[tuple[str, str, object, object, Path | None,
             None,
             "PcT",
         ),
-        ("ideal gas", "idg", IdealGas(), IdealGas(), None, "Pcs"),
+        ("ideal gas", "idg", IdealGas(precision="float32"), IdealGas(), None, "Pcs"),
     ]
     hm80_path = real_table("swift/HM80_rock.txt")
     if hm80_path is not None:
@@ -140,11 +142,36 @@ def _families(folder: Path) -> list[tuple[str, str, object, object, Path | None,
     return found
 
 
+def _modes() -> tuple[str, ...]:
+    """The kernel modes to time: numpy, and compiled when numba is installed."""
+    from eostool.eos import compiled
+
+    return ("numpy", "compiled") if compiled.numba_installed() else ("numpy",)
+
+
+def _same(a, b) -> float:
+    """The share (%) of float32 values of a and b with the same bits."""
+    a, b = (np.asarray(x, np.float32).view(np.uint32) for x in (a, b))
+    return 100.0 * np.mean(a == b)
+
+
+def _fresh_output_ns(n: int) -> float:
+    """ns per state to allocate and first write a float64 output of n points (page faults): the
+    part of each eostool call that C, reusing one faulted buffer, does not pay."""
+    best = np.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        np.empty(n).fill(0.0)
+        best = min(best, time.perf_counter() - start)
+    return best * 1e9 / n
+
+
 def compare(oracle: str) -> list[tuple[str, float, str]]:
-    """Rows of ``(label, value, unit)``: per family and quantity, C's and eostool's ns/state, the
-    ratio and the bit-identical share."""
+    """Rows of ``(label, value, unit)``: per family, quantity and kernel mode (numpy, compiled), C's
+    and eostool's ns/state, the ratio and the bit-identical shares (float32 vs C, compiled vs numpy)."""
     os.environ["EOSTOOL_THREADS"] = "1"
     methods = {"P": "pressure", "c": "sound_speed", "T": "temperature", "s": "entropy"}
+    modes = _modes()
     rows = []
     with tempfile.TemporaryDirectory(prefix="eostool-swift-c-") as name:
         folder = Path(name)
@@ -153,34 +180,53 @@ def compare(oracle: str) -> list[tuple[str, float, str]]:
                 continue
             rho, u = _states(family, eos32)
             np.concatenate([rho, u]).tofile(folder / "in.f32")
+            fresh = _fresh_output_ns(rho.size)
+            rows.append((f"{label} fresh float64 output, in each call", fresh, "ns/state"))
+            if VERBOSE:
+                print(f"{rows[-1][0]:<62} {rows[-1][1]:10.4g} {rows[-1][2]}", flush=True)
             for q in "PcTs":
                 f32, f64 = getattr(eos32, methods[q]), getattr(eos64, methods[q])
                 try:
-                    f32(rho[:1000], u[:1000]), f64(rho[:1000], u[:1000])  # warm up (and cold curve)
+                    for mode in modes:  # warm up (cold curve, kernels)
+                        os.environ["EOSTOOL_KERNELS"] = mode
+                        f32(rho[:5000], u[:5000]), f64(rho[:5000], u[:5000])
                 except UnsupportedError:
                     continue
                 has_c = q in quantities
-                best_c = best_32 = best_64 = np.inf
+                best_c = np.inf
+                best = {(m, p): np.inf for m in modes for p in ("float32", "float64")}
+                results = {}
                 for _ in range(ROUNDS):
                     if has_c:
                         seconds, c_result = _run_c(oracle, family, q, folder, table)
                         best_c = min(best_c, seconds)
-                    seconds, ours = _best_python(f32, rho, u)
-                    best_32 = min(best_32, seconds)
-                    best_64 = min(best_64, _best_python(f64, rho, u)[0])
+                    for mode in modes:
+                        os.environ["EOSTOOL_KERNELS"] = mode
+                        for precision, func in (("float32", f32), ("float64", f64)):
+                            seconds, results[mode, precision] = _best_python(func, rho, u)
+                            best[mode, precision] = min(best[mode, precision], seconds)
+                os.environ.pop("EOSTOOL_KERNELS")
                 ns = 1e9 / rho.size
                 name_q = f"{label} {q}(rho, u)"
-                rows.append((f"{name_q} eostool float32", best_32 * ns, "ns/state"))
-                rows.append((f"{name_q} eostool float64", best_64 * ns, "ns/state"))
+                first = len(rows)
                 if has_c:
-                    same = np.asarray(ours, dtype=np.float32).view(np.uint32) == c_result.view(np.uint32)
                     rows.append((f"{name_q} SWIFT C", best_c * ns, "ns/state"))
-                    rows.append((f"{name_q} float32 / C", best_32 / best_c, "x"))
-                    rows.append((f"{name_q} float64 / C", best_64 / best_c, "x"))
-                    rows.append((f"{name_q} bit-identical to C (float32)", 100.0 * same.mean(), "%"))
+                for (mode, precision), seconds in best.items():
+                    rows.append((f"{name_q} eostool {precision} {mode}", seconds * ns, "ns/state"))
+                    if has_c:
+                        rows.append((f"{name_q} {precision} {mode} / C", seconds / best_c, "x"))
+                for mode in modes:
+                    if has_c:
+                        same = _same(results[mode, "float32"], c_result)
+                        rows.append((f"{name_q} bit-identical to C (float32 {mode})", same, "%"))
+                    if mode != "numpy":
+                        for precision in ("float32", "float64"):
+                            a, b = results[mode, precision], results["numpy", precision]
+                            same = 100.0 * np.mean((a == b) | (np.isnan(a) & np.isnan(b)))
+                            rows.append((f"{name_q} {precision} {mode} identical to numpy", same, "%"))
                 if VERBOSE:
-                    for row in rows[-6 if has_c else -2 :]:
-                        print(f"{row[0]:<55} {row[1]:10.4g} {row[2]}", flush=True)
+                    for row in rows[first:]:
+                        print(f"{row[0]:<62} {row[1]:10.4g} {row[2]}", flush=True)
     return rows
 
 

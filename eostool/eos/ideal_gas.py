@@ -14,9 +14,10 @@ does this one.
 ``IdealGas(precision="float32")`` computes P, c and A as SWIFT does, in float32 with gamma the
 float32 ``hydro_gamma`` (``1.66666666666666667f``, ``adiabatic_index.h``) and C's order of
 operations (``(gamma - 1.f) * u * density``, ``sqrtf(u * gamma * (gamma - 1.f))``,
-``(gamma - 1.f) * u * powf(density, 1.f - gamma)``); ``powf`` is the float64 power rounded to
-float32. The default float64 results, rounded to float32, differ from SWIFT's in the last bit at
-half the points or more: gamma - 1 = 2/3 is rounded once in float32 and every product again.
+``(gamma - 1.f) * u * powf(density, 1.f - gamma)``); ``powf`` is the C library's, as SWIFT's
+(numpy's float32 power and the compiled kernel both call it). The default float64 results,
+rounded to float32, differ from SWIFT's in the last bit at half the points or more:
+gamma - 1 = 2/3 is rounded once in float32 and every product again.
 With the ``fast`` extra large arrays use compiled kernels (:mod:`eostool.eos.kernels.ideal_gas`),
 the same numbers.
 """
@@ -191,7 +192,7 @@ class IdealGas(EoS):
         if self.precision == "float32":
             g = np.float32(self.gamma)
             f4 = np.float32
-            power = np.power(rho.astype(f4).astype(np.float64), float(f4(1) - g)).astype(f4)
+            power = np.power(rho.astype(f4), f4(1) - g)  # numpy's float32 power calls the C library's powf
             return ((g - f4(1)) * u.astype(f4) * power).astype(np.float64)
         return ideal_gas_entropy(rho, u, self.gamma)
 

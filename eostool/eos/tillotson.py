@@ -124,7 +124,7 @@ def _cold_part(
     t *= mu
     P_c += t
     cut = max(p.eta_zero, p.eta_min)
-    if eta.size and eta.min() < cut:
+    if eta.size and not eta.min() >= cut:  # not >=: a NaN in the block must not skip the cut
         i = np.flatnonzero(eta < cut)
         e = eta[i]
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -67,7 +67,7 @@ def _cold(rho: Any, u: Any, eta: Any, q: _Params32) -> tuple[Any, Any, Any, Any,
     np.multiply(mu, q.B, out=t)
     t *= mu
     P_c += t
-    if eta.size and eta.min() < q.cut:
+    if eta.size and not eta.min() >= q.cut:  # not >=: a NaN in the block must not skip the cut
         i = np.flatnonzero(eta < q.cut)
         e = eta[i]
         with np.errstate(invalid="ignore"):

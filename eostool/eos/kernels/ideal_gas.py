@@ -4,8 +4,8 @@ Each kernel reads 1-D ``rho`` and ``u`` of any float type and writes ``out`` (fl
 float64 kernels repeat :mod:`eostool.eos.ideal_gas`'s expressions in the same order, so give the
 same bits; the ``*32`` kernels compute in float32 as SWIFT v2026.04 ``ideal_gas.h`` does
 (``idg_pressure_from_internal_energy``, ``idg_soundspeed_from_internal_energy``,
-``idg_entropy_from_internal_energy``; gamma the float32 ``hydro_gamma``). ``powf`` is the float64
-``pow`` rounded to float32 (correctly rounded, as glibc's ``powf`` almost always is).
+``idg_entropy_from_internal_energy``; gamma the float32 ``hydro_gamma``), calling the C library's
+``powf`` as SWIFT does (and as numpy's float32 power does).
 """
 
 from __future__ import annotations
@@ -73,9 +73,9 @@ def entropy32(rho, u, gamma, out):  # pragma: no cover - compiled
     """idg_entropy_from_internal_energy: (gamma - 1.f) * u * powf(density, 1.f - gamma)."""
     g = F4(gamma)
     gm1 = g - F4(1.0)
-    power = np.float64(F4(1.0) - g)
+    power = F4(1.0) - g
     for i in range(out.size):
-        out[i] = gm1 * F4(u[i]) * F4(np.float64(F4(rho[i])) ** power)
+        out[i] = gm1 * F4(u[i]) * math.pow(F4(rho[i]), power)  # float32: the C library's powf
 
 
 @numba.njit(**_JIT)

@@ -40,10 +40,10 @@ def params32(q: Any) -> Any:
 
 @numba.njit(inline="always")
 def _maximum(x, floor):  # pragma: no cover - compiled
-    """np.maximum: NaN if either is NaN."""
+    """np.maximum: NaN if either is NaN, the second where they are equal (0 for -0 and 0)."""
     if x != x or floor != floor:
         return x + floor
-    return floor if x < floor else x
+    return x if x > floor else floor
 
 
 @numba.njit(inline="always")
@@ -210,8 +210,8 @@ def _exps32(eta, q):  # pragma: no cover - compiled
     alpha, beta = q[8], q[9]
     one = F4(1.0)
     nu = one / eta - one
-    exp_beta = F4(math.exp(F8(nu * -beta)))
-    exp_alpha = F4(math.exp(F8(nu * -alpha * nu)))
+    exp_beta = math.exp(nu * -beta)  # float32: the C library's expf, as SWIFT's C calls it
+    exp_alpha = math.exp(nu * -alpha * nu)
     return nu, exp_beta, exp_alpha
 
 
