@@ -206,3 +206,19 @@ def test_compiled_without_numba_is_an_error(monkeypatch):
         Tillotson(PARAMS["Til_iron"]).pressure(np.ones(10), np.ones(10))
     monkeypatch.setenv(compiled.KERNELS_ENV, "auto")
     assert Tillotson(PARAMS["Til_iron"]).pressure(np.full(2, 7800.0), 1e6).shape == (2,)
+
+
+def test_a_nan_in_a_block_does_not_skip_the_tillotson_cut(monkeypatch):
+    """Water below eta_zero has P_c = 0, so P = P_min, and c^2 = (A + B (eta^2 - 1)) / rho there
+    (P_c = 0 drops the other terms) floored at A / rho_0, whatever else is in the array."""
+    water = PARAMS["Til_water"]
+    rho = np.array([0.5 * water.rho_0, np.nan])
+    for mode in ("numpy", "compiled"):
+        monkeypatch.setenv(compiled.KERNELS_ENV, mode)
+        for precision in ("float64", "float32"):
+            eos = Tillotson(water, precision=precision)
+            P_min = float(np.float32(water.P_min)) if precision == "float32" else water.P_min
+            assert eos.pressure(rho, 1e3)[0] == P_min
+            eta = 0.5
+            c2 = max((water.A + water.B * (eta * eta - 1.0)) / rho[0], water.A / water.rho_0)
+            np.testing.assert_allclose(eos.sound_speed(rho, 1e3)[0], np.sqrt(c2), rtol=1e-6)

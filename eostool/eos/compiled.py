@@ -3,14 +3,21 @@
 With the ``fast`` extra (``pip install 'eostool[fast]'``, which brings numba) the hot look-ups of each
 family also exist as compiled loops over the points, one pass over memory per quantity, that let go
 of the GIL (so the threads of :mod:`eostool.eos.parallel` run them on every core). They give the same
-numbers as the numpy path: each kernel is tested bit for bit against it.
+numbers as the numpy path, each kernel tested bit for bit against it; the float32 kernels that call
+the C library's ``expf`` or ``powf``, as SWIFT's C does, differ from numpy's rounded float64 ``exp``
+in a last bit at a few points in 1e5, and there give SWIFT's value.
 
 Importing numba and loading the kernels costs about half a second, once per process, so by default
 (``EOSTOOL_KERNELS=auto``) they are used only where that pays: for arrays of at least
-:data:`COMPILED_MIN` points, or of :data:`LOADED_MIN` once they are loaded. ``EOSTOOL_KERNELS=numpy``
-never uses them; ``EOSTOOL_KERNELS=compiled`` uses them for every array (an error when numba is not
-installed). The kernels live in ``eostool/eos/kernels/``, one module per family, and are imported only
-through :func:`kernels`.
+:data:`COMPILED_MIN` points (:data:`FIRST_LOAD_MIN` for some families), or of :data:`LOADED_MIN`
+once they are loaded. ``EOSTOOL_KERNELS=numpy`` never uses them; ``EOSTOOL_KERNELS=compiled`` uses
+them for every array (an error when numba is not installed). The kernels live in
+``eostool/eos/kernels/``, one module per family, and are imported only through :func:`kernels`.
+
+numba compiles each kernel once (a few seconds) and keeps the machine code on disk: in
+``__pycache__`` beside the kernel's source when that directory is writable, else (a read-only
+install) in ``~/.cache/numba`` (``$XDG_CACHE_HOME/numba``), or where ``NUMBA_CACHE_DIR`` says.
+``PYTHONDONTWRITEBYTECODE`` does not stop it.
 """
 
 from __future__ import annotations
@@ -34,6 +41,11 @@ KERNELS_ENV = "EOSTOOL_KERNELS"
 COMPILED_MIN = 1 << 20
 #: Once a family's kernels are loaded, arrays of at least this many points use them.
 LOADED_MIN = 1 << 12
+#: Families whose first load needs larger arrays than :data:`COMPILED_MIN` to pay for it: the ideal
+#: gas saves 2-6 ns per point (numpy is already near the memory bandwidth), so the half second of
+#: loading numba pays only from about 1e8 points; 2^24 (16.8 million) is where one call's saving
+#: reaches a tenth of it. (Tillotson saves 10-20 ns per point and T, c, P are usually asked together.)
+FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 24}
 _MODES = ("auto", "numpy", "compiled")
 _LOADED: dict[str, ModuleType] = {}
 _LOCK = threading.Lock()
@@ -65,7 +77,8 @@ def kernels(family: str, size: int) -> ModuleType | None:
         return None
     if chosen == "auto":
         loaded = family in _LOADED
-        if not numba_installed() or size < (LOADED_MIN if loaded else COMPILED_MIN):
+        first = FIRST_LOAD_MIN.get(family, COMPILED_MIN)
+        if not numba_installed() or size < (LOADED_MIN if loaded else first):
             return None
     elif not numba_installed():
         msg = f"{KERNELS_ENV}=compiled needs numba: pip install 'eostool[fast]'"
