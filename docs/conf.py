@@ -48,6 +48,7 @@ nitpick_ignore_regex = [
     (r"py:.*", r"eostool\.validate\.(baseline|releases|findings|core)(\..*)?"),
     (r"py:.*", r"eostool\.snapshot\.(reader|run)\.(SnapshotFile|SnapshotSummary)"),
     (r"py:.*", r"eostool\.(eos\.derivatives|plot\.(raster|draw|panels)|snapshot\.profiles)(\..*)?"),
+    (r"py:.*", r"eostool\.eos\.kernels(\..*)?"),  # the compiled kernels: eostool.eos.compiled documents them
 ]
 
 # furo: a maintained light theme (dark mode too) with a readable sidebar, search and code blocks that
