@@ -1,7 +1,8 @@
 """Thread scaling of the analytic models: ns per state of Tillotson iron P, c, T and the ideal
 gas's P, c, s on 1e7 random float64 states with ``EOSTOOL_THREADS=1`` and ``=2``, and the speed-up,
 for each kernel mode (numpy; compiled with the ``fast`` extra). Thread counts alternate, best of
-``ROUNDS``: other work on the machine slows single runs.
+``ROUNDS``: other work on the machine slows single runs; the cores the best 2-thread run kept busy
+(CPU time over wall time) say whether it had two.
 
 The ideal gas is memory-bound (a multiply or two per 16 bytes read and 8 written), so its speed-up
 is bounded by the memory bandwidth two cores get, and by the page faults of the fresh output
@@ -35,10 +36,12 @@ def _states(kind: str) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
-def _time(func, rho, u) -> float:
-    start = time.perf_counter()
+def _time(func, rho, u) -> tuple[float, float]:
+    """Wall time (s) of one call and the cores it kept busy (process CPU time / wall time)."""
+    start, cpu = time.perf_counter(), time.process_time()
     func(rho, u)
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    return wall, (time.process_time() - cpu) / wall
 
 
 def bench_threads() -> list[tuple[str, float, str]]:
@@ -58,16 +61,18 @@ def bench_threads() -> list[tuple[str, float, str]]:
                 for mode in modes:
                     os.environ[compiled.KERNELS_ENV] = mode
                     func(rho[:5000], u[:5000])  # warm up: kernels, cold curve
-                    best = dict.fromkeys(COUNTS, np.inf)
+                    best = dict.fromkeys(COUNTS, (np.inf, 0.0))
                     for _ in range(ROUNDS):
                         for count in COUNTS:
                             os.environ[parallel.THREADS_ENV] = count
                             best[count] = min(best[count], _time(func, rho, u))
                     name = f"{label} {method} {mode}"
                     for count in COUNTS:
-                        ns = best[count] * 1e9 / NUM_STATES
+                        ns = best[count][0] * 1e9 / NUM_STATES
                         rows.append((f"{name}, {count} thread(s)", ns, "ns/state"))
-                    rows.append((f"{name}, 2 threads speed-up", best["1"] / best["2"], "x"))
+                    rows.append((f"{name}, 2 threads speed-up", best["1"][0] / best["2"][0], "x"))
+                    # below ~1.9 the machine's other work held a core (or the threads waited on memory)
+                    rows.append((f"{name}, cores busy in the best 2-thread run", best["2"][1], "cores"))
     finally:
         for key, value in saved.items():
             if value is None:

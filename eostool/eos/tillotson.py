@@ -61,8 +61,6 @@ _COLD_NODE_MAX = 1.0e5  # set_Til_u_cold: rho_max = 100000.f
 _U_COLD_START = 1e-9  # J/kg, compute_u_cold: u_cold = 1e-9, where each node's integration starts
 _BLOCK = 1 << 15  # points per block in the hot path: keeps temporaries in cache
 _MAX_BISECTIONS = 200  # Til_density_from_pressure_and_temperature: max_counter = 200
-#: float32 look-ups where numpy (its SIMD exp) beats the compiled kernels (measured, benchmarks/)
-_NUMPY_FASTER_32: frozenset[str] = frozenset()
 
 
 #: SWIFT's built-in materials, by registry name, transcribed from v2026.04 ``tillotson.h``, one
@@ -687,10 +685,9 @@ class Tillotson(EoS):
 
     def _kernel(self, module: Any, name: str) -> Any:
         """The compiled kernel ``name`` of this precision and its parameters (see
-        :func:`eostool.eos.compiled.evaluate`), or None where the numpy path is faster."""
+        :func:`eostool.eos.compiled.evaluate`); each is faster than the numpy path (measured by
+        benchmarks/bench_swift_c.py)."""
         if self.precision == "float32":
-            if name in _NUMPY_FASTER_32:
-                return None
             from eostool.eos.tillotson_f32 import _Params32
 
             kernel = getattr(module, name + "32")
