@@ -76,9 +76,8 @@ def kernels(family: str, size: int) -> ModuleType | None:
     if chosen == "numpy":
         return None
     if chosen == "auto":
-        loaded = family in _LOADED
-        first = FIRST_LOAD_MIN.get(family, COMPILED_MIN)
-        if not numba_installed() or size < (LOADED_MIN if loaded else first):
+        needed = LOADED_MIN if family in _LOADED else FIRST_LOAD_MIN.get(family, COMPILED_MIN)
+        if size < needed or not numba_installed():  # the size first: no numba look-up for small arrays
             return None
     elif not numba_installed():
         msg = f"{KERNELS_ENV}=compiled needs numba: pip install 'eostool[fast]'"
