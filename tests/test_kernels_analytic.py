@@ -4,6 +4,7 @@ and SWIFT's float32 ideal gas is what its C computes."""
 
 from __future__ import annotations
 
+import math
 import sys
 
 import numpy as np
@@ -16,6 +17,10 @@ from eostool.eos.tillotson import PARAMS, Tillotson, TillotsonParams
 pytest.importorskip("numba", reason="the fast extra (numba) is not installed: no compiled kernels to test")
 
 N = 100_000
+#: numpy's float64 exp is the C library's here (on AVX-512 machines numpy has its own, which can
+#: differ in the last bit): then the float64 kernels, which call the C library's, give its bits
+_X = np.linspace(-50.0, 1.0, 20001)
+NUMPY_EXP_IS_LIBM = bool((np.exp(_X) == np.array([math.exp(x) for x in _X])).all())
 # custom parameters beyond SWIFT's five: a cut with eta_min != eta_zero, a negative P_min, a wide
 # hybrid band, B < 0 (P_c can fall with eta)
 CUSTOM = TillotsonParams(
@@ -77,8 +82,11 @@ def test_tillotson_kernels_give_the_numpy_bits(monkeypatch, params, precision):
         for method in ("pressure", "sound_speed", "temperature"):
             expected, got = _both(monkeypatch, lambda m=method: getattr(eos, m)(rho, u))
             assert got.dtype == np.float64
-            if precision == "float64" or method == "temperature":
+            if method == "temperature" or (precision == "float64" and NUMPY_EXP_IS_LIBM):
                 _bits_equal(got, expected)
+                continue
+            if precision == "float64":  # numpy's own SIMD exp (AVX-512): the last float64 bit may differ
+                np.testing.assert_allclose(got, expected, rtol=1e-14, atol=0)
                 continue
             # float32 P and c: the kernels call the C library's expf, as SWIFT's C does, where numpy
             # rounds the float64 exp; the two differ in the last bit at a few points in 1e5
