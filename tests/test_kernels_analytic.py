@@ -21,6 +21,8 @@ N = 100_000
 #: differ in the last bit): then the float64 kernels, which call the C library's, give its bits
 _X = np.linspace(-50.0, 1.0, 20001)
 NUMPY_EXP_IS_LIBM = bool((np.exp(_X) == np.array([math.exp(x) for x in _X])).all())
+_Y = np.exp(_X / 3.0)
+NUMPY_POW_IS_LIBM = bool((np.power(_Y, -2.0 / 3.0) == np.array([math.pow(y, -2.0 / 3.0) for y in _Y])).all())
 # custom parameters beyond SWIFT's five: a cut with eta_min != eta_zero, a negative P_min, a wide
 # hybrid band, B < 0 (P_c can fall with eta)
 CUSTOM = TillotsonParams(
@@ -183,8 +185,13 @@ def test_ideal_gas_kernels_give_the_numpy_bits(monkeypatch, precision, gamma):
     rho = np.concatenate([np.exp(rng.uniform(np.log(1e-3), np.log(1e4), N)), edges_rho])
     u = np.concatenate([np.exp(rng.uniform(np.log(1e3), np.log(1e9), N)), edges_u])
     with np.errstate(all="ignore"):
-        for method in ("pressure", "sound_speed", "temperature", "entropy"):
+        for method in ("pressure", "sound_speed", "temperature"):
             _bits_equal(*_both(monkeypatch, lambda m=method: getattr(eos, m)(rho, u)))
+        expected, got = _both(monkeypatch, lambda: eos.entropy(rho, u))
+    if NUMPY_POW_IS_LIBM:
+        _bits_equal(got, expected)
+    else:  # numpy's own SIMD power (AVX-512); the kernels call the C library's pow / powf
+        np.testing.assert_allclose(got, expected, rtol=1e-14 if precision == "float64" else 5e-7)
 
 
 def test_the_float32_ideal_gas_rounds_as_swifts_c():
