@@ -237,3 +237,13 @@ def test_a_nan_in_a_block_does_not_skip_the_tillotson_cut(monkeypatch):
             eta = 0.5
             c2 = max((water.A + water.B * (eta * eta - 1.0)) / rho[0], water.A / water.rho_0)
             np.testing.assert_allclose(eos.sound_speed(rho, 1e3)[0], np.sqrt(c2), rtol=1e-6)
+
+
+def test_shapes_that_do_not_broadcast_are_the_numpy_paths_error(monkeypatch):
+    from eostool.errors import InputError
+
+    monkeypatch.setenv(compiled.KERNELS_ENV, "compiled")
+    with pytest.raises(InputError, match="do not broadcast"):
+        Tillotson(PARAMS["Til_iron"]).pressure(np.ones(3), np.ones(4))
+    with pytest.raises(InputError, match="numbers"):
+        IdealGas().pressure(np.array(["a", "b"]), 1.0)
