@@ -247,3 +247,18 @@ def test_shapes_that_do_not_broadcast_are_the_numpy_paths_error(monkeypatch):
         Tillotson(PARAMS["Til_iron"]).pressure(np.ones(3), np.ones(4))
     with pytest.raises(InputError, match="numbers"):
         IdealGas().pressure(np.array(["a", "b"]), 1.0)
+
+
+def test_kernels_called_from_several_threads_at_once_give_the_serial_numbers(monkeypatch):
+    """As ``query --input -j`` and Dask workers call them: each call in its own thread, unsplit."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    monkeypatch.setenv(compiled.KERNELS_ENV, "compiled")
+    iron = Tillotson(PARAMS["Til_iron"], precision="float32")
+    rng = np.random.default_rng(12)
+    parts = [(rng.uniform(1e3, 3e4, 50_000), np.exp(rng.uniform(9.0, 18.0, 50_000))) for _ in range(8)]
+    serial = [iron.sound_speed(r, v) for r, v in parts]
+    with ThreadPoolExecutor(4) as pool:
+        threaded = list(pool.map(lambda p: iron.sound_speed(*p), parts))
+    for a, b in zip(serial, threaded, strict=True):
+        _bits_equal(a, b)
