@@ -6,8 +6,13 @@ repeat :mod:`eostool.eos.tillotson`'s numpy expressions operation for operation 
 rounded to float32 as there); the ``*32`` kernels repeat :mod:`eostool.eos.tillotson_f32`, which
 is SWIFT v2026.04 ``tillotson.h`` (``Til_pressure_from_internal_energy``,
 ``Til_soundspeed_from_internal_energy``, ``Til_temperature_from_internal_energy``) in float32, C's
-order; ``expf`` is the float64 exp rounded to float32, as there. Every float32 constant is a
-float32 (numba would promote float32 * a Python float to float64).
+order, with the C library's ``expf`` as SWIFT's C calls it (numpy's path rounds the float64 exp;
+the two differ in the last bit at a few points in 1e5, where this gives SWIFT's value). Every
+float32 constant is a float32 (numba would promote float32 * a Python float to float64).
+
+P and c go through the points in chunks: first the compressed formula at every point of the chunk,
+a loop without branches that the compiler vectorises, then again, one by one, the points in the
+expanded or hybrid states (which need the two exponentials).
 """
 
 from __future__ import annotations
