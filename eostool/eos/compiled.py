@@ -3,23 +3,35 @@
 With the ``fast`` extra (``pip install 'eostool[fast]'``, which brings numba) the hot look-ups of each
 family also exist as compiled loops over the points, one pass over memory per quantity, that let go
 of the GIL (so the threads of :mod:`eostool.eos.parallel` run them on every core). They give the same
-numbers as the numpy path: each kernel is tested bit for bit against it.
+numbers as the numpy path, each kernel tested bit for bit against it; the float32 kernels that call
+the C library's ``expf`` or ``powf``, as SWIFT's C does, differ from numpy's rounded float64 ``exp``
+in a last bit at a few points in 1e5, and there give SWIFT's value.
 
 Importing numba and loading the kernels costs about half a second, once per process, so by default
 (``EOSTOOL_KERNELS=auto``) they are used only where that pays: for arrays of at least
-:data:`COMPILED_MIN` points, or of :data:`LOADED_MIN` once they are loaded. ``EOSTOOL_KERNELS=numpy``
-never uses them; ``EOSTOOL_KERNELS=compiled`` uses them for every array (an error when numba is not
-installed). The kernels live in ``eostool/eos/kernels/``, one module per family, and are imported only
-through :func:`kernels`.
+:data:`COMPILED_MIN` points (:data:`FIRST_LOAD_MIN` for some families), or of :data:`LOADED_MIN`
+once they are loaded. ``EOSTOOL_KERNELS=numpy`` never uses them; ``EOSTOOL_KERNELS=compiled`` uses
+them for every array (an error when numba is not installed). The kernels live in
+``eostool/eos/kernels/``, one module per family, and are imported only through :func:`kernels`.
+
+numba compiles each kernel once (a few seconds) and keeps the machine code on disk: in
+``__pycache__`` beside the kernel's source when that directory is writable, else (a read-only
+install) in ``~/.cache/numba`` (``$XDG_CACHE_HOME/numba``), or where ``NUMBA_CACHE_DIR`` says.
+``PYTHONDONTWRITEBYTECODE`` does not stop it.
 """
 
 from __future__ import annotations
 
 import importlib
 import importlib.util
+import math
 import os
 import threading
+from collections.abc import Callable
 from types import ModuleType
+from typing import Any
+
+import numpy as np
 
 from eostool.errors import UnsupportedError
 
@@ -29,6 +41,11 @@ KERNELS_ENV = "EOSTOOL_KERNELS"
 COMPILED_MIN = 1 << 20
 #: Once a family's kernels are loaded, arrays of at least this many points use them.
 LOADED_MIN = 1 << 12
+#: Families whose first load needs larger arrays than :data:`COMPILED_MIN` to pay for it: the ideal
+#: gas saves 2-6 ns per point (numpy is already near the memory bandwidth), so the half second of
+#: loading numba pays only from about 1e8 points; 2^24 (16.8 million) is where one call's saving
+#: reaches a tenth of it. (Tillotson saves 10-20 ns per point and T, c, P are usually asked together.)
+FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 24}
 _MODES = ("auto", "numpy", "compiled")
 _LOADED: dict[str, ModuleType] = {}
 _LOCK = threading.Lock()
@@ -59,8 +76,8 @@ def kernels(family: str, size: int) -> ModuleType | None:
     if chosen == "numpy":
         return None
     if chosen == "auto":
-        loaded = family in _LOADED
-        if not numba_installed() or size < (LOADED_MIN if loaded else COMPILED_MIN):
+        needed = LOADED_MIN if family in _LOADED else FIRST_LOAD_MIN.get(family, COMPILED_MIN)
+        if size < needed or not numba_installed():  # the size first: no numba look-up for small arrays
             return None
     elif not numba_installed():
         msg = f"{KERNELS_ENV}=compiled needs numba: pip install 'eostool[fast]'"
@@ -74,3 +91,40 @@ def _load(family: str) -> ModuleType:
         if module is None:
             module = _LOADED[family] = importlib.import_module(f"eostool.eos.kernels.{family}")
         return module
+
+
+#: The input types the kernels read as they are (others go through numpy's float64 conversion).
+_KERNEL_DTYPES = (np.dtype(np.float64), np.dtype(np.float32))
+
+
+def evaluate(family: str, values: tuple[Any, ...], choose: Callable[[ModuleType], Any]) -> Any:
+    """A look-up of ``values`` (array-likes, broadcast together) by a compiled kernel of ``family``,
+    or :data:`NotImplemented` when the numpy path should do it (small arrays, no numba, inputs of
+    other types, or ``choose(module)`` returning None: the numpy path is faster there).
+
+    ``choose(module)`` gives ``(kernel, extra)``: ``kernel(*flat_inputs, *extra, out)`` writes the
+    float64 results. float32 and float64 inputs are read as they are, without a float64 copy (a
+    float32 kernel rounds float64 inputs to float32 itself, as the numpy path does); the output is a
+    float64 array of the broadcast shape (a float when every value was a scalar), cut over the
+    threads of :mod:`eostool.eos.parallel`."""
+    arrays = [v if isinstance(v, np.ndarray) else np.asarray(v) for v in values]
+    if any(a.dtype not in _KERNEL_DTYPES for a in arrays):
+        return NotImplemented
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    except ValueError:
+        return NotImplemented  # the numpy path says which shapes do not broadcast
+    size = math.prod(shape)
+    module = kernels(family, size)
+    chosen = None if module is None else choose(module)
+    if chosen is None:
+        return NotImplemented
+    kernel, extra = chosen
+    from eostool.eos.parallel import split_into
+
+    flat = [np.ravel(a) if a.shape == shape else np.ravel(np.broadcast_to(a, shape)) for a in arrays]
+    out = np.empty(size)
+    split_into(lambda *parts: kernel(*parts[:-1], *extra, parts[-1]), flat, out)
+    if all(a.ndim == 0 for a in arrays):
+        return out.item()
+    return out.reshape(shape)

@@ -122,7 +122,7 @@ def _cold_part(
     t *= mu
     P_c += t
     cut = max(p.eta_zero, p.eta_min)
-    if eta.size and eta.min() < cut:
+    if eta.size and not eta.min() >= cut:  # not >=: a NaN in the block must not skip the cut
         i = np.flatnonzero(eta < cut)
         e = eta[i]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -683,7 +683,25 @@ class Tillotson(EoS):
         :mod:`eostool.eos.inverse` searches."""
         return {"rho": (self.params.rho_min, self.params.rho_max), "u": (1e-3, 1e12)}
 
-    @vectorised
+    def _kernel(self, module: Any, name: str) -> Any:
+        """The compiled kernel ``name`` of this precision and its parameters (see
+        :func:`eostool.eos.compiled.evaluate`); each is faster than the numpy path (measured by
+        benchmarks/bench_swift_c.py)."""
+        if self.precision == "float32":
+            from eostool.eos.tillotson_f32 import _Params32
+
+            kernel = getattr(module, name + "32")
+            q = _Params32(self.params)
+        else:
+            kernel = getattr(module, name)
+            q = self.params
+        if name == "temperature":
+            self._cold_curve()
+            c = _cold_table(self.params)
+            return kernel, (c.u, c.slope, float(c.lo), float(c.hi), float(c.drho), float(self.params.C_V))
+        return kernel, (module.params32(q) if self.precision == "float32" else module.params64(q),)
+
+    @vectorised(kernel=("tillotson", lambda self, m: self._kernel(m, "pressure")))
     def pressure(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Pressure P (Pa) from rho (kg/m^3) and u (J/kg)."""
         if self.precision == "float32":
@@ -692,7 +710,7 @@ class Tillotson(EoS):
             return pressure32(rho, u, self.params)
         return _pressure(rho, u, self.params)
 
-    @vectorised
+    @vectorised(kernel=("tillotson", lambda self, m: self._kernel(m, "sound_speed")))
     def sound_speed(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Sound speed c (m/s) from rho (kg/m^3) and u (J/kg); c^2 >= A / rho_0."""
         if self.precision == "float32":
@@ -701,7 +719,7 @@ class Tillotson(EoS):
             return sound_speed32(rho, u, self.params)
         return _sound_speed(rho, u, self.params)
 
-    @vectorised
+    @vectorised(kernel=("tillotson", lambda self, m: self._kernel(m, "temperature")))
     def temperature(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Temperature T (K) = max(0, (u - u_cold(rho)) / C_V), rho in kg/m^3, u in J/kg."""
         self._cold_curve()
