@@ -56,8 +56,13 @@ def test_a_one_point_query_imports_no_numba(call):
 
 @pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="numba (the fast extra) is absent")
 def test_large_arrays_load_the_kernels_and_small_ones_do_not():
-    big = "import eostool\neostool.material('Til_iron').pressure(np.full(1 << 20, 7800.0), 1e6)"
+    til = "import eostool\neos = eostool.material('Til_iron')\n"
+    big = til + "eos.pressure(np.full(1 << 23, 7800.0), 1e6)"
     assert _imported(big).split() == ["numba", "llvmlite", "eostool.eos.kernels.tillotson"]
-    below = "import eostool\neostool.material('Til_iron').pressure(np.full((1 << 20) - 1, 7800.0), 1e6)"
+    below = til + "eos.pressure(np.full((1 << 23) - 1, 7800.0), 1e6)"
     assert _imported(below) == ""
+    # the chunks of a snapshot count together: the eighth chunk of 2^20 points loads them
+    chunks = til + "for _ in range({n}):\n    eos.pressure(np.full(1 << 20, 7800.0), 1e6)"
+    assert _imported(chunks.format(n=7)) == ""
+    assert _imported(chunks.format(n=8)).split() == ["numba", "llvmlite", "eostool.eos.kernels.tillotson"]
     assert _imported(big, EOSTOOL_KERNELS="numpy") == ""

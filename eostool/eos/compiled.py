@@ -8,9 +8,10 @@ the C library's ``expf`` or ``powf``, as SWIFT's C does, differ from numpy's rou
 in a last bit at a few points in 1e5, and there give SWIFT's value.
 
 Importing numba and loading the kernels costs about half a second, once per process, so by default
-(``EOSTOOL_KERNELS=auto``) they are used only where that pays: for arrays of at least
-:data:`COMPILED_MIN` points (:data:`FIRST_LOAD_MIN` for some families), or of :data:`LOADED_MIN`
-once they are loaded. ``EOSTOOL_KERNELS=numpy`` never uses them; ``EOSTOOL_KERNELS=compiled`` uses
+(``EOSTOOL_KERNELS=auto``) they are used only where that pays: once a family has been asked for
+:data:`COMPILED_MIN` points in this process (:data:`FIRST_LOAD_MIN` for some families), in one call
+or over many (the chunks of a snapshot), and then for every array of at least :data:`LOADED_MIN`
+points. A one-off look-up of a million points stays on numpy, which takes tens of milliseconds. ``EOSTOOL_KERNELS=numpy`` never uses them; ``EOSTOOL_KERNELS=compiled`` uses
 them for every array (an error when numba is not installed). The kernels live in
 ``eostool/eos/kernels/``, one module per family, and are imported only through :func:`kernels`.
 
@@ -37,19 +38,21 @@ from eostool.errors import UnsupportedError
 
 #: The environment variable that chooses the kernels: ``auto`` (default), ``numpy`` or ``compiled``.
 KERNELS_ENV = "EOSTOOL_KERNELS"
-#: In ``auto`` mode, arrays of at least this many points load the compiled kernels.
-COMPILED_MIN = 1 << 20
+#: In ``auto`` mode, a family's kernels are loaded once this many of its points have been asked for
+#: (in one call or several): about where the time they save pays for the half second of loading them
+#: (Tillotson and table look-ups save 10-150 ns per point).
+COMPILED_MIN = 1 << 23
 #: Once a family's kernels are loaded, arrays of at least this many points use them.
 LOADED_MIN = 1 << 12
 #: Families whose first load needs larger arrays than :data:`COMPILED_MIN` to pay for it: the ideal
 #: gas saves 2-6 ns per point (numpy is already near the memory bandwidth), so the half second of
-#: loading numba pays only from about 1e8 points; 2^24 (16.8 million) is where one call's saving
-#: reaches a tenth of it. (Tillotson saves 10-20 ns per point and T, c, P are usually asked together.)
-FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 24}
+#: loading numba pays only from about 1e8 points (2^26 is 6.7e7).
+FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 26}
 _MODES = ("auto", "numpy", "compiled")
 _LOADED: dict[str, ModuleType] = {}
 _LOCK = threading.Lock()
 _HAVE_NUMBA: bool | None = None
+_ASKED: dict[str, int] = {}  # points asked of each family on the numpy path so far (auto mode)
 
 
 def mode() -> str:
@@ -76,9 +79,12 @@ def kernels(family: str, size: int) -> ModuleType | None:
     if chosen == "numpy":
         return None
     if chosen == "auto":
-        needed = LOADED_MIN if family in _LOADED else FIRST_LOAD_MIN.get(family, COMPILED_MIN)
-        if size < needed or not numba_installed():  # the size first: no numba look-up for small arrays
-            return None
+        if family in _LOADED:
+            return _LOADED[family] if size >= LOADED_MIN else None
+        asked = _ASKED.get(family, 0) + size  # a race between threads only delays the load a little
+        _ASKED[family] = asked
+        if asked < FIRST_LOAD_MIN.get(family, COMPILED_MIN) or not numba_installed():
+            return None  # the count first: no numba look-up for small arrays
     elif not numba_installed():
         msg = f"{KERNELS_ENV}=compiled needs numba: pip install 'eostool[fast]'"
         raise UnsupportedError(msg)
