@@ -254,12 +254,12 @@ def build_eos(
 ) -> Any:
     """The evaluation core for a source, with ``source.info`` and ``source.path`` attached.
 
-    ``gamma`` and ``c_v`` (J/K/kg) are options of the ideal gas; ``precision`` ("float32", SWIFT's
-    arithmetic and the default, or "float64") of tables.
+    ``gamma`` and ``c_v`` (J/K/kg) are options of the ideal gas; ``precision`` is "float32" (SWIFT's
+    arithmetic, the default of tables) or "float64" (the default of Tillotson and the ideal gas).
     """
     info = source.info
     _check_options(info, gamma, c_v, precision)
-    eos = _model(source, gamma, c_v, precision or DEFAULT_PRECISION)
+    eos = _model(source, gamma, c_v, precision)
     eos.info = info
     eos.path = source.path
     return eos
@@ -286,23 +286,25 @@ def _warn_on_parameters(path: Any, params: TillotsonParams) -> None:
         warn(None, f"{path}: Tillotson parameters that `eostool validate` rejects: {errors[0]}{more}")
 
 
-def _model(source: Source, gamma: float | None, c_v: float | None, precision: str) -> Any:
+def _model(source: Source, gamma: float | None, c_v: float | None, precision: str | None) -> Any:
     info = source.info
     if info.kind == materials.IDEAL_GAS:
         from eostool.eos.ideal_gas import IdealGas
 
-        return IdealGas(5.0 / 3.0 if gamma is None else gamma, c_v=c_v)
+        return IdealGas(5.0 / 3.0 if gamma is None else gamma, c_v=c_v, precision=precision or "float64")
     if info.kind == materials.TILLOTSON:
         from eostool.eos.tillotson import PARAMS, Tillotson
         from eostool.formats.cache import model_arrays
 
+        analytic = precision or "float64"
         if not info.user_file:
-            return Tillotson(PARAMS[info.name], store=model_arrays())
+            return Tillotson(PARAMS[info.name], store=model_arrays(), precision=analytic)
         from eostool.formats.tillotson_params import read_tillotson_params
 
         params = read_tillotson_params(source.path)
         _warn_on_parameters(source.path, params)
-        return Tillotson(params, store=model_arrays())
+        return Tillotson(params, store=model_arrays(), precision=analytic)
+    precision = precision or DEFAULT_PRECISION
     table = source.table()
     if info.kind == materials.HM80:
         from eostool.eos.hm80 import HM80

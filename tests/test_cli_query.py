@@ -262,3 +262,26 @@ def test_help_lists_every_quantity_with_its_unit():
     text = " ".join(result.output.split())
     for name in ("gamma [1]", "cv [J/K/kg]", "KT [Pa]", "alpha [1/K]", "dPdu_rho [kg/m^3]"):
         assert name in text
+
+
+@pytest.mark.parametrize("material", ["Til_iron", "idg_def"])
+def test_precision_reaches_the_analytic_models(material):
+    # float64 is their default; --precision float32 gives SWIFT's float32 arithmetic, not a silent no-op
+    from eostool.eos.ideal_gas import IdealGas
+    from eostool.eos.tillotson import PARAMS, Tillotson
+
+    def model(precision):
+        if material == "idg_def":
+            return IdealGas(precision=precision)
+        return Tillotson(PARAMS[material], precision=precision)
+
+    rho, u = 7800.0, 1.0e6
+    answers = {}
+    for precision in (None, "float32", "float64"):
+        args = [material, "--rho", str(rho), "--u", str(u), "--quantities", "P", "--format", "json"]
+        result = run(*args, *(["--precision", precision] if precision else []))
+        assert result.exit_code == 0, result.output
+        answers[precision] = json.loads(result.output)["points"][0]["P"]
+    assert answers["float32"] == pytest.approx(float(model("float32").pressure(rho, u)), rel=0, abs=0)
+    assert answers[None] == answers["float64"] == model("float64").pressure(rho, u)
+    assert answers["float32"] != answers["float64"]

@@ -124,8 +124,8 @@ precision_option = click.option(
     "--precision",
     type=click.Choice(["float32", "float64"]),
     default=None,
-    help="Tables: float32 computes as SWIFT does (the default, its numbers to the last digit); "
-    "float64 runs the same algorithm in double precision.",
+    help="float32 computes as SWIFT does, its numbers to the last digit (the default for tables); "
+    "float64 runs the same algorithm in double precision (the default for Tillotson and the ideal gas).",
 )
 
 
