@@ -6,6 +6,7 @@ import csv
 import io
 import json
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -282,6 +283,7 @@ def test_precision_reaches_the_analytic_models(material):
         result = run(*args, *(["--precision", precision] if precision else []))
         assert result.exit_code == 0, result.output
         answers[precision] = json.loads(result.output)["points"][0]["P"]
-    assert answers["float32"] == pytest.approx(float(model("float32").pressure(rho, u)), rel=0, abs=0)
+    # text gives a float32 result to its 9 digits: read back as float32, the same number
+    assert np.float32(answers["float32"]) == np.float32(model("float32").pressure(rho, u))
     assert answers[None] == answers["float64"] == model("float64").pressure(rho, u)
     assert answers["float32"] != answers["float64"]
