@@ -76,6 +76,7 @@ from eostool.eos.bracket import (
     swift_find,
     weight,
 )
+from eostool.eos.compiled import kernels
 from eostool.eos.trust import TRUST_LAYOUT, NodeTrust, classify, flag_table
 from eostool.errors import FormatError, InputError, UnsupportedError
 from eostool.model import SesameTable
@@ -603,27 +604,38 @@ class Sesame(EoS):
             )
         return as_output(np.concatenate(parts)).reshape(shape)
 
+    def _points(self, name: str, rho: FloatArray, y: FloatArray, compute: Any) -> Any:
+        """The compiled kernel ``name`` (:mod:`eostool.eos.kernels.sesame`) when
+        :func:`~eostool.eos.compiled.kernels` chooses it for this many points, else
+        ``_on_points(rho, y, compute)``: the same numbers either way."""
+        module = kernels("sesame", rho.size)
+        if module is not None:
+            return module.evaluate(self, name, rho, y)
+        return self._on_points(rho, y, compute)
+
     # --- (rho, u) look-ups ------------------------------------------------------------------------
     @vectorised
     def pressure(self, rho: ArrayLike, u: ArrayLike) -> Any:
         """Pressure P (Pa) from rho (kg/m^3) and u (J/kg): SWIFT's SESAME_pressure_from_internal_energy."""
-        return self._on_points(rho, u, lambda r, y: self._pressure(self._locate(r, y)))
+        return self._points("pressure", rho, u, lambda r, y: self._pressure(self._locate(r, y)))
 
     @vectorised
     def sound_speed(self, rho: ArrayLike, u: ArrayLike) -> Any:
         """Sound speed c (m/s) from rho (kg/m^3) and u (J/kg), as SWIFT interpolates the table's c."""
-        return self._on_points(rho, u, lambda r, y: self._sound_speed(self._locate(r, y)))
+        return self._points("sound_speed", rho, u, lambda r, y: self._sound_speed(self._locate(r, y)))
 
     @vectorised
     def temperature(self, rho: ArrayLike, u: ArrayLike) -> Any:
         """Temperature T (K) from rho (kg/m^3) and u (J/kg): SWIFT's SESAME_temperature_from_..."""
-        return self._on_points(rho, u, self._temperature_points)
+        return self._points("temperature", rho, u, self._temperature_points)
 
     @vectorised
     def entropy(self, rho: ArrayLike, u: ArrayLike) -> Any:
         """Specific entropy s (J/K/kg) from rho (kg/m^3) and u (J/kg); eostool's addition (ln s
         with P's cells and weights), as SWIFT's own returns 0."""
-        return self._on_points(rho, u, lambda r, y: self._entropy(self._locate(r, y)))
+        if not self.has_entropy:
+            raise self._unsupported("s(rho, u): the table holds no positive entropy")
+        return self._points("entropy", rho, u, lambda r, y: self._entropy(self._locate(r, y)))
 
     @vectorised
     def flags(self, rho: ArrayLike, u: ArrayLike) -> Any:
