@@ -19,7 +19,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-#: Buckets per node of a row (at least 1 bucket per row; 2 for the short density grid).
+#: Buckets per node of a table's rows (queries uniform in value then meet about one node each).
 BUCKETS_PER_NODE = 1
 #: A bucket with more nodes than this is bisected before the last few are scanned.
 SCAN = 4
@@ -51,13 +51,22 @@ def build_index(table, low, scale, top, start):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def find_cell(table, r, x, monotone, low, scale, top, start):
-    """The clamped SWIFT cell (0 .. n - 2) of x in row r of ``table``."""
+def bucket_nodes(r, x, monotone, low, scale, top, start):
+    """The nodes of row r that x's bucket holds, ``(first, stop)``: every node before ``first`` is
+    <= x, every node from ``stop`` on is > x. ``(-1, -1)`` for a row searched by bisection."""
+    if not monotone[r]:
+        return -1, -1
+    b = bucket(x, low[r], scale[r], top)
+    return start[r, b], start[r, b + 1]
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def cell_in(table, r, x, first, stop):
+    """The clamped SWIFT cell (0 .. n - 2) of x in row r of ``table``, from :func:`bucket_nodes`."""
     n = table.shape[1]
-    if monotone[r]:
-        b = bucket(x, low[r], scale[r], top)
-        j = start[r, b]
-        high = start[r, b + 1]
+    j = first
+    if j >= 0:
+        high = stop
         while high - j > SCAN:  # every node before j is <= x, every node from high on is > x
             mid = (j + high) >> 1
             if table[r, mid] <= x:
@@ -89,14 +98,22 @@ def find_cell(table, r, x, monotone, low, scale, top, start):
     return k
 
 
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def find_cell(table, r, x, monotone, low, scale, top, start):
+    """The clamped SWIFT cell (0 .. n - 2) of x in row r of ``table``."""
+    first, stop = bucket_nodes(r, x, monotone, low, scale, top, start)
+    return cell_in(table, r, x, first, stop)
+
+
 class RowIndex:
     """The bucket index of the rows of a 2-D table (float32 or float64), for :func:`find_cell`."""
 
-    def __init__(self, table: np.ndarray, buckets_per_node: int = BUCKETS_PER_NODE):
+    def __init__(self, table: np.ndarray, buckets: int | None = None):
+        """``buckets`` per row: by default :data:`BUCKETS_PER_NODE` per node."""
         self.table = table = np.ascontiguousarray(table)
         real = table.dtype.type
         rows, n = table.shape
-        buckets = max(int(buckets_per_node * n), 1)
+        buckets = max(int(buckets or BUCKETS_PER_NODE * n), 1)
         with np.errstate(invalid="ignore"):
             self.monotone = (~np.isnan(table).any(axis=1) & (np.diff(table, axis=1) >= 0).all(axis=1)).astype(
                 np.uint8

@@ -19,7 +19,13 @@ import numba
 import numpy as np
 
 from eostool.eos.bracket import log
-from eostool.eos.kernels.search import RowIndex, find_cell
+from eostool.eos.kernels.search import RowIndex, bucket_nodes, cell_in, find_cell
+
+#: Points located at a time: each stage of the search runs over a block, so that its reads of
+#: the tables (independent from point to point) overlap instead of waiting one after the other.
+BLOCK = 64
+#: Buckets of the density grid's index (its spacing varies by 1000x on ANEOS tables).
+GRID_BUCKETS = 1 << 15
 
 
 class Tables(NamedTuple):
@@ -53,7 +59,7 @@ def tables(prepared: Any, log_c: np.ndarray) -> Tables:
     """The kernels' view of a :class:`~eostool.eos.sesame.PreparedTable`; ``log_c`` is ln c with
     c_tiny for the non-positive values (as the numpy path holds it)."""
     real = prepared.log_u.dtype.type
-    rho = RowIndex(prepared.log_rho[None, :], buckets_per_node=2)
+    rho = RowIndex(prepared.log_rho[None, :], buckets=GRID_BUCKETS)
     u = RowIndex(prepared.log_u)
     P, c = prepared.P, prepared.c
     P_nonpositive, c_nonpositive = (P <= 0).astype(np.uint8), (c <= 0).astype(np.uint8)
@@ -94,20 +100,6 @@ def _weight(x, low, high):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _locate(t, rho, u):
-    """(log_rho, i_rho, w_rho, i_u_1, w_u_1, i_u_2, w_u_2) of one (rho, u) point, as Sesame._locate."""
-    log_rho = _log(rho)
-    log_u = _log(u)
-    i_rho = find_cell(t.log_rho, 0, log_rho, t.rho_monotone, t.rho_low, t.rho_scale, t.rho_top, t.rho_start)
-    w_rho = _weight(log_rho, t.log_rho[0, i_rho], t.log_rho[0, i_rho + 1])
-    i_1 = find_cell(t.log_u, i_rho, log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start)
-    i_2 = find_cell(t.log_u, i_rho + 1, log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start)
-    w_1 = _weight(log_u, t.log_u[i_rho, i_1], t.log_u[i_rho, i_1 + 1])
-    w_2 = _weight(log_u, t.log_u[i_rho + 1, i_2], t.log_u[i_rho + 1, i_2 + 1])
-    return log_rho, i_rho, w_rho, i_1, w_1, i_2, w_2
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _bilinear(one, a, w_1, w_2, v_1, v_2, v_3, v_4):
     """SWIFT's (1 - a)((1 - b1) v1 + b1 v2) + a((1 - b2) v3 + b2 v4), as Sesame._bilinear rounds it."""
     lower = (one - w_1) * v_1 + w_1 * v_2
@@ -115,119 +107,215 @@ def _bilinear(one, a, w_1, w_2, v_1, v_2, v_3, v_4):
     return (one - a) * lower + a * upper
 
 
+class Cells(NamedTuple):
+    """One block's cells and weights (scratch arrays of BLOCK points), as Sesame._locate finds them."""
+
+    u: Any  # u rounded to the precision (u <= 0 gives 0)
+    log_rho: Any
+    log_u: Any
+    i_rho: Any
+    w_rho: Any
+    i_1: Any
+    w_1: Any
+    i_2: Any
+    w_2: Any
+    first_1: Any  # the bucket's nodes of each row (see eostool.eos.kernels.search)
+    stop_1: Any
+    first_2: Any
+    stop_2: Any
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _scratch(real):
+    """Empty :class:`Cells` of BLOCK points in the float type of ``real``."""
+    f = type(real)
+    return Cells(
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, np.int64),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, np.int64),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, np.int64),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, np.int64),
+        np.empty(BLOCK, np.int64),
+        np.empty(BLOCK, np.int64),
+        np.empty(BLOCK, np.int64),
+    )
+
+
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _P_fire(t, i_rho, i_1, w_1, i_2, w_2):
-    """Whether P's lowest-T fall-back fires (away from the first density cell)."""
-    falls = t.P_falls[i_rho, i_1] != 0 or t.P_falls[i_rho + 1, i_2] != 0
-    return i_rho > 0 and (w_1 < 0 or w_2 < 0 or falls)
+def _locate(t, rho, u, start, count, c):
+    """Cells and weights of the points start .. start + count into ``c``. Each stage runs over the
+    whole block, so that its table reads, independent from point to point, are in flight together.
+    (The tables are taken out of ``t`` and ``c`` before the loops: passing a tuple of arrays to a
+    function inside a loop costs a reference count per array and per point.)"""
+    real = t.log_u.dtype.type
+    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
+        t.log_rho,
+        t.rho_monotone,
+        t.rho_low,
+        t.rho_scale,
+        t.rho_top,
+        t.rho_start,
+    )
+    log_u, monotone, low, scale, top, u_start = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
+    u_of, log_rho_of, log_u_of, i_rho, w_rho = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho
+    i_1_of, w_1_of, i_2_of, w_2_of = c.i_1, c.w_1, c.i_2, c.w_2
+    first_1, stop_1, first_2, stop_2 = c.first_1, c.stop_1, c.first_2, c.stop_2
+    for k in range(count):  # the logs and the density cell (a small grid, in cache)
+        e = real(u[start + k])
+        log_rho = _log(real(rho[start + k]))
+        u_of[k] = e
+        log_rho_of[k] = log_rho
+        log_u_of[k] = _log(e)
+        i = find_cell(grid, 0, log_rho, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
+        i_rho[k] = i
+        w_rho[k] = _weight(log_rho, grid[0, i], grid[0, i + 1])
+    for k in range(count):  # the u buckets of both rows
+        i = i_rho[k]
+        x = log_u_of[k]
+        first_1[k], stop_1[k] = bucket_nodes(i, x, monotone, low, scale, top, u_start)
+        first_2[k], stop_2[k] = bucket_nodes(i + 1, x, monotone, low, scale, top, u_start)
+    for k in range(count):  # the u cells and weights
+        i = i_rho[k]
+        x = log_u_of[k]
+        i_1 = cell_in(log_u, i, x, first_1[k], stop_1[k])
+        i_2 = cell_in(log_u, i + 1, x, first_2[k], stop_2[k])
+        i_1_of[k] = i_1
+        i_2_of[k] = i_2
+        w_1_of[k] = _weight(x, log_u[i, i_1], log_u[i, i_1 + 1])
+        w_2_of[k] = _weight(x, log_u[i + 1, i_2], log_u[i + 1, i_2 + 1])
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _P_block(t, L, check_nonpositive, c, start, count, out):
+    """ln P (or ln s: ``L``) bilinear with P's weights and fall-back, exp'd, for a located block;
+    SWIFT's non-positive corner rule (where P_tiny is 0) with ``check_nonpositive``, and 0 for u <= 0."""
+    real = t.log_u.dtype.type
+    zero = real(0.0)
+    one = real(1.0)
+    falls, F = t.P_falls, t.P_nonpositive
+    check = check_nonpositive and t.any_P_nonpositive
+    u_of, i_rho, w_rho, i_1_of, w_1_of, i_2_of, w_2_of = c.u, c.i_rho, c.w_rho, c.i_1, c.w_1, c.i_2, c.w_2
+    for k in range(count):
+        i, i_1, i_2 = i_rho[k], i_1_of[k], i_2_of[k]
+        w_1, w_2 = w_1_of[k], w_2_of[k]
+        if i > 0 and (w_1 < 0 or w_2 < 0 or falls[i, i_1] != 0 or falls[i + 1, i_2] != 0):
+            w_1 = zero
+            w_2 = zero
+        value = _exp(
+            _bilinear(one, w_rho[k], w_1, w_2, L[i, i_1], L[i, i_1 + 1], L[i + 1, i_2], L[i + 1, i_2 + 1])
+        )
+        if check and (F[i, i_1] | F[i, i_1 + 1] | F[i + 1, i_2] | F[i + 1, i_2 + 1]):
+            value = zero
+        if u_of[k] <= zero:
+            value = zero
+        out[start + k] = value
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def pressure(t, rho, u, out):
     """P(rho, u) (Pa) of every point into ``out`` (float64)."""
-    real = t.log_u.dtype.type
-    one = real(1.0)
-    zero = real(0.0)
-    for k in range(rho.size):
-        r = real(rho[k])
-        e = real(u[k])
-        _, i_rho, a, i_1, w_1, i_2, w_2 = _locate(t, r, e)
-        if _P_fire(t, i_rho, i_1, w_1, i_2, w_2):
-            w_1 = zero
-            w_2 = zero
-        L = t.log_P
-        value = _exp(
-            _bilinear(
-                one, a, w_1, w_2, L[i_rho, i_1], L[i_rho, i_1 + 1], L[i_rho + 1, i_2], L[i_rho + 1, i_2 + 1]
-            )
-        )
-        if t.any_P_nonpositive:
-            F = t.P_nonpositive
-            if F[i_rho, i_1] | F[i_rho, i_1 + 1] | F[i_rho + 1, i_2] | F[i_rho + 1, i_2 + 1]:
-                value = zero
-        if e <= zero:
-            value = zero
-        out[k] = value
+    c = _scratch(t.c_tiny)
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _locate(t, rho, u, start, count, c)
+        _P_block(t, t.log_P, True, c, start, count, out)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def entropy(t, rho, u, out):
     """s(rho, u) (J/K/kg): ln s with P's cells and weights (fall-back included)."""
-    real = t.log_u.dtype.type
-    one = real(1.0)
-    zero = real(0.0)
-    for k in range(rho.size):
-        r = real(rho[k])
-        e = real(u[k])
-        _, i_rho, a, i_1, w_1, i_2, w_2 = _locate(t, r, e)
-        if _P_fire(t, i_rho, i_1, w_1, i_2, w_2):
-            w_1 = zero
-            w_2 = zero
-        L = t.log_s
-        value = _exp(
-            _bilinear(
-                one, a, w_1, w_2, L[i_rho, i_1], L[i_rho, i_1 + 1], L[i_rho + 1, i_2], L[i_rho + 1, i_2 + 1]
-            )
-        )
-        if e <= zero:
-            value = zero
-        out[k] = value
+    c = _scratch(t.c_tiny)
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _locate(t, rho, u, start, count, c)
+        _P_block(t, t.log_s, False, c, start, count, out)
 
 
-@numba.njit(nogil=True, cache=True, error_model="numpy")
-def sound_speed(t, rho, u, out):
-    """c(rho, u) (m/s): SWIFT's c_tiny rules for non-positive corners, then ln c with the fall-back
-    decided on the ln c values."""
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _c_block(t, c, start, count, out):
+    """c of a located block: SWIFT's c_tiny rules, then ln c with the fall-back decided on the ln c
+    values; 0 for u <= 0."""
     real = t.log_u.dtype.type
-    one = real(1.0)
     zero = real(0.0)
-    for k in range(rho.size):
-        r = real(rho[k])
-        e = real(u[k])
-        _, i_rho, a, i_1, w_1, i_2, w_2 = _locate(t, r, e)
-        L = t.log_c
-        c_1, c_2 = L[i_rho, i_1], L[i_rho, i_1 + 1]
-        c_3, c_4 = L[i_rho + 1, i_2], L[i_rho + 1, i_2 + 1]
+    one = real(1.0)
+    L, F, check, c_tiny = t.log_c, t.c_nonpositive, t.any_c_nonpositive, t.c_tiny
+    u_of, i_rho, w_rho, i_1_of, w_1_of, i_2_of, w_2_of = c.u, c.i_rho, c.w_rho, c.i_1, c.w_1, c.i_2, c.w_2
+    for k in range(count):
+        i, i_1, i_2 = i_rho[k], i_1_of[k], i_2_of[k]
+        a, w_1, w_2 = w_rho[k], w_1_of[k], w_2_of[k]
+        c_1, c_2 = L[i, i_1], L[i, i_1 + 1]
+        c_3, c_4 = L[i + 1, i_2], L[i + 1, i_2 + 1]
         to_tiny = False
-        if t.any_c_nonpositive:
-            F = t.c_nonpositive
-            count = F[i_rho, i_1] + F[i_rho, i_1 + 1] + F[i_rho + 1, i_2] + F[i_rho + 1, i_2 + 1]
+        if check:
+            nonpositive = F[i, i_1] + F[i, i_1 + 1] + F[i + 1, i_2] + F[i + 1, i_2 + 1]
             extrapolating = a < 0 or w_1 < 0 or w_2 < 0
-            to_tiny = count > 2 or (count > 0 and extrapolating)
-        if i_rho > 0 and (w_1 < 0 or w_2 < 0 or c_1 > c_2 or c_3 > c_4):
+            to_tiny = nonpositive > 2 or (nonpositive > 0 and extrapolating)
+        if i > 0 and (w_1 < 0 or w_2 < 0 or c_1 > c_2 or c_3 > c_4):
             w_1 = zero
             w_2 = zero
         value = _exp(_bilinear(one, a, w_1, w_2, c_1, c_2, c_3, c_4))
         if to_tiny:
-            value = t.c_tiny
-        if e <= zero:
+            value = c_tiny
+        if u_of[k] <= zero:
             value = zero
-        out[k] = value
+        out[start + k] = value
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def sound_speed(t, rho, u, out):
+    """c(rho, u) (m/s) of every point into ``out``."""
+    c = _scratch(t.c_tiny)
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _locate(t, rho, u, start, count, c)
+        _c_block(t, c, start, count, out)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _T_block(t, c, start, count, out):
+    """T of a located block: ln T along each row's u cell, then the line through the two rows'
+    (ln rho, ln T) points met at ln rho, as SWIFT writes it; 0 for u <= 0."""
+    real = t.log_u.dtype.type
+    zero = real(0.0)
+    T, grid = t.log_T, t.log_rho
+    u_of, log_rho_of, i_rho, i_1_of, w_1_of, i_2_of, w_2_of = (
+        c.u,
+        c.log_rho,
+        c.i_rho,
+        c.i_1,
+        c.w_1,
+        c.i_2,
+        c.w_2,
+    )
+    for k in range(count):
+        i, i_1, i_2 = i_rho[k], i_1_of[k], i_2_of[k]
+        log_T_1 = (T[i_1 + 1] - T[i_1]) * w_1_of[k] + T[i_1]
+        log_T_2 = (T[i_2 + 1] - T[i_2]) * w_2_of[k] + T[i_2]
+        log_rho_1 = grid[0, i]
+        slope = (log_rho_1 - grid[0, i + 1]) / (log_T_1 - log_T_2)
+        intercept = log_rho_1 - slope * log_T_1
+        log_T = (log_rho_of[k] - intercept) / slope
+        if log_T_1 == log_T_2:
+            log_T = log_T_1
+        value = _exp(log_T)
+        if u_of[k] <= zero:
+            value = zero
+        out[start + k] = value
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def temperature(t, rho, u, out):
-    """T(rho, u) (K): ln T along each row's u cell, then the line through the two rows' (ln rho,
-    ln T) points met at ln rho, as SWIFT writes it."""
-    real = t.log_u.dtype.type
-    zero = real(0.0)
-    T = t.log_T
-    for k in range(rho.size):
-        r = real(rho[k])
-        e = real(u[k])
-        log_rho, i_rho, _, i_1, w_1, i_2, w_2 = _locate(t, r, e)
-        log_T_1 = (T[i_1 + 1] - T[i_1]) * w_1 + T[i_1]
-        log_T_2 = (T[i_2 + 1] - T[i_2]) * w_2 + T[i_2]
-        log_rho_1 = t.log_rho[0, i_rho]
-        slope = (log_rho_1 - t.log_rho[0, i_rho + 1]) / (log_T_1 - log_T_2)
-        intercept = log_rho_1 - slope * log_T_1
-        log_T = (log_rho - intercept) / slope
-        if log_T_1 == log_T_2:
-            log_T = log_T_1
-        value = _exp(log_T)
-        if e <= zero:
-            value = zero
-        out[k] = value
+    """T(rho, u) (K) of every point into ``out``."""
+    c = _scratch(t.c_tiny)
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _locate(t, rho, u, start, count, c)
+        _T_block(t, c, start, count, out)
 
 
 KERNELS = {"pressure": pressure, "sound_speed": sound_speed, "temperature": temperature, "entropy": entropy}
