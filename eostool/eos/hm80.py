@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from eostool.eos.base import EoS, Flag, FloatArray, as_float_arrays, vectorised
 from eostool.eos.bracket import exp, log, precision_dtype
+from eostool.eos.compiled import kernels
 from eostool.errors import FormatError, MaterialError
 from eostool.model import HM80Table
 
@@ -209,6 +210,16 @@ def _interpolate_block(grid: UniformGrid, rho: FloatArray, u: FloatArray) -> Flo
     return p1
 
 
+def _compiled(rho: ArrayLike, u: ArrayLike) -> Any:
+    """The compiled kernels (:mod:`eostool.eos.kernels.hm80`) when
+    :func:`~eostool.eos.compiled.kernels` chooses them for this many points, else None."""
+    try:
+        size = np.broadcast(rho, u).size
+    except ValueError:  # the numpy path says what does not broadcast
+        return None
+    return kernels("hm80", size)
+
+
 def _positive(values: FloatArray) -> bool:
     """Whether every value is > 0 (False when any is NaN), in one pass."""
     return bool(values.size == 0 or values.min() > 0.0)
@@ -243,6 +254,9 @@ def hm80_pressure(rho: ArrayLike, u: ArrayLike, log_P: UniformGrid) -> FloatArra
 
     P = 0 for u <= 0; rho <= 0 gives NaN. Returns an array of the broadcast shape.
     """
+    module = _compiled(rho, u)
+    if module is not None:
+        return module.evaluate(module.pressure, log_P, rho, u)
     return _evaluate(functools.partial(_pressure_block, log_P), rho, u, log_P.dtype)
 
 
@@ -258,6 +272,9 @@ def hm80_sound_speed(
     ideal-gas sqrt(gamma P / rho) with P (Pa) from the table, replaced by sqrt(gamma P_min / rho)
     where it is not positive (SWIFT's ``HM80_soundspeed_from_internal_energy``), in the grid's
     precision."""
+    module = _compiled(rho, u)
+    if module is not None:
+        return module.evaluate(module.sound_speed, log_P, rho, u, bulk_modulus, P_min_for_c_min, gamma)
     real = log_P.dtype
     K, P_min, gamma_real = real(bulk_modulus), real(P_min_for_c_min), real(gamma)
 
@@ -279,6 +296,9 @@ def hm80_sound_speed(
 def hm80_temperature(rho: ArrayLike, u: ArrayLike, T: UniformGrid) -> FloatArray:
     """Temperature T (K) from rho (kg/m^3) and u (J/kg) on a grid of T: eostool's rule (SWIFT has
     none): bilinear in T on SWIFT's cells, edge-cell extrapolation, floored at 0; T = 0 for u <= 0."""
+    module = _compiled(rho, u)
+    if module is not None:
+        return module.evaluate(module.temperature, T, rho, u)
 
     def block(rho: FloatArray, u: FloatArray) -> FloatArray:
         values = _interpolate_block(T, rho, u)
