@@ -5,7 +5,8 @@ clamped uniform cell, the position in it, the bilinear weights, P = 0 for u <= 0
 the bulk-modulus or ideal-gas sound speed with its P_min floor, and eostool's T), in the grid's
 precision: float32 grids compute in float32 with SWIFT's float32 steps, every constant of the
 grid's type, log and exp the float64 functions rounded to float32 as :mod:`eostool.eos.bracket`
-does. The kernels take float64 inputs and write float64 outputs; they let go of the GIL.
+does (:mod:`eostool.eos.kernels.exact32`: the same bits without a libm call). The kernels take
+float64 inputs and write float64 outputs; they let go of the GIL.
 """
 
 from __future__ import annotations
@@ -15,6 +16,12 @@ from typing import Any, NamedTuple
 
 import numba
 import numpy as np
+
+from eostool.eos.kernels.exact32 import exp as _exp
+from eostool.eos.kernels.exact32 import log as _log
+
+#: Points evaluated at a time: the logs and exps of a block run in loops of their own (vectorised).
+BLOCK = 64
 
 
 class Grid(NamedTuple):
@@ -49,16 +56,6 @@ def grid(uniform: Any) -> Grid:
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _log(x):
-    return type(x)(math.log(np.float64(x)))
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _exp(x):
-    return type(x)(math.exp(np.float64(x)))
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _cell(x, log_min, inv_step, step, swift, top):
     """(clamped cell index as a float, position in the cell), as hm80._cell computes them."""
     x = x - log_min
@@ -88,31 +85,10 @@ def _interpolate(values, a, i_rho, b, i_u, one):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _at(values, lo_rho, lo_u, inv_rho, inv_u, step_rho, step_u, swift, r, e):
-    """The grid's interpolant at float (rho, u) of its type."""
-    one = type(r)(1.0)
-    top_rho = type(r)(values.shape[0] - 2)
-    top_u = type(r)(values.shape[1] - 2)
-    i_rho, a = _cell(_log(r), lo_rho, inv_rho, step_rho, swift, top_rho)
-    i_u, b = _cell(_log(e), lo_u, inv_u, step_u, swift, top_u)
-    return _interpolate(values, a, i_rho, b, i_u, one)
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _pressure_at(g_values, lo_rho, lo_u, inv_rho, inv_u, step_rho, step_u, swift, r, e):
-    """P at float (rho, u): exp of the ln P interpolant; 0 for u <= 0, NaN where rho is not > 0."""
-    value = _exp(_at(g_values, lo_rho, lo_u, inv_rho, inv_u, step_rho, step_u, swift, r, e))
-    if e <= 0:
-        value = type(r)(0.0)
-    if not r > 0:
-        value = type(r)(np.nan)
-    return value
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy")
-def pressure(g, rho, u, out):
-    """P(rho, u) (Pa) of every point into ``out`` (float64), from a grid of ln P."""
-    real = g.log_rho_min
+def _interpolant(g, rho, u, start, count, value):
+    """The grid's interpolant at the points start .. start + count into ``value`` (a block). The
+    logs have a loop of their own, which the compiler vectorises (float32: :mod:`exact32`)."""
+    real = type(g.log_rho_min)
     v, lo_rho, lo_u, inv_rho, inv_u = (
         g.values,
         g.log_rho_min,
@@ -121,10 +97,43 @@ def pressure(g, rho, u, out):
         g.inv_log_u_step,
     )
     step_rho, step_u, swift = g.log_rho_step, g.log_u_step, g.swift_position
-    for k in range(rho.size):
-        r = type(real)(rho[k])
-        e = type(real)(u[k])
-        out[k] = _pressure_at(v, lo_rho, lo_u, inv_rho, inv_u, step_rho, step_u, swift, r, e)
+    one = real(1.0)
+    top_rho = real(v.shape[0] - 2)
+    top_u = real(v.shape[1] - 2)
+    log_u = np.empty(BLOCK, real)
+    for k in range(count):
+        value[k] = _log(real(rho[start + k]))
+        log_u[k] = _log(real(u[start + k]))
+    for k in range(count):
+        i_rho, a = _cell(value[k], lo_rho, inv_rho, step_rho, swift, top_rho)
+        i_u, b = _cell(log_u[k], lo_u, inv_u, step_u, swift, top_u)
+        value[k] = _interpolate(v, a, i_rho, b, i_u, one)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _pressure_block(g, rho, u, start, count, value):
+    """P at a block's points into ``value``: exp of the ln P interpolant; 0 for u <= 0, NaN where
+    rho is not > 0."""
+    real = type(g.log_rho_min)
+    _interpolant(g, rho, u, start, count, value)
+    for k in range(count):
+        value[k] = _exp(value[k])
+    for k in range(count):
+        if real(u[start + k]) <= 0:
+            value[k] = real(0.0)
+        if not real(rho[start + k]) > 0:
+            value[k] = real(np.nan)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def pressure(g, rho, u, out):
+    """P(rho, u) (Pa) of every point into ``out`` (float64), from a grid of ln P."""
+    value = np.empty(BLOCK, type(g.log_rho_min))
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _pressure_block(g, rho, u, start, count, value)
+        for k in range(count):
+            out[start + k] = value[k]
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -132,56 +141,43 @@ def sound_speed(g, bulk_modulus, P_min, gamma, rho, u, out):
     """c(rho, u) (m/s): sqrt(K / rho) for a non-zero bulk modulus K, else sqrt(gamma P / rho) with
     P from the grid of ln P, sqrt(gamma P_min / rho) where that is not positive (all of the grid's
     float type)."""
-    real = g.log_rho_min
-    v, lo_rho, lo_u, inv_rho, inv_u = (
-        g.values,
-        g.log_rho_min,
-        g.log_u_min,
-        g.inv_log_rho_step,
-        g.inv_log_u_step,
-    )
-    step_rho, step_u, swift = g.log_rho_step, g.log_u_step, g.swift_position
+    real = type(g.log_rho_min)
     if bulk_modulus != 0:
         for k in range(rho.size):
-            out[k] = math.sqrt(bulk_modulus / type(real)(rho[k]))
+            out[k] = math.sqrt(bulk_modulus / real(rho[k]))
         return
     floor_factor = gamma * P_min
-    for k in range(rho.size):
-        r = type(real)(rho[k])
-        e = type(real)(u[k])
-        c = math.sqrt(
-            _pressure_at(v, lo_rho, lo_u, inv_rho, inv_u, step_rho, step_u, swift, r, e) * gamma / r
-        )
-        if c <= 0:
-            c = math.sqrt(floor_factor / r)
-        out[k] = c
+    value = np.empty(BLOCK, real)
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _pressure_block(g, rho, u, start, count, value)
+        for k in range(count):
+            r = real(rho[start + k])
+            c = math.sqrt(value[k] * gamma / r)
+            if c <= 0:
+                c = math.sqrt(floor_factor / r)
+            out[start + k] = c
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def temperature(g, rho, u, out):
     """T(rho, u) (K) from a grid of T: eostool's rule, the interpolant floored at 0; 0 for u <= 0,
     NaN where rho is not > 0."""
-    real = g.log_rho_min
-    v, lo_rho, lo_u, inv_rho, inv_u = (
-        g.values,
-        g.log_rho_min,
-        g.log_u_min,
-        g.inv_log_rho_step,
-        g.inv_log_u_step,
-    )
-    step_rho, step_u, swift = g.log_rho_step, g.log_u_step, g.swift_position
-    zero = type(real)(0.0)
-    for k in range(rho.size):
-        r = type(real)(rho[k])
-        e = type(real)(u[k])
-        value = _at(v, lo_rho, lo_u, inv_rho, inv_u, step_rho, step_u, swift, r, e)
-        if value < zero:
-            value = zero
-        if e <= zero:
-            value = zero
-        if not r > zero:
-            value = type(real)(np.nan)
-        out[k] = value
+    real = type(g.log_rho_min)
+    zero = real(0.0)
+    value = np.empty(BLOCK, real)
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _interpolant(g, rho, u, start, count, value)
+        for k in range(count):
+            v = value[k]
+            if v < zero:
+                v = zero
+            if real(u[start + k]) <= zero:
+                v = zero
+            if not real(rho[start + k]) > zero:
+                v = real(np.nan)
+            out[start + k] = v
 
 
 def _flat(values: Any) -> np.ndarray:

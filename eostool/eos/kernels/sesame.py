@@ -11,7 +11,6 @@ inputs, round them to the precision and write float64 outputs; they let go of th
 
 from __future__ import annotations
 
-import math
 import threading
 from typing import Any, NamedTuple
 
@@ -19,6 +18,8 @@ import numba
 import numpy as np
 
 from eostool.eos.bracket import log
+from eostool.eos.kernels.exact32 import exp as _exp
+from eostool.eos.kernels.exact32 import log as _log
 from eostool.eos.kernels.search import RowIndex, bucket_nodes, cell_in, find_cell
 
 #: Points located at a time: each stage of the search runs over a block, so that its reads of
@@ -81,17 +82,6 @@ def tables(prepared: Any, log_c: np.ndarray) -> Tables:
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _log(x):
-    """ln x in x's type: the float64 log, rounded to float32 for float32 x."""
-    return type(x)(math.log(np.float64(x)))
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _exp(x):
-    return type(x)(math.exp(np.float64(x)))
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _weight(x, low, high):
     """SWIFT's (x - low) / (high - low), 1 where high == low."""
     if high != low:
@@ -123,6 +113,12 @@ class Cells(NamedTuple):
     stop_1: Any
     first_2: Any
     stop_2: Any
+    value: Any  # the ln of the result, then the result
+    fix: Any  # what replaces the result: FIX_NONE, FIX_ZERO or FIX_TINY
+
+
+#: What replaces a point's result after the exp: nothing, 0 (u <= 0, non-positive P corners), c_tiny.
+FIX_NONE, FIX_ZERO, FIX_TINY = 0, 1, 2
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -142,6 +138,8 @@ def _scratch(real):
         np.empty(BLOCK, np.int64),
         np.empty(BLOCK, np.int64),
         np.empty(BLOCK, np.int64),
+        np.empty(BLOCK, np.int64),
+        np.empty(BLOCK, f),
         np.empty(BLOCK, np.int64),
     )
 
@@ -165,12 +163,13 @@ def _locate(t, rho, u, start, count, c):
     u_of, log_rho_of, log_u_of, i_rho, w_rho = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho
     i_1_of, w_1_of, i_2_of, w_2_of = c.i_1, c.w_1, c.i_2, c.w_2
     first_1, stop_1, first_2, stop_2 = c.first_1, c.stop_1, c.first_2, c.stop_2
-    for k in range(count):  # the logs and the density cell (a small grid, in cache)
+    for k in range(count):  # the logs (a loop the compiler vectorises in float32: exact32)
         e = real(u[start + k])
-        log_rho = _log(real(rho[start + k]))
         u_of[k] = e
-        log_rho_of[k] = log_rho
+        log_rho_of[k] = _log(real(rho[start + k]))
         log_u_of[k] = _log(e)
+    for k in range(count):  # the density cell (a small grid, in cache)
+        log_rho = log_rho_of[k]
         i = find_cell(grid, 0, log_rho, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
         i_rho[k] = i
         w_rho[k] = _weight(log_rho, grid[0, i], grid[0, i + 1])
@@ -191,6 +190,22 @@ def _locate(t, rho, u, start, count, c):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _finish(c, zero, tiny, start, count, out):
+    """exp of a block's values (a loop of its own, which the compiler vectorises in float32), then
+    what replaces them (0 or ``tiny``), into ``out``."""
+    value, fix = c.value, c.fix
+    for k in range(count):
+        value[k] = _exp(value[k])
+    for k in range(count):
+        v = value[k]
+        if fix[k] == FIX_ZERO:
+            v = zero
+        elif fix[k] == FIX_TINY:
+            v = tiny
+        out[start + k] = v
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _P_block(t, L, check_nonpositive, c, start, count, out):
     """ln P (or ln s: ``L``) bilinear with P's weights and fall-back, exp'd, for a located block;
     SWIFT's non-positive corner rule (where P_tiny is 0) with ``check_nonpositive``, and 0 for u <= 0."""
@@ -200,20 +215,19 @@ def _P_block(t, L, check_nonpositive, c, start, count, out):
     falls, F = t.P_falls, t.P_nonpositive
     check = check_nonpositive and t.any_P_nonpositive
     u_of, i_rho, w_rho, i_1_of, w_1_of, i_2_of, w_2_of = c.u, c.i_rho, c.w_rho, c.i_1, c.w_1, c.i_2, c.w_2
+    value, fix = c.value, c.fix
     for k in range(count):
         i, i_1, i_2 = i_rho[k], i_1_of[k], i_2_of[k]
         w_1, w_2 = w_1_of[k], w_2_of[k]
         if i > 0 and (w_1 < 0 or w_2 < 0 or falls[i, i_1] != 0 or falls[i + 1, i_2] != 0):
             w_1 = zero
             w_2 = zero
-        value = _exp(
-            _bilinear(one, w_rho[k], w_1, w_2, L[i, i_1], L[i, i_1 + 1], L[i + 1, i_2], L[i + 1, i_2 + 1])
+        value[k] = _bilinear(
+            one, w_rho[k], w_1, w_2, L[i, i_1], L[i, i_1 + 1], L[i + 1, i_2], L[i + 1, i_2 + 1]
         )
-        if check and (F[i, i_1] | F[i, i_1 + 1] | F[i + 1, i_2] | F[i + 1, i_2 + 1]):
-            value = zero
-        if u_of[k] <= zero:
-            value = zero
-        out[start + k] = value
+        zeroed = check and (F[i, i_1] | F[i, i_1 + 1] | F[i + 1, i_2] | F[i + 1, i_2 + 1]) != 0
+        fix[k] = FIX_ZERO if zeroed or u_of[k] <= zero else FIX_NONE
+    _finish(c, zero, zero, start, count, out)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -243,8 +257,9 @@ def _c_block(t, c, start, count, out):
     real = t.log_u.dtype.type
     zero = real(0.0)
     one = real(1.0)
-    L, F, check, c_tiny = t.log_c, t.c_nonpositive, t.any_c_nonpositive, t.c_tiny
+    L, F, check = t.log_c, t.c_nonpositive, t.any_c_nonpositive
     u_of, i_rho, w_rho, i_1_of, w_1_of, i_2_of, w_2_of = c.u, c.i_rho, c.w_rho, c.i_1, c.w_1, c.i_2, c.w_2
+    value, fix = c.value, c.fix
     for k in range(count):
         i, i_1, i_2 = i_rho[k], i_1_of[k], i_2_of[k]
         a, w_1, w_2 = w_rho[k], w_1_of[k], w_2_of[k]
@@ -258,12 +273,9 @@ def _c_block(t, c, start, count, out):
         if i > 0 and (w_1 < 0 or w_2 < 0 or c_1 > c_2 or c_3 > c_4):
             w_1 = zero
             w_2 = zero
-        value = _exp(_bilinear(one, a, w_1, w_2, c_1, c_2, c_3, c_4))
-        if to_tiny:
-            value = c_tiny
-        if u_of[k] <= zero:
-            value = zero
-        out[start + k] = value
+        value[k] = _bilinear(one, a, w_1, w_2, c_1, c_2, c_3, c_4)
+        fix[k] = FIX_ZERO if u_of[k] <= zero else (FIX_TINY if to_tiny else FIX_NONE)
+    _finish(c, zero, t.c_tiny, start, count, out)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -292,6 +304,7 @@ def _T_block(t, c, start, count, out):
         c.i_2,
         c.w_2,
     )
+    value, fix = c.value, c.fix
     for k in range(count):
         i, i_1, i_2 = i_rho[k], i_1_of[k], i_2_of[k]
         log_T_1 = (T[i_1 + 1] - T[i_1]) * w_1_of[k] + T[i_1]
@@ -302,10 +315,9 @@ def _T_block(t, c, start, count, out):
         log_T = (log_rho_of[k] - intercept) / slope
         if log_T_1 == log_T_2:
             log_T = log_T_1
-        value = _exp(log_T)
-        if u_of[k] <= zero:
-            value = zero
-        out[start + k] = value
+        value[k] = log_T
+        fix[k] = FIX_ZERO if u_of[k] <= zero else FIX_NONE
+    _finish(c, zero, zero, start, count, out)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
