@@ -15,11 +15,11 @@ import pytest
 
 pytest.importorskip("numba", reason="the compiled kernels need numba (the fast extra)")
 
-from eostool.eos import parallel  # noqa: E402
-from eostool.eos.compiled import KERNELS_ENV  # noqa: E402
-from eostool.eos.sesame import Sesame  # noqa: E402
-from eostool.formats import swift  # noqa: E402
-from eostool.model import SesameTable  # noqa: E402
+from eostool.eos import parallel
+from eostool.eos.compiled import KERNELS_ENV
+from eostool.eos.sesame import Sesame
+from eostool.formats import swift
+from eostool.model import SesameTable
 
 TABLES = [
     "swift/ANEOS_iron_S20.txt.gz",
@@ -77,7 +77,9 @@ def _both(eos: Sesame, name: str, rho, u, monkeypatch) -> tuple[np.ndarray, np.n
 
 def _assert_same_bits(expected: np.ndarray, got: np.ndarray, what: str) -> None:
     differ = expected.view(np.int64) != got.view(np.int64)
-    assert not differ.any(), f"{what}: {differ.sum()} of {differ.size} differ, e.g. {expected[differ][:3]} vs {got[differ][:3]}"
+    assert not differ.any(), (
+        f"{what}: {differ.sum()} of {differ.size} differ, e.g. {expected[differ][:3]} vs {got[differ][:3]}"
+    )
 
 
 @pytest.mark.parametrize("precision", ["float64", "float32"])
@@ -129,7 +131,9 @@ def _hand_made() -> SesameTable:
 def test_compiled_look_ups_follow_every_rule_on_a_hand_made_table(monkeypatch, precision):
     eos = Sesame(_hand_made(), precision=precision)
     prep = eos.prepared
-    assert prep.P_tiny == 0 and (prep.P <= 0).any() and (prep.c <= 0).any()  # the rules are reached
+    assert prep.P_tiny == 0
+    assert (prep.P <= 0).any()
+    assert (prep.c <= 0).any()
     assert np.isnan(prep.log_u).any()
     rng = np.random.default_rng(5)
     grid_rho = np.concatenate([prep.rho.astype(float), [5.0, 50.0, 500.0, 5000.0]])
@@ -160,7 +164,8 @@ def test_compiled_look_ups_keep_shapes_and_scalars(real_table, monkeypatch):
     monkeypatch.setenv(KERNELS_ENV, "compiled")
     rho, u = np.full((3, 4), 7800.0), np.linspace(1e5, 1e7, 4)
     P = eos.pressure(rho, u)
-    assert P.shape == (3, 4) and P.dtype == np.float64
+    assert P.shape == (3, 4)
+    assert P.dtype == np.float64
     assert isinstance(eos.temperature(7800.0, 1e6), float)
     monkeypatch.setenv(KERNELS_ENV, "numpy")
     np.testing.assert_array_equal(P, eos.pressure(rho, u))

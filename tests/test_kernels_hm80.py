@@ -1,0 +1,76 @@
+"""The compiled HM80 kernels (eostool.eos.kernels.hm80) against the numpy path, bit for bit: the
+three HM80 tables, both precisions, 1e5 random states over and beyond the grid plus the edge cases
+(u <= 0, rho <= 0, NaN, infinities, the grid's nodes and ends), and the H-He sound-speed floor."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba", reason="the compiled kernels need numba (the fast extra)")
+
+from eostool.eos import parallel
+from eostool.eos.compiled import KERNELS_ENV
+from eostool.eos.hm80 import HM80
+from eostool.formats import hm80
+
+MATERIALS = ["HM80_HHe", "HM80_ice", "HM80_rock"]
+LOOK_UPS = ("pressure", "sound_speed", "temperature")
+
+
+def _states(table, n: int = 100_000, seed: int = 80) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    rho = np.exp(rng.uniform(table.log_rho_min - 1, table.log_rho_max + 1, n))
+    u = np.exp(rng.uniform(table.log_u_min - 1, table.log_u_max + 1, n))
+    num_rho, num_u = np.shape(table.P)
+    nodes_rho = np.exp(np.linspace(table.log_rho_min, table.log_rho_max, num_rho))
+    nodes_u = np.exp(np.linspace(table.log_u_min, table.log_u_max, num_u))
+    grid_rho, grid_u = (a.ravel() for a in np.meshgrid(nodes_rho, nodes_u))
+    special = np.array([0.0, -0.0, -1.0, np.nan, np.inf, -np.inf, 1e-300, 1e300, 1e-50])
+    edge_rho, edge_u = (a.ravel() for a in np.meshgrid([*special, 5.0, 3000.0], [*special, 1e7]))
+    return np.concatenate([rho, grid_rho, edge_rho]), np.concatenate([u, grid_u, edge_u])
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+@pytest.mark.parametrize("material", MATERIALS)
+def test_compiled_look_ups_equal_the_numpy_path(real_table, monkeypatch, material, precision):
+    table = hm80.read(real_table(f"swift/{material}.txt"))
+    eos = HM80(table, material, precision=precision)
+    rho, u = _states(table)
+    for look_up in LOOK_UPS:
+        monkeypatch.setenv(KERNELS_ENV, "numpy")
+        expected = getattr(eos, look_up)(rho, u)
+        monkeypatch.setenv(KERNELS_ENV, "compiled")
+        got = getattr(eos, look_up)(rho, u)
+        differ = expected.view(np.int64) != got.view(np.int64)
+        assert not differ.any(), f"{material} {precision} {look_up}: {differ.sum()} differ"
+        assert np.isfinite(expected).mean() > 0.9
+    assert "_kernel_grid" in eos._log_P.__dict__  # the compiled path did run
+    if material == "HM80_HHe":  # the floor sqrt(gamma P_min / rho) where P = 0 (u <= 0)
+        c = eos.sound_speed(np.array([2.0, 50.0]), np.array([0.0, -1.0]))
+        np.testing.assert_allclose(c, np.sqrt(5 / 3 * 1e3 / np.array([2.0, 50.0])), rtol=1e-6)
+
+
+def test_compiled_results_are_the_same_on_any_number_of_threads(real_table, monkeypatch):
+    table = hm80.read(real_table("swift/HM80_rock.txt"))
+    eos = HM80(table, "HM80_rock", precision="float32")
+    rng = np.random.default_rng(7)
+    n = parallel.PARALLEL_MIN * 2 + 12345
+    rho, u = np.exp(rng.uniform(0, 10, n)), np.exp(rng.uniform(9, 21, n))
+    monkeypatch.setenv(KERNELS_ENV, "compiled")
+    for look_up in ("pressure", "temperature"):
+        monkeypatch.setenv(parallel.THREADS_ENV, "1")
+        one = getattr(eos, look_up)(rho, u)
+        monkeypatch.setenv(parallel.THREADS_ENV, "2")
+        np.testing.assert_array_equal(one.view(np.int64), getattr(eos, look_up)(rho, u).view(np.int64))
+
+
+def test_compiled_look_ups_broadcast_and_give_floats_for_scalars(real_table, monkeypatch):
+    table = hm80.read(real_table("swift/HM80_ice.txt"))
+    eos = HM80(table, "HM80_ice")
+    monkeypatch.setenv(KERNELS_ENV, "compiled")
+    P = eos.pressure(np.full((2, 3), 1000.0), np.array([1e5, 1e6, 1e7]))
+    assert P.shape == (2, 3)
+    assert isinstance(eos.temperature(1000.0, 1e6), float)
+    monkeypatch.setenv(KERNELS_ENV, "numpy")
+    np.testing.assert_array_equal(P, eos.pressure(np.full((2, 3), 1000.0), np.array([1e5, 1e6, 1e7])))
