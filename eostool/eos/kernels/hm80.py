@@ -71,23 +71,11 @@ def _cell(x, log_min, inv_step, step, swift, top):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _interpolate(values, a, i_rho, b, i_u, one):
-    """SWIFT's bilinear interpolation in the cell (i_rho, i_u), as hm80._interpolate_block rounds it
-    (a NaN position reads cell 0: its NaN weight decides the result)."""
-    if i_rho != i_rho or i_u != i_u:
-        i, j = 0, 0
-    else:
-        i, j = int(i_rho), int(i_u)
-    one_minus_b = one - b
-    lower = values[i, j] * one_minus_b + values[i, j + 1] * b
-    upper = values[i + 1, j] * one_minus_b + values[i + 1, j + 1] * b
-    return lower * (one - a) + upper * a
-
-
-@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _interpolant(g, rho, u, start, count, value):
-    """The grid's interpolant at the points start .. start + count into ``value`` (a block). The
-    logs have a loop of their own, which the compiler vectorises (float32: :mod:`exact32`)."""
+def _interpolant(g, rho, u, start, count, value, scratch, cell):
+    """The grid's interpolant at the points start .. start + count into ``value`` (a block), as
+    hm80._interpolate_block rounds it. The logs, and the cells and positions, have loops of their
+    own, which the compiler vectorises (float32: :mod:`exact32`); a NaN position reads cell 0 (its
+    NaN weight decides the result)."""
     real = type(g.log_rho_min)
     v, lo_rho, lo_u, inv_rho, inv_u = (
         g.values,
@@ -98,24 +86,38 @@ def _interpolant(g, rho, u, start, count, value):
     )
     step_rho, step_u, swift = g.log_rho_step, g.log_u_step, g.swift_position
     one = real(1.0)
+    zero = real(0.0)
+    num_u = v.shape[1]
     top_rho = real(v.shape[0] - 2)
-    top_u = real(v.shape[1] - 2)
-    log_u = np.empty(BLOCK, real)
+    top_u = real(num_u - 2)
+    log_u, a_of, b_of = scratch[0], scratch[1], scratch[2]
     for k in range(count):
         value[k] = _log(real(rho[start + k]))
         log_u[k] = _log(real(u[start + k]))
     for k in range(count):
         i_rho, a = _cell(value[k], lo_rho, inv_rho, step_rho, swift, top_rho)
         i_u, b = _cell(log_u[k], lo_u, inv_u, step_u, swift, top_u)
-        value[k] = _interpolate(v, a, i_rho, b, i_u, one)
+        a_of[k] = a
+        b_of[k] = b
+        i_rho = i_rho if i_rho == i_rho else zero
+        i_u = i_u if i_u == i_u else zero
+        cell[k] = int(i_rho) * num_u + int(i_u)
+    flat = v.reshape(-1)
+    for k in range(count):
+        i = cell[k]
+        a, b = a_of[k], b_of[k]
+        one_minus_b = one - b
+        lower = flat[i] * one_minus_b + flat[i + 1] * b
+        upper = flat[i + num_u] * one_minus_b + flat[i + num_u + 1] * b
+        value[k] = lower * (one - a) + upper * a
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _pressure_block(g, rho, u, start, count, value):
+def _pressure_block(g, rho, u, start, count, value, scratch, cell):
     """P at a block's points into ``value``: exp of the ln P interpolant; 0 for u <= 0, NaN where
     rho is not > 0."""
     real = type(g.log_rho_min)
-    _interpolant(g, rho, u, start, count, value)
+    _interpolant(g, rho, u, start, count, value, scratch, cell)
     for k in range(count):
         value[k] = _exp(value[k])
     for k in range(count):
@@ -129,9 +131,10 @@ def _pressure_block(g, rho, u, start, count, value):
 def pressure(g, rho, u, out):
     """P(rho, u) (Pa) of every point into ``out`` (float64), from a grid of ln P."""
     value = np.empty(BLOCK, type(g.log_rho_min))
+    scratch, cell = np.empty((3, BLOCK), type(g.log_rho_min)), np.empty(BLOCK, np.int64)
     for start in range(0, rho.size, BLOCK):
         count = min(BLOCK, rho.size - start)
-        _pressure_block(g, rho, u, start, count, value)
+        _pressure_block(g, rho, u, start, count, value, scratch, cell)
         for k in range(count):
             out[start + k] = value[k]
 
@@ -148,9 +151,10 @@ def sound_speed(g, bulk_modulus, P_min, gamma, rho, u, out):
         return
     floor_factor = gamma * P_min
     value = np.empty(BLOCK, real)
+    scratch, cell = np.empty((3, BLOCK), real), np.empty(BLOCK, np.int64)
     for start in range(0, rho.size, BLOCK):
         count = min(BLOCK, rho.size - start)
-        _pressure_block(g, rho, u, start, count, value)
+        _pressure_block(g, rho, u, start, count, value, scratch, cell)
         for k in range(count):
             r = real(rho[start + k])
             c = math.sqrt(value[k] * gamma / r)
@@ -166,9 +170,10 @@ def temperature(g, rho, u, out):
     real = type(g.log_rho_min)
     zero = real(0.0)
     value = np.empty(BLOCK, real)
+    scratch, cell = np.empty((3, BLOCK), real), np.empty(BLOCK, np.int64)
     for start in range(0, rho.size, BLOCK):
         count = min(BLOCK, rho.size - start)
-        _interpolant(g, rho, u, start, count, value)
+        _interpolant(g, rho, u, start, count, value, scratch, cell)
         for k in range(count):
             v = value[k]
             if v < zero:
