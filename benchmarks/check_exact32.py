@@ -1,6 +1,7 @@
-"""Exhaustive check of :mod:`eostool.eos.kernels.exact32` (needs numba; ~1 min on one core): log32
-on every positive finite float32 and exp32 on every float32 in [-110, 100] against numpy's float64
-log and exp rounded to float32 (the numpy path's :func:`eostool.eos.bracket.log` and ``exp``).
+"""Exhaustive check of :mod:`eostool.eos.kernels.exact32` (needs numba; ~4 min on one core): log32
+and exp32 on every float32 bit pattern against numpy's float64 log and exp rounded to float32 (the
+numpy path's :func:`eostool.eos.bracket.log` and ``exp``); NaN results must be NaN, others equal bit
+for bit.
 Prints the number of float32 inputs whose results differ (and the first few). Not run by ``make
 bench``: ``python benchmarks/check_exact32.py``."""
 
@@ -29,14 +30,11 @@ def _exps(x, out):
 
 
 def _check(name, kernel, reference, first, last):
-    """Every float32 whose bits run from ``first`` to ``last`` (inclusive, same sign)."""
+    """Every float32 whose bits run from ``first`` to ``last`` (inclusive)."""
     bad = []
     count = 0
-    step = 1 if last >= first else -1
-    for start in range(first, last + step, step * CHUNK):
-        stop = start + step * CHUNK
-        stop = min(stop, last + 1) if step > 0 else max(stop, last - 1)
-        x = np.arange(start, stop, step, dtype=np.int64).astype(np.uint32).view(np.float32)
+    for start in range(first, last + 1, CHUNK):
+        x = np.arange(start, min(start + CHUNK, last + 1), dtype=np.int64).astype(np.uint32).view(np.float32)
         ours = np.empty_like(x)
         kernel(x, ours)
         with np.errstate(all="ignore"):
@@ -50,13 +48,11 @@ def _check(name, kernel, reference, first, last):
 
 
 def main() -> int:
-    f32 = lambda v: int(np.float32(v).view(np.uint32))  # noqa: E731
-    differ = _check("log32", _logs, np.log, 1, 0x7F7FFFFF)
-    differ += _check("log32 (0, inf, -1, nan)", _logs, np.log, 0, 0) + _check(
-        "", _logs, np.log, 0x7F800000, 0x7F800000
-    )
-    differ += _check("exp32 y >= 0", _exps, np.exp, 0, f32(100.0))
-    differ += _check("exp32 y < 0", _exps, np.exp, 0x80000000, f32(-110.0))
+    """Every float32 bit pattern for both (NaNs, infinities, zeros, subnormals, negatives included)."""
+    differ = _check("log32 x >= +0 (and +inf, NaNs)", _logs, np.log, 0, 0x7FFFFFFF)
+    differ += _check("log32 x <= -0 (and -inf, NaNs)", _logs, np.log, 0x80000000, 0xFFFFFFFF)
+    differ += _check("exp32 y >= +0 (and +inf, NaNs)", _exps, np.exp, 0, 0x7FFFFFFF)
+    differ += _check("exp32 y <= -0 (and -inf, NaNs)", _exps, np.exp, 0x80000000, 0xFFFFFFFF)
     return 1 if differ else 0
 
 

@@ -169,3 +169,15 @@ def test_compiled_look_ups_keep_shapes_and_scalars(real_table, monkeypatch):
     assert isinstance(eos.temperature(7800.0, 1e6), float)
     monkeypatch.setenv(KERNELS_ENV, "numpy")
     np.testing.assert_array_equal(P, eos.pressure(rho, u))
+
+
+def test_evaluate_uses_the_compiled_look_ups_with_the_same_numbers(real_table, monkeypatch):
+    eos = Sesame(_read(real_table("swift/CD21_HHe.txt")), precision="float32")
+    rho, u = _states(eos, 5000)
+    monkeypatch.setenv(KERNELS_ENV, "numpy")
+    expected = eos.evaluate(rho, u)
+    monkeypatch.setenv(KERNELS_ENV, "compiled")
+    got = eos.evaluate(rho, u)
+    assert set(got) == {"P", "c", "T", "s"}
+    for name, values in expected.items():
+        _assert_same_bits(values, got[name], f"evaluate {name}")

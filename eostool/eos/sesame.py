@@ -718,5 +718,9 @@ class Sesame(EoS):
             cells = self._locate(r, y)
             return tuple(compute[name](cells) for name in chosen)
 
-        values = self._on_points(rho_a, u_a, all_of)
+        if kernels("sesame", rho_a.size) is not None:  # the compiled look-ups, each on every core
+            methods = {"P": self.pressure, "c": self.sound_speed, "T": self.temperature, "s": self.entropy}
+            values = tuple(methods[name](rho_a, u_a) for name in chosen)
+        else:
+            values = self._on_points(rho_a, u_a, all_of)
         return {name: value.item() if scalar else value for name, value in zip(chosen, values, strict=True)}

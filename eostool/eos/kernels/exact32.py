@@ -29,6 +29,10 @@ INV_LN2 = 1.44269504088896338700e00
 SQRT2 = 1.4142135623730951
 MANTISSA = (1 << 52) - 1
 ONE_BITS = 1023 << 52
+TWO_52 = 4503599627370496.0  # 2^52, whose bits are 0x433 << 52
+TWO_52_BITS = 0x433 << 52
+ROUND_BITS_OFFSET = 6755399441055744.0  # 1.5 2^52: k + it has k in its low mantissa bits
+ROUND_BITS = 0x4338000000000000  # its bits
 
 
 @intrinsic
@@ -56,11 +60,13 @@ def log32(x):
     """ln x of a float32 x, as the float64 log rounded to float32 (NaN for x < 0, -inf for 0)."""
     d = np.float64(x)
     bits = _bits(d)
-    e = (bits >> 52) - 1023
+    # the biased exponent as a float64, by integer operations and one subtraction (AVX2 has no
+    # int64 -> float64 conversion, which would keep the loop from vectorising)
+    biased = _from_bits((bits >> 52) | TWO_52_BITS) - TWO_52
     m = _from_bits((bits & MANTISSA) | ONE_BITS)  # in [1, 2)
     big = m > SQRT2  # (selects, not branches: no mispredictions on random mantissas)
     m = m * (0.5 if big else 1.0)
-    e += 1 if big else 0
+    k = biased - (1022.0 if big else 1023.0)
     s = (m - 1.0) / (m + 1.0)
     z = s * s
     z2 = z * z
@@ -72,7 +78,6 @@ def log32(x):
     p67 = 1.0 / 15.0 + z * (1.0 / 17.0)
     p89 = 1.0 / 19.0 + z * (1.0 / 21.0)
     p = (p01 + z2 * p23) + z4 * ((p45 + z2 * p67) + z4 * p89)
-    k = np.float64(e)
     result = k * LN2_HI + (k * LN2_LO + (2.0 * s + 2.0 * s * (z * p)))
     if not d > 0.0 or d == np.inf:  # NaN, x <= 0, inf: as log
         if d == 0.0:
@@ -89,9 +94,11 @@ def exp32(y):
     """e^y of a float32 y, as the float64 exp rounded to float32 (inf above its range, 0 below)."""
     d = np.float64(y)
     c = min(max(d, -120.0), 100.0)  # beyond: 0 or inf once rounded to float32; NaN stays NaN
-    k = math.floor(c * INV_LN2 + 0.5)
-    fk = np.float64(k)
+    fk = math.floor(c * INV_LN2 + 0.5)
+    fk = np.float64(fk)
     r = (c - fk * LN2_HI) - fk * LN2_LO
+    # 2^k from the bits of k + 1.5 2^52, whose low bits hold k (no float64 -> int64 conversion)
+    scale = _from_bits((_bits(fk + ROUND_BITS_OFFSET) - ROUND_BITS + 1023) << 52)
     r2 = r * r
     r4 = r2 * r2
     r8 = r4 * r4
@@ -104,7 +111,7 @@ def exp32(y):
     q5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0)
     q6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
     p = (q0 + r2 * q1) + r4 * (q2 + r2 * q3) + r8 * ((q4 + r2 * q5) + r4 * q6)
-    result = p * _from_bits((k + 1023) << 52)
+    result = p * scale
     if d != d:
         result = d
     return np.float32(result)

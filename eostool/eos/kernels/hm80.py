@@ -87,7 +87,7 @@ def _interpolant(g, rho, u, start, count, value, scratch, cell):
     step_rho, step_u, swift = g.log_rho_step, g.log_u_step, g.swift_position
     one = real(1.0)
     zero = real(0.0)
-    num_u = v.shape[1]
+    num_u = np.int32(v.shape[1])
     top_rho = real(v.shape[0] - 2)
     top_u = real(num_u - 2)
     log_u, a_of, b_of = scratch[0], scratch[1], scratch[2]
@@ -101,7 +101,7 @@ def _interpolant(g, rho, u, start, count, value, scratch, cell):
         b_of[k] = b
         i_rho = i_rho if i_rho == i_rho else zero
         i_u = i_u if i_u == i_u else zero
-        cell[k] = int(i_rho) * num_u + int(i_u)
+        cell[k] = np.int32(i_rho) * num_u + np.int32(i_u)  # (int32: AVX2 converts floats to it)
     flat = v.reshape(-1)
     for k in range(count):
         i = cell[k]
@@ -114,29 +114,34 @@ def _interpolant(g, rho, u, start, count, value, scratch, cell):
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _pressure_block(g, rho, u, start, count, value, scratch, cell):
-    """P at a block's points into ``value``: exp of the ln P interpolant; 0 for u <= 0, NaN where
-    rho is not > 0."""
-    real = type(g.log_rho_min)
+    """exp of the ln P interpolant at a block's points into ``value`` (:func:`_domain` not yet
+    applied)."""
     _interpolant(g, rho, u, start, count, value, scratch, cell)
     for k in range(count):
         value[k] = _exp(value[k])
-    for k in range(count):
-        if real(u[start + k]) <= 0:
-            value[k] = real(0.0)
-        if not real(rho[start + k]) > 0:
-            value[k] = real(np.nan)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _domain(value, r, e):
+    """SWIFT's domain rules on a look-up's value: 0 for u <= 0, then NaN where rho is not > 0."""
+    if e <= 0:
+        value = type(value)(0.0)
+    if not r > 0:
+        value = type(value)(np.nan)
+    return value
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def pressure(g, rho, u, out):
     """P(rho, u) (Pa) of every point into ``out`` (float64), from a grid of ln P."""
-    value = np.empty(BLOCK, type(g.log_rho_min))
-    scratch, cell = np.empty((3, BLOCK), type(g.log_rho_min)), np.empty(BLOCK, np.int64)
+    real = type(g.log_rho_min)
+    value = np.empty(BLOCK, real)
+    scratch, cell = np.empty((3, BLOCK), real), np.empty(BLOCK, np.int32)
     for start in range(0, rho.size, BLOCK):
         count = min(BLOCK, rho.size - start)
         _pressure_block(g, rho, u, start, count, value, scratch, cell)
         for k in range(count):
-            out[start + k] = value[k]
+            out[start + k] = _domain(value[k], real(rho[start + k]), real(u[start + k]))
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -151,13 +156,13 @@ def sound_speed(g, bulk_modulus, P_min, gamma, rho, u, out):
         return
     floor_factor = gamma * P_min
     value = np.empty(BLOCK, real)
-    scratch, cell = np.empty((3, BLOCK), real), np.empty(BLOCK, np.int64)
+    scratch, cell = np.empty((3, BLOCK), real), np.empty(BLOCK, np.int32)
     for start in range(0, rho.size, BLOCK):
         count = min(BLOCK, rho.size - start)
         _pressure_block(g, rho, u, start, count, value, scratch, cell)
         for k in range(count):
             r = real(rho[start + k])
-            c = math.sqrt(value[k] * gamma / r)
+            c = math.sqrt(_domain(value[k], r, real(u[start + k])) * gamma / r)
             if c <= 0:
                 c = math.sqrt(floor_factor / r)
             out[start + k] = c
@@ -170,7 +175,7 @@ def temperature(g, rho, u, out):
     real = type(g.log_rho_min)
     zero = real(0.0)
     value = np.empty(BLOCK, real)
-    scratch, cell = np.empty((3, BLOCK), real), np.empty(BLOCK, np.int64)
+    scratch, cell = np.empty((3, BLOCK), real), np.empty(BLOCK, np.int32)
     for start in range(0, rho.size, BLOCK):
         count = min(BLOCK, rho.size - start)
         _interpolant(g, rho, u, start, count, value, scratch, cell)
@@ -178,11 +183,7 @@ def temperature(g, rho, u, out):
             v = value[k]
             if v < zero:
                 v = zero
-            if real(u[start + k]) <= zero:
-                v = zero
-            if not real(rho[start + k]) > zero:
-                v = real(np.nan)
-            out[start + k] = v
+            out[start + k] = _domain(v, real(rho[start + k]), real(u[start + k]))
 
 
 def _flat(values: Any) -> np.ndarray:

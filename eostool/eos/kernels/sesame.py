@@ -1,12 +1,17 @@
-"""Compiled (numba) (rho, u) look-ups of SESAME-style tables: P, c, T and s, one loop over the points.
+"""Compiled (numba) (rho, u) look-ups of SESAME-style tables: P, c, T and s in one pass over the
+points (read rho and u, write the result), a block of 64 points at a time.
 
 They repeat the numpy path of :class:`eostool.eos.sesame.Sesame` operation for operation (SWIFT's
 ``sesame.h`` rules as it implements them: cells, weights, the lowest-T fall-back, non-positive
 corners, c_tiny, u <= 0 -> 0, edge extrapolation), in the table's precision: every constant is of
 the table's float type, so float32 tables compute in float32 as SWIFT's C does, and log and exp are
-the float64 functions rounded to it, as :mod:`eostool.eos.bracket` does. The cells come from
-:mod:`eostool.eos.kernels.search` (the same cells as SWIFT's bisection). The kernels take float64
-inputs, round them to the precision and write float64 outputs; they let go of the GIL.
+the float64 functions rounded to it, as :mod:`eostool.eos.bracket` does (in float32 through
+:mod:`eostool.eos.kernels.exact32`, the same bits). The cells come from
+:mod:`eostool.eos.kernels.search` (the same cells as SWIFT's bisection). Each stage (logs, density
+cell, u buckets, u cells, corners, exp) runs over the whole block: the table reads of 64 points are
+then in flight together instead of one after the other, and the logs and exps vectorise. The
+kernels take float64 inputs, round them to the precision and write float64 outputs; they let go of
+the GIL, so :mod:`eostool.eos.parallel`'s threads run them on every core.
 """
 
 from __future__ import annotations
