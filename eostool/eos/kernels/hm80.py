@@ -190,16 +190,19 @@ def _flat(values: Any) -> np.ndarray:
     return np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
 
 
-def evaluate(kernel: Any, uniform: Any, rho: Any, u: Any, *extra: Any) -> np.ndarray:
+def evaluate(
+    kernel: Any, uniform: Any, rho: Any, u: Any, *extra: Any, out: np.ndarray | None = None
+) -> np.ndarray:
     """``kernel`` (``pressure``, ``sound_speed`` with ``extra`` = (K, P_min, gamma), ``temperature``)
-    on a :class:`~eostool.eos.hm80.UniformGrid` at broadcast (rho, u): a float64 array."""
-    found = uniform.__dict__.get("_kernel_grid") if hasattr(uniform, "__dict__") else None
+    on a :class:`~eostool.eos.hm80.UniformGrid` at broadcast (rho, u): a float64 array, written into
+    ``out`` (contiguous float64 of the broadcast size) when given."""
+    found = uniform.__dict__.get("_kernel_grid")
     if found is None:
         found = grid(uniform)
         object.__setattr__(uniform, "_kernel_grid", found)  # (a frozen dataclass)
     rho_a, u_a = np.broadcast_arrays(np.asarray(rho, dtype=np.float64), np.asarray(u, dtype=np.float64))
     shape = rho_a.shape
-    out = np.empty(rho_a.size, dtype=np.float64)
+    flat = np.empty(rho_a.size, dtype=np.float64) if out is None else out.reshape(-1)
     real = type(found.log_rho_min)
-    kernel(found, *(real(x) for x in extra), _flat(rho_a), _flat(u_a), out)
-    return out.reshape(shape)
+    kernel(found, *(real(x) for x in extra), _flat(rho_a), _flat(u_a), flat)
+    return flat.reshape(shape)

@@ -354,12 +354,15 @@ def tables_of(eos: Any) -> Tables:
     return found
 
 
-def evaluate(eos: Any, name: str, rho: np.ndarray, u: np.ndarray) -> np.ndarray:
+def evaluate(
+    eos: Any, name: str, rho: np.ndarray, u: np.ndarray, out: np.ndarray | None = None
+) -> np.ndarray:
     """The look-up ``name`` (``pressure``, ``sound_speed``, ``temperature`` or ``entropy``) of a
-    :class:`~eostool.eos.sesame.Sesame` at float64 (rho, u) arrays of one shape: a float64 array."""
+    :class:`~eostool.eos.sesame.Sesame` at float64 (rho, u) arrays of one shape: a float64 array,
+    written into ``out`` (contiguous float64 of that size) when given."""
     shape = np.shape(rho)
     rho_flat = np.ascontiguousarray(rho, dtype=np.float64).reshape(-1)
     u_flat = np.ascontiguousarray(u, dtype=np.float64).reshape(-1)
-    out = np.empty(rho_flat.size, dtype=np.float64)
-    KERNELS[name](tables_of(eos), rho_flat, u_flat, out)
-    return out.reshape(shape)
+    flat = np.empty(rho_flat.size, dtype=np.float64) if out is None else out.reshape(-1)
+    KERNELS[name](tables_of(eos), rho_flat, u_flat, flat)
+    return flat.reshape(shape)
