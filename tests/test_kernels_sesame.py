@@ -181,3 +181,22 @@ def test_evaluate_uses_the_compiled_look_ups_with_the_same_numbers(real_table, m
     assert set(got) == {"P", "c", "T", "s"}
     for name, values in expected.items():
         _assert_same_bits(values, got[name], f"evaluate {name}")
+
+
+def test_one_compilation_per_precision_whatever_the_arrays_flags(real_table, monkeypatch):
+    """Read-only inputs and tables (the cache's) reach the kernels as the same array types as
+    writable ones: numba compiles (and caches) each kernel once per precision, not once per set of
+    flags (each compilation costs seconds)."""
+    from eostool.eos.kernels import sesame as kernels
+
+    table = _read(real_table("swift/SESAME_water_7154.txt"))
+    monkeypatch.setenv(KERNELS_ENV, "compiled")
+    rho, u = np.linspace(100.0, 5000.0, 50), np.linspace(1e5, 1e7, 50)
+    frozen_rho, frozen_u = rho.copy(), u.copy()
+    frozen_rho.flags.writeable = frozen_u.flags.writeable = False
+    for precision in ("float64", "float32"):
+        eos = Sesame(table, precision=precision)
+        expected = eos.pressure(rho, u)
+        np.testing.assert_array_equal(eos.pressure(frozen_rho, frozen_u), expected)
+        np.testing.assert_array_equal(eos.pressure(np.broadcast_to(rho[:1], (50,)), u)[:1], expected[:1])
+    assert len(kernels.pressure.signatures) == 2

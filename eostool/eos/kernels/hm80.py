@@ -19,6 +19,7 @@ import numpy as np
 
 from eostool.eos.kernels.exact32 import exp as _exp
 from eostool.eos.kernels.exact32 import log as _log
+from eostool.eos.kernels.search import frozen
 
 #: Points evaluated at a time: the logs and exps of a block run in loops of their own (vectorised).
 BLOCK = 64
@@ -41,7 +42,7 @@ def grid(uniform: Any) -> Grid:
     """The kernels' view of a :class:`~eostool.eos.hm80.UniformGrid`."""
     real = uniform.dtype if isinstance(uniform.dtype, type) else np.dtype(uniform.dtype).type
     num_rho, num_u = uniform.num_rho, uniform.num_u
-    values = np.ascontiguousarray(uniform.corners[0].reshape(num_rho, num_u), dtype=real)
+    values = frozen(uniform.corners[0].reshape(num_rho, num_u), real)
     swift = uniform.log_rho_step is not None
     return Grid(
         real(uniform.log_rho_min),
@@ -187,7 +188,7 @@ def temperature(g, rho, u, out):
 
 
 def _flat(values: Any) -> np.ndarray:
-    return np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
+    return frozen(np.reshape(values, -1), np.float64)
 
 
 def evaluate(

@@ -105,12 +105,21 @@ def find_cell(table, r, x, monotone, low, scale, top, start):
     return cell_in(table, r, x, first, stop)
 
 
+def frozen(values: np.ndarray, dtype: object = None) -> np.ndarray:
+    """A read-only C-contiguous view of ``values`` (a copy only where the layout or type needs one):
+    the kernels then see one array type whatever the caller's flags (read-only tables from the
+    cache, writable arrays), so that numba compiles and caches each kernel once per precision."""
+    view = np.ascontiguousarray(values, dtype=dtype).view()
+    view.flags.writeable = False
+    return view
+
+
 class RowIndex:
     """The bucket index of the rows of a 2-D table (float32 or float64), for :func:`find_cell`."""
 
     def __init__(self, table: np.ndarray, buckets: int | None = None):
         """``buckets`` per row: by default :data:`BUCKETS_PER_NODE` per node."""
-        self.table = table = np.ascontiguousarray(table)
+        self.table = table = frozen(table)
         real = table.dtype.type
         rows, n = table.shape
         buckets = max(int(buckets or BUCKETS_PER_NODE * n), 1)
@@ -118,15 +127,16 @@ class RowIndex:
             self.monotone = (~np.isnan(table).any(axis=1) & (np.diff(table, axis=1) >= 0).all(axis=1)).astype(
                 np.uint8
             )
-            self.low = np.ascontiguousarray(table[:, 0])
+            self.low = frozen(table[:, 0])
             span = table[:, -1] - table[:, 0]
             scale = np.ones(rows, dtype=table.dtype)
             with np.errstate(over="ignore", divide="ignore"):
                 np.divide(real(buckets), span, out=scale, where=span > 0)
-        self.scale = scale
+        self.scale = frozen(scale)
         self.top = real(buckets - 1)
         self.start = np.empty((rows, buckets + 1), dtype=np.int32)
         build_index(table, self.low, self.scale, self.top, self.start)
+        self.start = frozen(self.start)
 
     def arrays(self) -> tuple:
         """(table, monotone, low, scale, top, start), as :func:`find_cell` takes them after ``r, x``."""

@@ -25,7 +25,7 @@ import numpy as np
 from eostool.eos.bracket import log
 from eostool.eos.kernels.exact32 import exp as _exp
 from eostool.eos.kernels.exact32 import log as _log
-from eostool.eos.kernels.search import RowIndex, bucket_nodes, cell_in, find_cell
+from eostool.eos.kernels.search import RowIndex, bucket_nodes, cell_in, find_cell, frozen
 
 #: Points located at a time: each stage of the search runs over a block, so that its reads of
 #: the tables (independent from point to point) overlap instead of waiting one after the other.
@@ -68,21 +68,21 @@ def tables(prepared: Any, log_c: np.ndarray) -> Tables:
     rho = RowIndex(prepared.log_rho[None, :], buckets=GRID_BUCKETS)
     u = RowIndex(prepared.log_u)
     P, c = prepared.P, prepared.c
-    P_nonpositive, c_nonpositive = (P <= 0).astype(np.uint8), (c <= 0).astype(np.uint8)
-    none = np.zeros((1, 1), dtype=np.uint8)
+    P_nonpositive, c_nonpositive = frozen(P <= 0, np.uint8), frozen(c <= 0, np.uint8)
+    none = frozen(np.zeros((1, 1)), np.uint8)
     return Tables(
         *rho.arrays(),
         *u.arrays(),
-        np.ascontiguousarray(prepared.log_T),
-        np.ascontiguousarray(prepared.log_P),
-        np.ascontiguousarray(P[:, :-1] > P[:, 1:]).astype(np.uint8),
+        frozen(prepared.log_T),
+        frozen(prepared.log_P),
+        frozen(P[:, :-1] > P[:, 1:], np.uint8),
         P_nonpositive if P_nonpositive.any() else none,
         bool(P_nonpositive.any()),
-        np.ascontiguousarray(log_c),
+        frozen(log_c),
         c_nonpositive if c_nonpositive.any() else none,
         bool(c_nonpositive.any()),
         real(prepared.c_tiny),
-        np.ascontiguousarray(prepared.log_s),
+        frozen(prepared.log_s),
     )
 
 
@@ -361,8 +361,8 @@ def evaluate(
     :class:`~eostool.eos.sesame.Sesame` at float64 (rho, u) arrays of one shape: a float64 array,
     written into ``out`` (contiguous float64 of that size) when given."""
     shape = np.shape(rho)
-    rho_flat = np.ascontiguousarray(rho, dtype=np.float64).reshape(-1)
-    u_flat = np.ascontiguousarray(u, dtype=np.float64).reshape(-1)
+    rho_flat = frozen(np.reshape(rho, -1), np.float64)
+    u_flat = frozen(np.reshape(u, -1), np.float64)
     flat = np.empty(rho_flat.size, dtype=np.float64) if out is None else out.reshape(-1)
     KERNELS[name](tables_of(eos), rho_flat, u_flat, flat)
     return flat.reshape(shape)
