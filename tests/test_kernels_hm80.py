@@ -74,3 +74,18 @@ def test_compiled_look_ups_broadcast_and_give_floats_for_scalars(real_table, mon
     assert isinstance(eos.temperature(1000.0, 1e6), float)
     monkeypatch.setenv(KERNELS_ENV, "numpy")
     np.testing.assert_array_equal(P, eos.pressure(np.full((2, 3), 1000.0), np.array([1e5, 1e6, 1e7])))
+
+
+def test_a_pickled_copy_evaluates_with_the_same_kernels(real_table, monkeypatch):
+    import pickle
+
+    from eostool.eos.kernels import hm80 as kernels
+
+    eos = HM80(hm80.read(real_table("swift/HM80_ice.txt")), "HM80_ice", precision="float32")
+    monkeypatch.setenv(KERNELS_ENV, "compiled")
+    rho, u = np.linspace(100.0, 5000.0, 50), np.linspace(1e5, 1e7, 50)
+    expected = eos.pressure(rho, u)
+    copy = pickle.loads(pickle.dumps(eos))
+    signatures = len(kernels.pressure.signatures)
+    np.testing.assert_array_equal(copy.pressure(rho, u), expected)
+    assert len(kernels.pressure.signatures) == signatures

@@ -200,3 +200,20 @@ def test_one_compilation_per_precision_whatever_the_arrays_flags(real_table, mon
         np.testing.assert_array_equal(eos.pressure(frozen_rho, frozen_u), expected)
         np.testing.assert_array_equal(eos.pressure(np.broadcast_to(rho[:1], (50,)), u)[:1], expected[:1])
     assert len(kernels.pressure.signatures) == 2
+
+
+def test_a_pickled_copy_evaluates_with_the_same_kernels(real_table, monkeypatch):
+    """A Dask worker's (unpickled) copy gets read-only tables again: the same numbers, no new
+    compilation."""
+    import pickle
+
+    from eostool.eos.kernels import sesame as kernels
+
+    eos = Sesame(_read(real_table("swift/SESAME_water_7154.txt")), precision="float32")
+    monkeypatch.setenv(KERNELS_ENV, "compiled")
+    rho, u = np.linspace(100.0, 5000.0, 50), np.linspace(1e5, 1e7, 50)
+    expected = eos.temperature(rho, u)
+    copy = pickle.loads(pickle.dumps(eos))
+    signatures = len(kernels.temperature.signatures)
+    np.testing.assert_array_equal(copy.temperature(rho, u), expected)
+    assert len(kernels.temperature.signatures) == signatures

@@ -198,7 +198,7 @@ def evaluate(
     on a :class:`~eostool.eos.hm80.UniformGrid` at broadcast (rho, u): a float64 array, written into
     ``out`` (contiguous float64 of the broadcast size) when given."""
     found = uniform.__dict__.get("_kernel_grid")
-    if found is None:
+    if found is None or found.values.flags.writeable:  # (an unpickled copy is writable)
         found = grid(uniform)
         object.__setattr__(uniform, "_kernel_grid", found)  # (a frozen dataclass)
     rho_a, u_a = np.broadcast_arrays(np.asarray(rho, dtype=np.float64), np.asarray(u, dtype=np.float64))

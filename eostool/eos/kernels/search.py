@@ -124,9 +124,8 @@ class RowIndex:
         rows, n = table.shape
         buckets = max(int(buckets or BUCKETS_PER_NODE * n), 1)
         with np.errstate(invalid="ignore"):
-            self.monotone = (~np.isnan(table).any(axis=1) & (np.diff(table, axis=1) >= 0).all(axis=1)).astype(
-                np.uint8
-            )
+            monotone = ~np.isnan(table).any(axis=1) & (np.diff(table, axis=1) >= 0).all(axis=1)
+            self.monotone = frozen(monotone, np.uint8)
             self.low = frozen(table[:, 0])
             span = table[:, -1] - table[:, 0]
             scale = np.ones(rows, dtype=table.dtype)

@@ -339,9 +339,15 @@ KERNELS = {"pressure": pressure, "sound_speed": sound_speed, "temperature": temp
 _LOCK = threading.Lock()
 
 
+def _refrozen(value: Any) -> Any:
+    return frozen(value) if isinstance(value, np.ndarray) else value
+
+
 def tables_of(eos: Any) -> Tables:
     """The kernels' tables of a :class:`~eostool.eos.sesame.Sesame`, built once and kept on it."""
     found = eos.__dict__.get("_kernel_tables")
+    if found is not None and found.log_u.flags.writeable:  # unpickled (a Dask worker's copy)
+        found = eos.__dict__["_kernel_tables"] = Tables(*(_refrozen(v) for v in found))
     if found is None:
         with _LOCK:
             found = eos.__dict__.get("_kernel_tables")
