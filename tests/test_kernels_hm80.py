@@ -51,6 +51,23 @@ def test_compiled_look_ups_equal_the_numpy_path(real_table, monkeypatch, materia
         np.testing.assert_allclose(c, np.sqrt(5 / 3 * 1e3 / np.array([2.0, 50.0])), rtol=1e-6)
 
 
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_float32_inputs_are_read_as_they_are_with_the_same_results(real_table, monkeypatch, precision):
+    # SWIFT's particles are float32: the kernels read them without a float64 copy, and give the
+    # numbers the numpy path gives after its conversion
+    table = hm80.read(real_table("swift/HM80_rock.txt"))
+    eos = HM80(table, "HM80_rock", precision=precision)
+    with np.errstate(over="ignore"):  # the 1e300 edge states: inf in float32
+        rho, u = (a.astype(np.float32) for a in _states(table, n=20_000, seed=32))
+    for look_up in LOOK_UPS:
+        monkeypatch.setenv(KERNELS_ENV, "numpy")
+        expected = getattr(eos, look_up)(rho.astype(np.float64), u.astype(np.float64))
+        monkeypatch.setenv(KERNELS_ENV, "compiled")
+        got = getattr(eos, look_up)(rho, u)
+        assert got.dtype == np.float64
+        np.testing.assert_array_equal(got, expected)
+
+
 def test_compiled_results_are_the_same_on_any_number_of_threads(real_table, monkeypatch):
     table = hm80.read(real_table("swift/HM80_rock.txt"))
     eos = HM80(table, "HM80_rock", precision="float32")

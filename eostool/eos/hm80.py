@@ -388,17 +388,25 @@ class HM80(EoS):
             return f"HM80({self.material!r}, {self.table!r})"
         return f"HM80({self.material!r}, {self.table!r}, precision={self.precision!r})"
 
-    @vectorised
+    def _kernel(self, module: Any, name: str) -> Any:
+        """The compiled kernel ``name`` on this material's grid, as
+        :func:`eostool.eos.compiled.evaluate` calls it (float32 inputs read without a copy)."""
+        if name == "sound_speed":
+            extra = (self.bulk_modulus, self.P_min_for_c_min, self.gamma)
+            return module.on_parts(module.sound_speed, self._log_P, *extra)
+        return module.on_parts(getattr(module, name), self._T if name == "temperature" else self._log_P)
+
+    @vectorised(kernel=("hm80", lambda self, m: self._kernel(m, "pressure")))
     def pressure(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Pressure P (Pa) from rho (kg/m^3) and u (J/kg), as SWIFT's HM80 look-up."""
         return hm80_pressure(rho, u, self._log_P)
 
-    @vectorised
+    @vectorised(kernel=("hm80", lambda self, m: self._kernel(m, "sound_speed")))
     def sound_speed(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Sound speed c (m/s) from rho (kg/m^3) and u (J/kg), as SWIFT's HM80 rule."""
         return hm80_sound_speed(rho, u, self._log_P, self.bulk_modulus, self.P_min_for_c_min, self.gamma)
 
-    @vectorised
+    @vectorised(kernel=("hm80", lambda self, m: self._kernel(m, "temperature")))
     def temperature(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Temperature T (K) from rho (kg/m^3) and u (J/kg) from the table's T block (eostool's
         rule: bilinear in T on SWIFT's cells, floored at 0 K; SWIFT provides no HM80 T)."""

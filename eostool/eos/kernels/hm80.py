@@ -191,16 +191,35 @@ def _flat(values: Any) -> np.ndarray:
     return frozen(np.reshape(values, -1), np.float64)
 
 
+def kernel_grid(uniform: Any) -> Grid:
+    """The kernels' view of ``uniform``, made once and kept with it."""
+    found = uniform.__dict__.get("_kernel_grid")
+    if found is None or found.values.flags.writeable:  # (an unpickled copy is writable)
+        found = grid(uniform)
+        object.__setattr__(uniform, "_kernel_grid", found)  # (a frozen dataclass)
+    return found
+
+
+def on_parts(kernel: Any, uniform: Any, *extra: Any) -> tuple[Any, tuple[()]]:
+    """``kernel`` on ``uniform`` as :func:`eostool.eos.compiled.evaluate` calls a kernel:
+    ``f(rho, u, out)`` on flat float32 or float64 parts, read as they are (no float64 copy)."""
+    found = kernel_grid(uniform)
+    real = type(found.log_rho_min)
+    values = tuple(real(x) for x in extra)
+
+    def run(rho: np.ndarray, u: np.ndarray, out: np.ndarray) -> None:
+        kernel(found, *values, frozen(rho), frozen(u), out)
+
+    return run, ()
+
+
 def evaluate(
     kernel: Any, uniform: Any, rho: Any, u: Any, *extra: Any, out: np.ndarray | None = None
 ) -> np.ndarray:
     """``kernel`` (``pressure``, ``sound_speed`` with ``extra`` = (K, P_min, gamma), ``temperature``)
     on a :class:`~eostool.eos.hm80.UniformGrid` at broadcast (rho, u): a float64 array, written into
     ``out`` (contiguous float64 of the broadcast size) when given."""
-    found = uniform.__dict__.get("_kernel_grid")
-    if found is None or found.values.flags.writeable:  # (an unpickled copy is writable)
-        found = grid(uniform)
-        object.__setattr__(uniform, "_kernel_grid", found)  # (a frozen dataclass)
+    found = kernel_grid(uniform)
     rho_a, u_a = np.broadcast_arrays(np.asarray(rho, dtype=np.float64), np.asarray(u, dtype=np.float64))
     shape = rho_a.shape
     flat = np.empty(rho_a.size, dtype=np.float64) if out is None else out.reshape(-1)
