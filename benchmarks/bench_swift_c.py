@@ -19,6 +19,9 @@ single runs drift by 2x. Each eostool path is timed with the numpy kernels and, 
 extra, the compiled ones (``EOSTOOL_KERNELS``). Where SWIFT's C does not provide a quantity
 (Tillotson s, HM80 T and s, SESAME s, which it returns as 0, ideal-gas T) only eostool's time is
 printed.
+
+Each compiled float32 look-up is also timed writing into a float32 ``out=`` array made once, as
+the oracle writes into its own (a fresh float64 result costs its page faults in every call).
 """
 
 from __future__ import annotations
@@ -195,6 +198,8 @@ def compare(oracle: str) -> list[tuple[str, float, str]]:
                 has_c = q in quantities
                 best_c = np.inf
                 best = {(m, p): np.inf for m in modes for p in ("float32", "float64")}
+                into = np.empty(rho.size, np.float32)  # SWIFT's C writes into its particles' array
+                best_into = np.inf
                 results = {}
                 for _ in range(ROUNDS):
                     if has_c:
@@ -205,6 +210,11 @@ def compare(oracle: str) -> list[tuple[str, float, str]]:
                         for precision, func in (("float32", f32), ("float64", f64)):
                             seconds, results[mode, precision] = _best_python(func, rho, u)
                             best[mode, precision] = min(best[mode, precision], seconds)
+                    if "compiled" in modes:
+                        os.environ["EOSTOOL_KERNELS"] = "compiled"
+                        start = time.perf_counter()
+                        f32(rho, u, out=into)
+                        best_into = min(best_into, time.perf_counter() - start)
                 os.environ.pop("EOSTOOL_KERNELS")
                 ns = 1e9 / rho.size
                 name_q = f"{label} {q}(rho, u)"
@@ -215,6 +225,11 @@ def compare(oracle: str) -> list[tuple[str, float, str]]:
                     rows.append((f"{name_q} eostool {precision} {mode}", seconds * ns, "ns/state"))
                     if has_c:
                         rows.append((f"{name_q} {precision} {mode} / C", seconds / best_c, "x"))
+                if np.isfinite(best_into):
+                    label_into = f"{name_q} eostool float32 compiled, out= float32"
+                    rows.append((label_into, best_into * ns, "ns/state"))
+                    if has_c:
+                        rows.append((f"{name_q} float32 compiled, out= float32 / C", best_into / best_c, "x"))
                 for mode in modes:
                     if has_c:
                         same = _same(results[mode, "float32"], c_result)

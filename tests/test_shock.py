@@ -313,7 +313,8 @@ def test_iron_hugoniot_matches_measured_iron_shock_data():
     assert not (rest & ~int(ShockFlag.NOT_SINGLE_SHOCK | Flag.PHASE_EDGE)).any()
     edge = (rest & Flag.PHASE_EDGE) != 0
     assert edge.any()
-    assert (curve.P[first_free:][edge] > 2.0e11).all() and (curve.P[first_free:][edge] < 2.7e11).all()
+    assert (curve.P[first_free:][edge] > 2.0e11).all()
+    assert (curve.P[first_free:][edge] < 2.7e11).all()
     for u_p, U_s, source in IRON_SHOCK_DATA:
         model = np.interp(u_p * 1e3, curve.u_p[first_free:], curve.U_s[first_free:])
         assert model == pytest.approx(U_s * 1e3, rel=0.03), source

@@ -232,7 +232,8 @@ CONTENTS = {
     "SESAME_water_7154.txt": {Kind.FLOOR, Kind.TENSION, Kind.BELOW_COLD},
     # its sublimation plateau is not held; P zig-zags in T by ~3 % at 4667-5000 kg/m^3, 1800-2600 K
     "SS08_water.txt": {Kind.FLOOR, Kind.P_FALLS, Kind.TENSION, Kind.BELOW_COLD, Kind.PHASE_EDGE},
-    "CMS19_H.txt": {Kind.FLOOR, Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD, Kind.PHASE_EDGE},  # floor: one u = inf node
+    # floor: one u = inf node
+    "CMS19_H.txt": {Kind.FLOOR, Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD, Kind.PHASE_EDGE},
     "CMS19_He.txt": {Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD, Kind.PHASE_EDGE},
     "CD21_HHe.txt": {Kind.HELD, Kind.P_FALLS, Kind.BELOW_COLD},
 }

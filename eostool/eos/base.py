@@ -96,6 +96,10 @@ def vectorised(
     Inputs are converted and broadcast before the call; a float is returned for all-scalar inputs.
     ``kernel=(family, choose)``: large arrays go to a compiled kernel of ``family`` when
     ``choose(self, module)`` gives one (:func:`eostool.eos.compiled.evaluate`), else to ``f``.
+    Every such method also takes ``out=``: a C-contiguous float64 or float32 array of the broadcast
+    shape that the results are written into (and returned), as SWIFT's C writes into its particles'
+    arrays (float32 rounds the float64 results). The compiled kernels write into it directly, so a
+    repeated look-up allocates nothing; the numpy path copies its result in.
     """
     if func is None:
         return lambda f: vectorised(f, kernel=kernel)
@@ -105,20 +109,48 @@ def vectorised(
             from eostool.eos.lazy import map_blocks
 
             return map_blocks(func.__name__, self, *args, **kwargs)
+        out = kwargs.pop("out", None)
+        if out is not None:
+            _check_out(out, args)
         if kernel is not None and not kwargs:
             from eostool.eos.compiled import evaluate
 
-            result = evaluate(kernel[0], args, lambda module: kernel[1](self, module))
+            result = evaluate(kernel[0], args, lambda module: kernel[1](self, module), out=out)
             if result is not NotImplemented:
                 return result
         from eostool.eos.parallel import split_map
 
-        return on_arrays(lambda *arrays: split_map(lambda *a: func(self, *a, **kwargs), list(arrays)), args)
+        result = on_arrays(lambda *arrays: split_map(lambda *a: func(self, *a, **kwargs), list(arrays)), args)
+        if out is None:
+            return result
+        if not isinstance(result, np.ndarray | float):
+            msg = f"out= is for look-ups with one float result; {func.__name__} gives {type(result).__name__}"
+            raise InputError(msg)
+        np.copyto(out, result, casting="same_kind")
+        return out
 
     wrapper.__name__ = func.__name__
     wrapper.__qualname__ = func.__qualname__
     wrapper.__doc__ = func.__doc__
     return wrapper
+
+
+def _check_out(out: Any, args: tuple[ArrayLike, ...]) -> None:
+    """Refuse an ``out=`` the results cannot be written into as they are."""
+    try:
+        shape = np.broadcast_shapes(*(np.shape(a) for a in args))
+    except ValueError:
+        return  # the evaluation says which shapes do not broadcast
+    if (
+        not isinstance(out, np.ndarray)
+        or out.dtype not in (np.dtype(np.float64), np.dtype(np.float32))
+        or out.shape != shape
+        or not out.flags.c_contiguous
+        or not out.flags.writeable
+    ):
+        got = f"{out.dtype} {out.shape}" if isinstance(out, np.ndarray) else type(out).__name__
+        msg = f"out= must be a writable C-contiguous float64 or float32 array of shape {shape}, got {got}"
+        raise InputError(msg)
 
 
 class EoS:

@@ -11,8 +11,9 @@ Importing numba and loading the kernels costs about half a second, once per proc
 (``EOSTOOL_KERNELS=auto``) they are used only where that pays: once a family has been asked for
 :data:`COMPILED_MIN` points in this process (:data:`FIRST_LOAD_MIN` for some families), in one call
 or over many (the chunks of a snapshot), and then for every array of at least :data:`LOADED_MIN`
-points. A one-off look-up of a million points stays on numpy, which takes tens of milliseconds. ``EOSTOOL_KERNELS=numpy`` never uses them; ``EOSTOOL_KERNELS=compiled`` uses
-them for every array (an error when numba is not installed). The kernels live in
+points. A one-off look-up of a million points stays on numpy, which takes tens of milliseconds.
+``EOSTOOL_KERNELS=numpy`` never uses them; ``EOSTOOL_KERNELS=compiled`` uses them for every array
+(an error when numba is not installed). The kernels live in
 ``eostool/eos/kernels/``, one module per family, and are imported only through :func:`kernels`.
 
 numba compiles each kernel once (a few seconds) and keeps the machine code on disk: in
@@ -103,7 +104,9 @@ def _load(family: str) -> ModuleType:
 _KERNEL_DTYPES = (np.dtype(np.float64), np.dtype(np.float32))
 
 
-def evaluate(family: str, values: tuple[Any, ...], choose: Callable[[ModuleType], Any]) -> Any:
+def evaluate(
+    family: str, values: tuple[Any, ...], choose: Callable[[ModuleType], Any], out: np.ndarray | None = None
+) -> Any:
     """A look-up of ``values`` (array-likes, broadcast together) by a compiled kernel of ``family``,
     or :data:`NotImplemented` when the numpy path should do it (small arrays, no numba, inputs of
     other types, or ``choose(module)`` returning None: the numpy path is faster there).
@@ -112,7 +115,8 @@ def evaluate(family: str, values: tuple[Any, ...], choose: Callable[[ModuleType]
     float64 results. float32 and float64 inputs are read as they are, without a float64 copy (a
     float32 kernel rounds float64 inputs to float32 itself, as the numpy path does); the output is a
     float64 array of the broadcast shape (a float when every value was a scalar), cut over the
-    threads of :mod:`eostool.eos.parallel`."""
+    threads of :mod:`eostool.eos.parallel`, or ``out`` (a checked float64 or float32 array of that
+    shape) written in place."""
     arrays = [v if isinstance(v, np.ndarray) else np.asarray(v) for v in values]
     if any(a.dtype not in _KERNEL_DTYPES for a in arrays):
         return NotImplemented
@@ -129,8 +133,11 @@ def evaluate(family: str, values: tuple[Any, ...], choose: Callable[[ModuleType]
     from eostool.eos.parallel import split_into
 
     flat = [np.ravel(a) if a.shape == shape else np.ravel(np.broadcast_to(a, shape)) for a in arrays]
-    out = np.empty(size)
+    given = out
+    out = np.empty(size) if given is None else given.reshape(-1)
     split_into(lambda *parts: kernel(*parts[:-1], *extra, parts[-1]), flat, out)
+    if given is not None:
+        return given
     if all(a.ndim == 0 for a in arrays):
         return out.item()
     return out.reshape(shape)
