@@ -236,14 +236,14 @@ def state(eos: EoS, inputs: dict[str, Any]) -> tuple[FloatArray, FloatArray, Flo
         u, flags = solve(lambda i, x: _call(T_of, first[i], x), second, *rng["u"], highest=False, float32=f32)
         return first, u, flags
     if pair == ("rho", "P"):
-        u, flags = solve(
-            lambda i, x: _call(eos.pressure, first[i], x), second, *rng["u"], highest=False, float32=f32
+        u, flags = _solve_pair(
+            eos, pair, first, second, lambda i, x: _call(eos.pressure, first[i], x), rng["u"], False, f32
         )
         return first, u, flags
     P = first
     if pair == ("P", "u"):
-        rho, flags = solve(
-            lambda i, x: _call(eos.pressure, x, second[i]), P, *rng["rho"], highest=True, float32=f32
+        rho, flags = _solve_pair(
+            eos, pair, second, P, lambda i, x: _call(eos.pressure, x, second[i]), rng["rho"], True, f32
         )
         return rho, second, flags
     if pair == ("P", "s"):
@@ -252,16 +252,41 @@ def state(eos: EoS, inputs: dict[str, Any]) -> tuple[FloatArray, FloatArray, Flo
         def p_of_s(i: Any, x: FloatArray) -> FloatArray:
             return _call(eos.pressure, x, _call(u_of, x, second[i]))
 
-        rho, flags = solve(p_of_s, P, *rng["rho"], highest=True, float32=f32)
+        rho, flags = _solve_pair(eos, pair, second, P, p_of_s, rng["rho"], True, f32)
         with np.errstate(invalid="ignore"):
             return rho, _call(u_of, rho, second), flags
     # (P, T)
     P_of_T = _need(eos, "pressure_from_temperature", "P(rho, T)")
     u_of_T = _need(eos, "internal_energy_from_temperature", "u(rho, T)")
-    rho, flags = solve(lambda i, x: _call(P_of_T, x, second[i]), P, *rng["rho"], highest=True, float32=f32)
+    rho, flags = _solve_pair(
+        eos, pair, second, P, lambda i, x: _call(P_of_T, x, second[i]), rng["rho"], True, f32
+    )
     with np.errstate(invalid="ignore"):
         u = np.where(np.isfinite(rho), _call(u_of_T, np.where(np.isfinite(rho), rho, 1.0), second), np.nan)
     return rho, u, flags
+
+
+def _solve_pair(
+    eos: EoS,
+    pair: tuple[str, str],
+    known: FloatArray,
+    target: FloatArray,
+    f: Callable[[FloatArray, FloatArray], FloatArray],
+    limits: tuple[float, float],
+    highest: bool,
+    f32: bool,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`solve` for one pair: on the table's grid where :mod:`eostool.eos.inverse_grid` applies
+    (SESAME-style tables), the scan otherwise and for the points the grid leaves."""
+    from eostool.eos import inverse_grid
+
+    if not inverse_grid.applies(eos, pair):
+        return solve(f, target, *limits, highest=highest, float32=f32)
+
+    def fallback(rest: Any) -> tuple[FloatArray, FloatArray]:
+        return solve(lambda i, x: f(rest[i], x), target[rest], *limits, highest=highest, float32=f32)
+
+    return inverse_grid.sesame_solve(eos, pair, known, target, f, fallback, highest=highest, float32=f32)
 
 
 def _has(eos: EoS, method: str) -> bool:
