@@ -286,7 +286,7 @@ def _solve_pair(
     def fallback(rest: Any) -> tuple[FloatArray, FloatArray]:
         return solve(lambda i, x: f(rest[i], x), target[rest], *limits, highest=highest, float32=f32)
 
-    return inverse_grid.sesame_solve(eos, pair, known, target, f, fallback, highest=highest, float32=f32)
+    return inverse_grid.sesame_solve(eos, pair, known, target, f, fallback, float32=f32)
 
 
 def _has(eos: EoS, method: str) -> bool:

@@ -42,121 +42,142 @@ IntArray = NDArray[np.intp]
 #: Values of u (or s) per density node in the grids of (rho, P), (P, u) and (P, s).
 SAMPLES = 1024
 #: Forward look-ups at most per point in the polish.
-MAX_POLISH = 5
+MAX_POLISH = 10
 #: Grids per model, kept as long as the model lives (keyed by the model object).
 _GRIDS: weakref.WeakKeyDictionary[Any, dict[str, NodeGrid]] = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True, eq=False)
 class NodeGrid:
-    """ln f at nodes: ``values[j, m]`` on line j at node m, whose unknown is ``x[m]`` (its ln); and the
-    runs of each pair of lines (j, j + 1): segments ``run_start[j, r]`` .. ``run_stop[j, r]`` (inclusive,
-    segment m joins nodes m and m + 1), ``num_runs[j]`` of them."""
+    """ln f at nodes: ``values[j, m]`` on line j at node m, whose unknown is ``x[m]`` (its ln; the nodes
+    run from the end the preferred root is searched from, so ``x`` falls for the highest root), and
+    the running extremes of each line: ``before_max[j, m]`` = max of values[j, :m + 1], ``before_min``,
+    and ``after_max[j, m]`` = max of values[j, m:], ``after_min``."""
 
     values: FloatArray
     x: FloatArray
-    run_start: IntArray
-    run_stop: IntArray
-    num_runs: IntArray
-    longest: int  # segments in the longest run
+    before: FloatArray  # [running max, -running min] of values[j, :m + 1], stacked
+    after: FloatArray  # [running min, -running max] of values[j, m:], stacked
 
     @classmethod
-    def build(cls, values: FloatArray, x: FloatArray) -> NodeGrid:
-        """The grid of ``values`` (lines x nodes, finite) at nodes ``x`` with its runs."""
-        values = np.ascontiguousarray(values, dtype=np.float64)
-        rise = np.diff(values, axis=1)
-        a, b = rise[:-1], rise[1:]  # the two lines of each pair
-        up, down = (a >= 0) & (b >= 0), (a <= 0) & (b <= 0)
-        # 1 rising, -1 falling, 0 flat, 2 mixed (the lines disagree: a run of its own)
-        label = np.where(up & down, 0, np.where(up, 1, np.where(down, -1, 2)))
-        label = _fill_flat(label)  # a flat segment keeps its run monotone: it joins its neighbour's
-        new = np.ones(label.shape, dtype=bool)
-        new[:, 1:] = (label[:, 1:] != label[:, :-1]) | (label[:, 1:] == 2)
-        num_runs = new.sum(axis=1)
-        rows, starts = np.nonzero(new)
-        stops = np.empty_like(starts)
-        stops[:-1] = starts[1:] - 1
-        last = np.ones(starts.size, dtype=bool)
-        last[:-1] = rows[1:] != rows[:-1]
-        stops[last] = label.shape[1] - 1
-        slot = np.arange(starts.size) - np.repeat(np.cumsum(num_runs) - num_runs, num_runs)
-        width = int(num_runs.max())
-        run_start = np.zeros((label.shape[0], width), dtype=np.intp)
-        run_stop = np.zeros((label.shape[0], width), dtype=np.intp)
-        run_start[rows, slot] = starts
-        run_stop[rows, slot] = stops
-        longest = int((stops - starts).max()) + 1
-        return cls(values, np.asarray(x, np.float64), run_start, run_stop, num_runs.astype(np.intp), longest)
+    def build(cls, values: FloatArray, x: FloatArray, *, from_high: bool = False) -> NodeGrid:
+        """The grid of ``values`` (lines x nodes, finite) at nodes ``x`` (increasing), searched from
+        the highest node down when ``from_high``."""
+        values = np.asarray(values, dtype=np.float64)
+        x = np.asarray(x, np.float64)
+        if from_high:
+            values, x = values[:, ::-1], x[::-1]
+        values = np.ascontiguousarray(values)
+        flip = values[:, ::-1]
+        before = np.stack([np.maximum.accumulate(values, axis=1), -np.minimum.accumulate(values, axis=1)])
+        after = np.stack([np.minimum.accumulate(flip, axis=1), -np.maximum.accumulate(flip, axis=1)])
+        return cls(values, x, before, np.ascontiguousarray(after[:, :, ::-1]))
 
     def roots(
-        self, line: IntArray, w: FloatArray, y: FloatArray, *, highest: bool
+        self, line: IntArray, w: FloatArray, y: FloatArray
     ) -> tuple[FloatArray, FloatArray, IntArray, IntArray]:
         """Per point (between lines ``line`` and ``line + 1`` with weight ``w`` in [0, 1], target ln f
-        ``y``): the grid's root ln x (the lowest, or the highest), the slope d ln f / d ln x there, the
-        segment it is in, and how many runs hold a root (0: NaN root)."""
+        ``y``): the grid's first root ln x from the search end, the slope d ln f / d ln x there, the node
+        after it, and how many roots the grid has (0: NaN root; crossings of y).
+
+        The weighted line is v = (1 - w) V[j] + w V[j + 1]. From the first node's side of y, the first
+        node m where v reaches y is found by bisection on the running extreme of the two lines (weighted
+        alike it bounds v and never turns back), then checked at m and the next :data:`STEPS` nodes;
+        a further root needs v back across y after m, which the weighted extremes after m rule out for
+        most points. The rest are counted node by node."""
         n = line.size
-        flat = self.values.ravel()
         stride = self.values.shape[1]
         base = line * stride
+        one = 1.0 - w
+        flat = self.values.ravel()
+        above = one * flat[base] + w * flat[base + stride] > y  # the start's side of y
+        sign = np.where(above, -1.0, 1.0)
+        signed_y = sign * y  # the bounds of the points above y are stored negated
+        block = base + above * self.values.size
 
-        def mixed(node: IntArray, where: Any = slice(None)) -> FloatArray:
-            k = base[where] + node
-            return (1 - w[where]) * flat[k] + w[where] * flat[k + stride]
+        def mix(table: FloatArray, node: IntArray, at: Any = None) -> FloatArray:
+            if at is None:
+                k = block + node
+                return one * table[k] + w * table[k + stride]
+            k = block[at] + node
+            return one[at] * table[k] + w[at] * table[k + stride]
 
+        # the last node before the bound reaches y (node 0, the start, never does): steps of 2^k
+        before = self.before.ravel()
+        last = np.zeros(n, dtype=np.intp)
+        step = 1 << int(np.log2(stride - 1))
+        while step:
+            candidate = last + step
+            ahead = np.minimum(candidate, stride - 1)
+            last += step * ((mix(before, ahead) < signed_y) & (candidate < stride))
+            step >>= 1
+        node = last + 1
         count = np.zeros(n, dtype=np.intp)
-        chosen = np.full(n, -1, dtype=np.intp)
-        active = np.arange(n)
-        for r in range(self.run_start.shape[1]):
-            active = active[self.num_runs[line[active]] > r]
-            if active.size == 0:
-                break
-            start = self.run_start[line[active], r]
-            stop = self.run_stop[line[active], r]
-            v0 = mixed(start, active)
-            v1 = mixed(stop + 1, active)
-            ya = y[active]
-            hit = (np.minimum(v0, v1) <= ya) & (ya <= np.maximum(v0, v1))
-            count[active] += hit
-            take = hit if highest else hit & (chosen[active] < 0)
-            chosen[active[take]] = r
-        found = np.flatnonzero(chosen >= 0)
+        settled = np.zeros(n, dtype=bool)
+        for _ in range(STEPS):
+            inside = node < stride
+            at = np.minimum(node, stride - 1)
+            k = base + at
+            hit = inside & ~settled & (sign * (one * flat[k] + w * flat[k + stride]) >= signed_y)
+            settled |= hit
+            node = np.where(settled | ~inside, node, node + 1)
+        none = node >= stride  # no node reaches y: no root (the bound says so, or the steps ran out)
+        uncertain = ~settled & ~none
+        # another root: v back across y after the first one, ruled out where the extremes after it say
+        # so; else the last node where they do not is looked at: v there on the start's side is one
+        after = self.after.ravel()
+        single = settled & (mix(after, np.minimum(node, stride - 1)) >= signed_y)
+        count[settled] = 1
+        maybe = np.flatnonzero(settled & ~single)
+        last = node[maybe]
+        step = 1 << int(np.log2(stride - 1))
+        while step and maybe.size:
+            candidate = last + step
+            ahead = np.minimum(candidate, stride - 1)
+            last += step * ((mix(after, ahead, maybe) < signed_y[maybe]) & (candidate < stride))
+            step >>= 1
+        k = base[maybe] + last
+        back = sign[maybe] * (one[maybe] * flat[k] + w[maybe] * flat[k + stride]) < signed_y[maybe]
+        count[maybe[back]] = 2
+        uncertain[maybe[~back]] = True
         root = np.full(n, np.nan)
         slope = np.full(n, np.nan)
-        segment = np.full(n, -1, dtype=np.intp)
-        if found.size == 0:
-            return root, slope, segment, count
-        lf = line[found]
-        lo = self.run_start[lf, chosen[found]]
-        hi = self.run_stop[lf, chosen[found]]
-        yf = y[found]
-        rising = mixed(hi + 1, found) >= mixed(lo, found)
-        # the first segment of the run whose far end reaches the target
-        for _ in range(int(np.ceil(np.log2(self.longest))) + 1):
-            mid = (lo + hi) >> 1
-            reached = mixed(mid + 1, found) >= yf
-            reached = np.where(rising, reached, ~reached | (mixed(mid + 1, found) == yf))
-            narrowing = lo < hi
-            hi = np.where(narrowing & reached, mid, hi)
-            lo = np.where(narrowing & ~reached, mid + 1, lo)
-        va, vb = mixed(lo, found), mixed(lo + 1, found)
-        xa, xb = self.x[lo], self.x[lo + 1]
+        if uncertain.any():
+            node_u, count_u = self._count(line[uncertain], w[uncertain], y[uncertain])
+            node[uncertain], count[uncertain] = node_u, count_u
+            settled[uncertain] = count_u > 0
+        found = np.flatnonzero(settled)
+        m = node[found]
+        k = base[found] + m
+        va = one[found] * flat[k - 1] + w[found] * flat[k - 1 + stride]
+        vb = one[found] * flat[k] + w[found] * flat[k + stride]
+        xa, xb = self.x[m - 1], self.x[m]
         with np.errstate(invalid="ignore", divide="ignore"):
-            frac = np.clip((yf - va) / (vb - va), 0.0, 1.0)
+            frac = np.clip((y[found] - va) / (vb - va), 0.0, 1.0)
             root[found] = xa + frac * (xb - xa)
             slope[found] = (vb - va) / (xb - xa)
-        segment[found] = lo
-        return root, slope, segment, count
+        node[~settled] = 0
+        return root, slope, node, count
+
+    def _count(self, line: IntArray, w: FloatArray, y: FloatArray) -> tuple[IntArray, IntArray]:
+        """The first node past the first crossing of y, and the number of crossings, node by node."""
+        node = np.zeros(line.size, dtype=np.intp)
+        count = np.zeros(line.size, dtype=np.intp)
+        for start in range(0, line.size, COUNT_BLOCK):
+            part = slice(start, start + COUNT_BLOCK)
+            j = line[part]
+            v = (1.0 - w[part])[:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            side = v > y[part][:, None]
+            change = side[:, 1:] != side[:, :-1]
+            count[part] = change.sum(axis=1)
+            node[part] = np.argmax(change, axis=1) + 1
+        return node, count
 
 
-def _fill_flat(label: IntArray) -> IntArray:
-    """The labels with each flat segment (0) given the label before it (the one after it at the start
-    of a line); a line that is flat throughout stays 0."""
-    columns = np.arange(label.shape[1])
-    rows = np.arange(label.shape[0])[:, None]
-    before = np.maximum.accumulate(np.where(label != 0, columns, 0), axis=1)
-    filled = label[rows, before]
-    after = np.minimum.accumulate(np.where(filled != 0, columns, columns[-1])[:, ::-1], axis=1)[:, ::-1]
-    return filled[rows, after]
+#: Nodes checked one by one after the bisection on the running extremes.
+STEPS = 3
+#: Points counted node by node at a time (each holds a row of the grid).
+COUNT_BLOCK = 4096
 
 
 def grids(eos: Any, name: str, make: Callable[[], NodeGrid]) -> NodeGrid:
@@ -183,6 +204,8 @@ def polish(
     each point converged (a step below the look-up's round-off, at most :data:`MAX_POLISH` look-ups)."""
     n = t0.size
     rel = 2.0**-22 if float32 else 4 * 2.0**-52
+    # the look-up interpolates ln f in its precision: closer than a few of its ulps it cannot say
+    near = 3 * (2.0**-23 if float32 else 2.0**-52) * np.maximum(1.0, np.abs(y))
     t_out = np.full(n, np.nan)
     ok = np.zeros(n, dtype=bool)
     active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope) & (slope != 0))
@@ -203,7 +226,7 @@ def polish(
                 s = np.where(np.isfinite(secant) & (secant != 0), secant, s)
             step = g / s
         t_next = t - step
-        done = (g == 0) | (np.abs(step) <= rel * np.maximum(1.0, np.abs(t)))
+        done = (np.abs(g) <= near[active]) | (np.abs(step) <= rel * np.maximum(1.0, np.abs(t)))
         good = done & np.isfinite(g)
         t_out[active[good]] = t[good]
         ok[active[good]] = True
@@ -220,7 +243,6 @@ def solve_on_grid(
     f: Callable[[IntArray, FloatArray], FloatArray],
     fallback: Callable[[IntArray], tuple[FloatArray, FloatArray]],
     *,
-    highest: bool,
     float32: bool,
     usable: NDArray[np.bool_],
 ) -> tuple[FloatArray, FloatArray]:
@@ -236,13 +258,12 @@ def solve_on_grid(
         y = np.log(target)
     usable = usable & np.isfinite(y) & (w >= 0) & (w <= 1)
     on = np.flatnonzero(usable)
-    root, slope, segment, count = grid.roots(line[on], w[on], y[on], highest=highest)
+    root, slope, node, count = grid.roots(line[on], w[on], y[on])
     has = np.isfinite(root)
     # the polish may leave the grid's segment by one segment on either side (the grid is not exact)
-    seg = np.where(has, segment, 0)
     x_nodes = grid.x
-    t_lo = x_nodes[np.maximum(seg - 1, 0)]
-    t_hi = x_nodes[np.minimum(seg + 2, x_nodes.size - 1)]
+    ends = x_nodes[np.maximum(node - 2, 0)], x_nodes[np.minimum(node + 1, x_nodes.size - 1)]
+    t_lo, t_hi = np.minimum(*ends), np.maximum(*ends)
     t, ok = polish(f, on, y[on], root, slope, t_lo, t_hi, float32=float32)
     settled = on[ok & has]
     x_out[settled] = np.exp(t[ok & has])
@@ -313,10 +334,11 @@ def _make(eos: Any, name: str) -> NodeGrid:
     if name == "rho-P":
         return NodeGrid.build(_P_rho_u(eos), _u_samples(eos))
     if name == "P-u":
-        return NodeGrid.build(grids(eos, "rho-P", lambda: _make(eos, "rho-P")).values.T, log_rho)
+        rho_P = grids(eos, "rho-P", lambda: _make(eos, "rho-P"))
+        return NodeGrid.build(rho_P.values.T, log_rho, from_high=True)
     if name == "P-s":
-        return NodeGrid.build(_P_rho_s(eos).T, log_rho)
-    return NodeGrid.build(np.asarray(prep.log_P, np.float64).T, log_rho)  # P-T
+        return NodeGrid.build(_P_rho_s(eos).T, log_rho, from_high=True)
+    return NodeGrid.build(np.asarray(prep.log_P, np.float64).T, log_rho, from_high=True)  # P-T
 
 
 def _cell(nodes: FloatArray, v: FloatArray) -> tuple[IntArray, FloatArray]:
@@ -335,7 +357,6 @@ def sesame_solve(
     f: Callable[[IntArray, FloatArray], FloatArray],
     fallback: Callable[[IntArray], tuple[FloatArray, FloatArray]],
     *,
-    highest: bool,
     float32: bool,
 ) -> tuple[FloatArray, FloatArray]:
     """The unknown of ``pair`` (u for (rho, P), else rho) where ``f`` meets ``target`` (P, Pa), with
@@ -355,4 +376,4 @@ def sesame_solve(
     else:
         line, w = _cell(np.asarray(eos.prepared.log_T, np.float64), log_known)
     usable = np.isfinite(w) & (known > 0) & (target > 0)
-    return solve_on_grid(grid, line, w, target, f, fallback, highest=highest, float32=float32, usable=usable)
+    return solve_on_grid(grid, line, w, target, f, fallback, float32=float32, usable=usable)
