@@ -249,12 +249,19 @@ def state(eos: EoS, inputs: dict[str, Any]) -> tuple[FloatArray, FloatArray, Flo
     if pair == ("P", "s"):
         u_of = _need(eos, "internal_energy_from_entropy", "u(rho, s)")
 
+        # the u of the last look-up at each point: the solve's answer where it was the last one tried
+        last_rho, last_u = np.full(P.size, np.nan), np.full(P.size, np.nan)
+
         def p_of_s(i: Any, x: FloatArray) -> FloatArray:
-            return _call(eos.pressure, x, _call(u_of, x, second[i]))
+            u = _call(u_of, x, second[i])
+            last_rho[i], last_u[i] = x, u
+            return _call(eos.pressure, x, u)
 
         rho, flags = _solve_pair(eos, pair, second, P, p_of_s, rng["rho"], True, f32)
+        again = np.flatnonzero(last_rho != rho)
         with np.errstate(invalid="ignore"):
-            return rho, _call(u_of, rho, second), flags
+            last_u[again] = _call(u_of, rho[again], second[again])
+        return rho, last_u, flags
     # (P, T)
     P_of_T = _need(eos, "pressure_from_temperature", "P(rho, T)")
     u_of_T = _need(eos, "internal_energy_from_temperature", "u(rho, T)")
@@ -279,14 +286,26 @@ def _solve_pair(
     """:func:`solve` for one pair: on the table's grid where :mod:`eostool.eos.inverse_grid` applies
     (SESAME-style tables), the scan otherwise and for the points the grid leaves."""
     from eostool.eos import inverse_grid
+    from eostool.eos.parallel import split_map
 
     if not inverse_grid.applies(eos, pair):
         return solve(f, target, *limits, highest=highest, float32=f32)
+    inverse_grid.grid_of(eos, pair)  # made once, before any threads
 
-    def fallback(rest: Any) -> tuple[FloatArray, FloatArray]:
-        return solve(lambda i, x: f(rest[i], x), target[rest], *limits, highest=highest, float32=f32)
+    def part(index: Any) -> tuple[FloatArray, FloatArray]:  # the points ``index`` (contiguous)
+        def f_part(i: Any, x: FloatArray) -> FloatArray:
+            return f(index[i], x)
 
-    return inverse_grid.sesame_solve(eos, pair, known, target, f, fallback, float32=f32)
+        def fallback(rest: Any) -> tuple[FloatArray, FloatArray]:
+            return solve(
+                lambda i, x: f_part(rest[i], x), target[index[rest]], *limits, highest=highest, float32=f32
+            )
+
+        return inverse_grid.sesame_solve(
+            eos, pair, known[index], target[index], f_part, fallback, float32=f32
+        )
+
+    return split_map(part, [np.arange(target.size)])
 
 
 def _has(eos: EoS, method: str) -> bool:

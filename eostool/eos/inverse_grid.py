@@ -199,14 +199,16 @@ def polish(
     *,
     float32: bool,
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
-    """ln x with ln f(x) = y per point, by secant steps on the forward look-up ``f(i, x)`` from the
-    grid's root t0 = ln x0 and slope; steps must stay in [t_lo, t_hi]. Returns ln x and whether
-    each point converged (a step below the look-up's round-off, at most :data:`MAX_POLISH` look-ups)."""
+    """x with ln f(x) = y per point, by secant steps in ln x on the forward look-up ``f(i, x)`` from
+    the grid's root t0 = ln x0 and slope; steps must stay in [t_lo, t_hi]. Returns x (the last value
+    looked up, NaN where none converged) and whether each point converged: the look-up within a few
+    of its own ulps of y, or a step below two float32 ulps of x (four double ulps for float64 models),
+    at most :data:`MAX_POLISH` look-ups."""
     n = t0.size
     rel = 2.0**-22 if float32 else 4 * 2.0**-52
     # the look-up interpolates ln f in its precision: closer than a few of its ulps it cannot say
     near = 3 * (2.0**-23 if float32 else 2.0**-52) * np.maximum(1.0, np.abs(y))
-    t_out = np.full(n, np.nan)
+    x_out = np.full(n, np.nan)
     ok = np.zeros(n, dtype=bool)
     active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope) & (slope != 0))
     t = t0[active]
@@ -228,11 +230,11 @@ def polish(
         t_next = t - step
         done = (np.abs(g) <= near[active]) | (np.abs(step) <= rel * np.maximum(1.0, np.abs(t)))
         good = done & np.isfinite(g)
-        t_out[active[good]] = t[good]
+        x_out[active[good]] = x[good]
         ok[active[good]] = True
         keep = ~done & np.isfinite(t_next) & (t_next >= t_lo[active]) & (t_next <= t_hi[active])
         active, t_prev, g_prev, t, s = active[keep], t[keep], g[keep], t_next[keep], s[keep]
-    return t_out, ok
+    return x_out, ok
 
 
 def solve_on_grid(
@@ -264,9 +266,9 @@ def solve_on_grid(
     x_nodes = grid.x
     ends = x_nodes[np.maximum(node - 2, 0)], x_nodes[np.minimum(node + 1, x_nodes.size - 1)]
     t_lo, t_hi = np.minimum(*ends), np.maximum(*ends)
-    t, ok = polish(f, on, y[on], root, slope, t_lo, t_hi, float32=float32)
+    x, ok = polish(f, on, y[on], root, slope, t_lo, t_hi, float32=float32)
     settled = on[ok & has]
-    x_out[settled] = np.exp(t[ok & has])
+    x_out[settled] = x[ok & has]
     flags[settled[count[ok & has] > 1]] |= MULTIPLE_ROOTS
     rest = np.setdiff1d(np.arange(n), settled, assume_unique=True)
     if rest.size:
@@ -341,6 +343,12 @@ def _make(eos: Any, name: str) -> NodeGrid:
     return NodeGrid.build(np.asarray(prep.log_P, np.float64).T, log_rho, from_high=True)  # P-T
 
 
+def grid_of(eos: Any, pair: tuple[str, str]) -> NodeGrid:
+    """The grid that solves ``pair`` of ``eos``, made the first time it is asked for."""
+    name = PAIRS[pair]
+    return grids(eos, name, lambda: _make(eos, name))
+
+
 def _cell(nodes: FloatArray, v: FloatArray) -> tuple[IntArray, FloatArray]:
     """The cell of ``nodes`` (increasing) each v lies in, and its weight (outside [0, 1] beyond the
     ends; NaN for equal nodes)."""
@@ -361,8 +369,8 @@ def sesame_solve(
 ) -> tuple[FloatArray, FloatArray]:
     """The unknown of ``pair`` (u for (rho, P), else rho) where ``f`` meets ``target`` (P, Pa), with
     Flag ints; ``known`` is the pair's other input (rho, u, s or T in SI)."""
+    grid = grid_of(eos, pair)
     name = PAIRS[pair]
-    grid = grids(eos, name, lambda: _make(eos, name))
     if float32:  # the look-up's own input
         known = known.astype(np.float32).astype(np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):
