@@ -197,11 +197,20 @@ def test_table_inverses_round_trip_on_random_states(real_table, name):
         solved = np.isfinite(got_rho) & np.isfinite(got_u)
         # H/He tables: SWIFT's fall-back makes P(rho, u) jump over wide regions, where no root exists
         assert solved.mean() > (0.7 if name.startswith(("CMS19", "CD21")) else 0.95), pair
-        # the solved state meets the condition asked to the round-off of the float32 look-up
+        # the solved state meets the condition asked to the round-off of the float32 look-up: 5e-4,
+        # or where the look-up is steeper (a condensed branch at low P), its change over one float32
+        # ulp of the unknown
         if "P" in pair:
-            back = eos.pressure(got_rho[solved], got_u[solved])
+            r, e = got_rho[solved], got_u[solved]
+            back = eos.pressure(r, e)
             rel = np.abs(back - P[solved]) / P[solved]
-            assert np.quantile(rel, 0.99) < 5e-4, pair
+            ulp = 2.0**-23
+            if pair == ("rho", "P"):
+                sides = [eos.pressure(r, e * (1 + d * ulp)) for d in (-1, 1)]
+            else:
+                sides = [eos.pressure(r * (1 + d * ulp), e) for d in (-1, 1)]
+            step = np.maximum(*(np.abs(side - back) for side in sides)) / P[solved]
+            assert np.quantile(rel - np.maximum(5e-4, 2 * step), 0.99) < 0, pair
         rates["-".join(pair)] = (
             f"multiple roots {((flags & Flag.MULTIPLE_ROOTS) != 0).mean():.4f}, solved {solved.mean():.4f}"
         )

@@ -43,6 +43,11 @@ IntArray = NDArray[np.intp]
 SAMPLES = 1024
 #: Forward look-ups at most per point in the polish.
 MAX_POLISH = 10
+#: Beyond the look-up's round-off, a polished point is a root when the look-up is within ACCEPT
+#: (relative, as :data:`eostool.eos.inverse.ACCEPT`) of the target and the grid's slope puts the
+#: root within JUMP (relative) of it: else a jump of the look-up, left to the scan.
+ACCEPT = 1e-3
+JUMP = 1e-4
 #: Grids per model, kept as long as the model lives (keyed by the model object).
 _GRIDS: weakref.WeakKeyDictionary[Any, dict[str, NodeGrid]] = weakref.WeakKeyDictionary()
 
@@ -212,7 +217,7 @@ def polish(
     ok = np.zeros(n, dtype=bool)
     active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope) & (slope != 0))
     t = t0[active]
-    s = slope[active]
+    s = s0 = slope[active]
     t_prev = g_prev = None
     for _ in range(MAX_POLISH):
         if active.size == 0:
@@ -229,11 +234,16 @@ def polish(
             step = g / s
         t_next = t - step
         done = (np.abs(g) <= near[active]) | (np.abs(step) <= rel * np.maximum(1.0, np.abs(t)))
-        good = done & np.isfinite(g)
+        # a step also vanishes at a jump of the look-up (the secant's slope blows up there): beyond its
+        # round-off, a root only where the grid's own slope puts the root as close (a jump is far
+        # steeper than the grid across it) and the look-up is within ACCEPT of the target
+        good = done & (
+            (np.abs(g) <= near[active]) | ((np.abs(g) <= ACCEPT) & (np.abs(g) <= JUMP * np.abs(s0)))
+        )
         x_out[active[good]] = x[good]
         ok[active[good]] = True
         keep = ~done & np.isfinite(t_next) & (t_next >= t_lo[active]) & (t_next <= t_hi[active])
-        active, t_prev, g_prev, t, s = active[keep], t[keep], g[keep], t_next[keep], s[keep]
+        active, t_prev, g_prev, t, s, s0 = active[keep], t[keep], g[keep], t_next[keep], s[keep], s0[keep]
     return x_out, ok
 
 
