@@ -207,6 +207,12 @@ def test_table_inverses_round_trip_on_random_states(real_table, name):
             ulp = 2.0**-23
             if pair == ("rho", "P"):
                 sides = [eos.pressure(r, e * (1 + d * ulp)) for d in (-1, 1)]
+            elif pair == ("P", "s"):  # along the isentrope
+                s = forward["s"][solved]
+                sides = [
+                    eos.pressure(r * (1 + d * ulp), eos.internal_energy_from_entropy(r * (1 + d * ulp), s))
+                    for d in (-1, 1)
+                ]
             else:
                 sides = [eos.pressure(r * (1 + d * ulp), e) for d in (-1, 1)]
             step = np.maximum(*(np.abs(side - back) for side in sides)) / P[solved]

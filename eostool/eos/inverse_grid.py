@@ -43,11 +43,14 @@ IntArray = NDArray[np.intp]
 SAMPLES = 1024
 #: Forward look-ups at most per point in the polish.
 MAX_POLISH = 10
-#: Beyond the look-up's round-off, a polished point is a root when the look-up is within ACCEPT
-#: (relative, as :data:`eostool.eos.inverse.ACCEPT`) of the target and the grid's slope puts the
-#: root within JUMP (relative) of it: else a jump of the look-up, left to the scan.
+#: Beyond the look-up's round-off, a polished point is a root only where the last secant is at most
+#: this many times steeper than the grid (a jump of the look-up is far steeper) and the look-up is
+#: within ACCEPT (relative, :data:`eostool.eos.inverse.ACCEPT`) of the target.
+STEEPER = 16
 ACCEPT = 1e-3
-JUMP = 1e-4
+#: A node beyond the root's segment this many ulps (of ln f in the model's precision) from the
+#: target makes a plateau: several roots.
+PLATEAU_ULPS = 8
 #: Grids per model, kept as long as the model lives (keyed by the model object).
 _GRIDS: weakref.WeakKeyDictionary[Any, dict[str, NodeGrid]] = weakref.WeakKeyDictionary()
 
@@ -79,11 +82,12 @@ class NodeGrid:
         return cls(values, x, before, np.ascontiguousarray(after[:, :, ::-1]))
 
     def roots(
-        self, line: IntArray, w: FloatArray, y: FloatArray
+        self, line: IntArray, w: FloatArray, y: FloatArray, plateau: float = 0.0
     ) -> tuple[FloatArray, FloatArray, IntArray, IntArray]:
         """Per point (between lines ``line`` and ``line + 1`` with weight ``w`` in [0, 1], target ln f
         ``y``): the grid's first root ln x from the search end, the slope d ln f / d ln x there, the node
-        after it, and how many roots the grid has (0: NaN root; crossings of y).
+        after it, and how many roots the grid has (0: NaN root; crossings of y, and 2 more where v is
+        within ``plateau`` (relative to max(1, |y|)) of y at a node beyond the root's segment: a plateau).
 
         The weighted line is v = (1 - w) V[j] + w V[j + 1]. From the first node's side of y, the first
         node m where v reaches y is found by bisection on the running extreme of the two lines (weighted
@@ -156,6 +160,14 @@ class NodeGrid:
         k = base[found] + m
         va = one[found] * flat[k - 1] + w[found] * flat[k - 1 + stride]
         vb = one[found] * flat[k] + w[found] * flat[k + stride]
+        # a plateau: v within ``plateau`` of y at a node beyond the root's segment, where the look-up's
+        # round-off cannot tell the roots along it apart (a two-phase plateau): several roots
+        tol = plateau * np.maximum(1.0, np.abs(y[found]))
+        for beyond in (m - 2, m + 1):
+            inside = (beyond >= 0) & (beyond < stride)
+            at = base[found] + np.clip(beyond, 0, stride - 1)
+            v = one[found] * flat[at] + w[found] * flat[at + stride]
+            count[found[inside & (np.abs(v - y[found]) <= tol)]] += 2
         xa, xb = self.x[m - 1], self.x[m]
         with np.errstate(invalid="ignore", divide="ignore"):
             frac = np.clip((y[found] - va) / (vb - va), 0.0, 1.0)
@@ -233,13 +245,13 @@ def polish(
                 s = np.where(np.isfinite(secant) & (secant != 0), secant, s)
             step = g / s
         t_next = t - step
-        done = (np.abs(g) <= near[active]) | (np.abs(step) <= rel * np.maximum(1.0, np.abs(t)))
-        # a step also vanishes at a jump of the look-up (the secant's slope blows up there): beyond its
-        # round-off, a root only where the grid's own slope puts the root as close (a jump is far
-        # steeper than the grid across it) and the look-up is within ACCEPT of the target
-        good = done & (
-            (np.abs(g) <= near[active]) | ((np.abs(g) <= ACCEPT) & (np.abs(g) <= JUMP * np.abs(s0)))
-        )
+        done = (np.abs(g) <= near[active]) | (np.abs(step) <= rel)
+        # a step also vanishes at a jump of the look-up, where the secant's slope blows up: beyond
+        # the round-off of f, a root only where the grid's slope explains the miss by x's round-off
+        # and the secant is about as steep as the grid
+        jump = np.abs(s) > STEEPER * np.abs(s0)
+        good = done & ((np.abs(g) <= near[active]) | ((np.abs(g) <= 4 * rel * np.abs(s0)) & ~jump))
+        good &= np.abs(g) <= ACCEPT
         x_out[active[good]] = x[good]
         ok[active[good]] = True
         keep = ~done & np.isfinite(t_next) & (t_next >= t_lo[active]) & (t_next <= t_hi[active])
@@ -270,7 +282,9 @@ def solve_on_grid(
         y = np.log(target)
     usable = usable & np.isfinite(y) & (w >= 0) & (w <= 1)
     on = np.flatnonzero(usable)
-    root, slope, node, count = grid.roots(line[on], w[on], y[on])
+    root, slope, node, count = grid.roots(
+        line[on], w[on], y[on], PLATEAU_ULPS * (2.0**-23 if float32 else 2.0**-52)
+    )
     has = np.isfinite(root)
     # the polish may leave the grid's segment by one segment on either side (the grid is not exact)
     x_nodes = grid.x

@@ -1,0 +1,161 @@
+"""The inverse look-ups of SESAME-style tables on the table's own structure (eostool.eos.inverse_grid):
+hand-made tables whose look-ups are exactly log-linear, so that every root is known in closed form,
+one with several roots, the grid's root count against a brute-force count, and the grid against the
+scan it replaces on a real table."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from eostool.eos import inverse, inverse_grid
+from eostool.eos.base import Flag
+from eostool.eos.inverse import state
+from eostool.eos.inverse_grid import NodeGrid
+from eostool.eos.sesame import Sesame
+from eostool.model import SesameTable
+
+RHO = np.array([1.0, 2.0, 4.0, 8.0, 16.0])  # kg/m^3
+T = np.array([100.0, 200.0, 400.0, 800.0])  # K
+CV = 1000.0  # J/K/kg
+
+
+def power_law_table() -> SesameTable:
+    """u = CV T, P = rho T, s = T / sqrt(rho): ln u, ln P and ln s are linear in (ln rho, ln T), so
+    every look-up is exact: P(rho, u) = rho u / CV, u(rho, s) = CV s sqrt(rho)."""
+    rho, temp = np.meshgrid(RHO, T, indexing="ij")
+    return SesameTable(RHO, T, CV * temp, rho * temp, np.ones_like(rho), temp / np.sqrt(rho), 20250101)
+
+
+def loop_table() -> SesameTable:
+    """P at each T node rises, falls and rises again along rho (factor 1, 4, 2, 8, 16), and along T
+    (factor 1, 3, 1.5, 6) at each rho node: several roots, each a log-linear interpolation."""
+    rho_shape = np.array([1.0, 4.0, 2.0, 8.0, 16.0])
+    T_shape = np.array([1.0, 3.0, 1.5, 6.0])
+    temp = np.broadcast_to(T, (RHO.size, T.size))
+    P = 100.0 * rho_shape[:, None] * T_shape[None, :]
+    return SesameTable(RHO, T, CV * temp, P, np.ones_like(P), np.ones_like(P), 20250101)
+
+
+@pytest.fixture(params=["float64", "float32"])
+def gas(request):
+    return Sesame(power_law_table(), precision=request.param)
+
+
+def test_every_pair_of_an_exact_table_gives_the_closed_form(gas):
+    rng = np.random.default_rng(1)
+    rho = np.exp(rng.uniform(np.log(1.1), np.log(15.0), 500))
+    # T >= 150 K: s stays inside the rows of its density cell, where SWIFT's fall-back is off
+    temp = np.exp(rng.uniform(np.log(150.0), np.log(750.0), 500))
+    u, P, s = CV * temp, rho * temp, temp / np.sqrt(rho)
+    rtol = 1e-12 if gas.precision == "float64" else 4e-6  # float32: the look-ups round to ~1e-6
+    for pair, want_rho, want_u in [
+        (("rho", "P"), rho, CV * P / rho),
+        (("P", "u"), CV * P / u, u),
+        (("P", "T"), P / temp, CV * temp),
+        (("P", "s"), (P / s) ** (2 / 3), CV * s * np.sqrt((P / s) ** (2 / 3))),
+    ]:
+        given = {"rho": rho, "u": u, "P": P, "T": temp, "s": s}
+        got_rho, got_u, flags = state(gas, {k: given[k] for k in pair})
+        np.testing.assert_allclose(got_rho, want_rho, rtol=rtol, err_msg=str(pair))
+        np.testing.assert_allclose(got_u, want_u, rtol=rtol, err_msg=str(pair))
+        assert not (flags & (Flag.MULTIPLE_ROOTS | Flag.NO_ROOT)).any(), pair
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_several_roots_are_flagged_and_the_documented_one_returned(precision):
+    eos = Sesame(loop_table(), precision=precision)
+    rtol = 1e-12 if precision == "float64" else 2e-6
+    # (P, T) at T = 100 K, P = 300 Pa: P along rho is 100, 400, 200, 800, 1600; roots in the cells
+    # 1-2, 2-4 and 4-8; the highest density is returned
+    rho, u, flags = state(eos, {"P": [300.0], "T": [100.0]})
+    want = 4.0 * 2.0 ** (np.log(300 / 200) / np.log(800 / 200))
+    np.testing.assert_allclose(rho, want, rtol=rtol)
+    np.testing.assert_allclose(u, CV * 100.0, rtol=rtol)
+    assert flags[0] & Flag.MULTIPLE_ROOTS
+    # (rho, P) in the first density cell (where SWIFT's lowest-T fall-back is off): P along u at
+    # rho = 1 is 100, 300, 150, 600; P = 200 Pa has roots in the u cells 1-2, 2-4 and 4-8 (1e5 J/kg);
+    # the lowest u is returned
+    rho, u, flags = state(eos, {"rho": [1.0], "P": [200.0]})
+    want_u = CV * 100.0 * 2.0 ** (np.log(200 / 100) / np.log(300 / 100))
+    np.testing.assert_allclose(u, want_u, rtol=rtol)
+    assert flags[0] & Flag.MULTIPLE_ROOTS
+    # one root: P = 1000 Pa at T = 100 K only in the cell 8-16
+    rho, _, flags = state(eos, {"P": [1000.0], "T": [100.0]})
+    np.testing.assert_allclose(rho, 8.0 * 2.0 ** (np.log(1000 / 800) / np.log(1600 / 800)), rtol=rtol)
+    assert not flags[0] & Flag.MULTIPLE_ROOTS
+
+
+def test_a_target_beyond_the_table_has_no_root():
+    eos = Sesame(power_law_table())
+    rho, u, flags = state(eos, {"P": [1e9], "T": [200.0]})
+    assert np.isnan(rho[0])
+    assert np.isnan(u[0])
+    assert flags[0] & Flag.NO_ROOT
+
+
+def test_the_grid_counts_the_crossings_a_brute_force_count_finds():
+    rng = np.random.default_rng(4)
+    values = np.cumsum(rng.normal(0.2, 1.0, (6, 40)), axis=1)  # wandering lines: many crossings
+    x = np.linspace(0.0, 1.0, 40)
+    for from_high in (False, True):
+        grid = NodeGrid.build(values, x, from_high=from_high)
+        line = rng.integers(0, 5, 3000)
+        w = rng.uniform(0, 1, 3000)
+        v = (1 - w)[:, None] * values[line] + w[:, None] * values[line + 1]
+        y = rng.uniform(v.min(axis=1), v.max(axis=1))
+        root, _, _, count = grid.roots(line, w, y)
+        side = v > y[:, None]
+        crossings = (side[:, 1:] != side[:, :-1]).sum(axis=1)
+        np.testing.assert_array_equal(np.minimum(count, 2), np.minimum(crossings, 2))
+        # the root returned is the first crossing from the search's end, and lies on the line
+        k = np.argmax(side[:, 1:] != side[:, :-1], axis=1)
+        if from_high:
+            k = 38 - np.argmax((side[:, 1:] != side[:, :-1])[:, ::-1], axis=1)
+        has = crossings > 0
+        assert ((root[has] >= x[k[has]] - 1e-12) & (root[has] <= x[k[has] + 1] + 1e-12)).all()
+
+
+def test_the_grid_and_the_scan_agree_where_the_root_is_unique(real_table, monkeypatch):
+    import eostool
+
+    eos = eostool.material(real_table("swift/ANEOS_iron_S20.txt.gz"))
+    rng = np.random.default_rng(7)
+    rho = np.exp(rng.uniform(np.log(1e3), np.log(2e4), 3000))
+    temp = np.exp(rng.uniform(np.log(300.0), np.log(3e4), 3000))
+    u = eos.internal_energy_from_temperature(rho, temp)
+    P = eos.pressure(rho, u)
+    results = {}
+    for use_grid in (True, False):
+        if not use_grid:
+            monkeypatch.setattr(inverse_grid, "applies", lambda *_: False)
+        for pair in (("rho", "P"), ("P", "u"), ("P", "T")):
+            given = {"rho": rho, "u": u, "P": P, "T": temp}
+            results[use_grid, pair] = state(eos, {k: given[k] for k in pair})
+    for pair in (("rho", "P"), ("P", "u"), ("P", "T")):
+        grid, scan = results[True, pair], results[False, pair]
+        unique = (grid[2] == 0) & (scan[2] == 0)
+        assert unique.mean() > 0.5, pair
+        # where P is flat to its float32 round-off over a range of the unknown (two-phase plateaus at
+        # low P), any point of the range is a root: only well-posed states are compared
+        r, e = np.where(unique, scan[0], 1.0), np.where(unique, scan[1], 1.0)
+        if "T" in pair:
+            sides = [eos.pressure_from_temperature(r * (1 + d), temp) for d in (-1e-3, 1e-3)]
+        elif pair == ("rho", "P"):
+            sides = [eos.pressure(r, e * (1 + d)) for d in (-1e-3, 1e-3)]
+        else:
+            sides = [eos.pressure(r * (1 + d), e) for d in (-1e-3, 1e-3)]
+        unique &= np.abs(sides[1] - sides[0]) > 1e-4 * P
+        assert unique.mean() > 0.5, pair
+        # the same root (where P barely depends on the unknown, the round-off of P allows a wider u)
+        same = np.isclose(grid[0], scan[0], rtol=1e-3) & np.isclose(grid[1], scan[1], rtol=1e-3)
+        assert same[unique].mean() > 0.995, pair
+        # met as closely as the scan meets it
+        r, e = grid[0][unique], grid[1][unique]
+        back = eos.pressure_from_temperature(r, temp[unique]) if "T" in pair else eos.pressure(r, e)
+        miss = np.abs(back / P[unique] - 1)
+        r, e = scan[0][unique], scan[1][unique]
+        back = eos.pressure_from_temperature(r, temp[unique]) if "T" in pair else eos.pressure(r, e)
+        miss_scan = np.abs(back / P[unique] - 1)
+        assert np.quantile(miss, 0.99) <= max(2 * np.quantile(miss_scan, 0.99), 1e-5), pair
+    assert inverse.MULTIPLE_ROOTS == Flag.MULTIPLE_ROOTS
