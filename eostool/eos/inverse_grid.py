@@ -43,9 +43,11 @@ IntArray = NDArray[np.intp]
 SAMPLES = 1024
 #: Forward look-ups at most per point in the polish.
 MAX_POLISH = 10
-#: Beyond the look-up's round-off, a polished point is a root only where the last secant is at most
-#: this many times steeper than the grid (a jump of the look-up is far steeper) and the look-up is
-#: within ACCEPT (relative, :data:`eostool.eos.inverse.ACCEPT`) of the target.
+#: A converged polish beyond f's round-off (3 ulps of ln f) is a root where f is within its noise
+#: (NOISE_ULPS ulps of ln f) or within what x's round-off allows at the secant's slope, unless f
+#: jumped across the last step (by more than its noise and STEEPER times the grid's slope predicts),
+#: and f is within ACCEPT (relative, as :data:`eostool.eos.inverse.ACCEPT`) of the target.
+NOISE_ULPS = 16
 STEEPER = 16
 ACCEPT = 1e-3
 #: A node beyond the root's segment this many ulps (of ln f in the model's precision) from the
@@ -123,13 +125,16 @@ class NodeGrid:
         node = last + 1
         count = np.zeros(n, dtype=np.intp)
         settled = np.zeros(n, dtype=bool)
+        looking = np.flatnonzero(node < stride)
         for _ in range(STEPS):
-            inside = node < stride
-            at = np.minimum(node, stride - 1)
-            k = base + at
-            hit = inside & ~settled & (sign * (one * flat[k] + w * flat[k + stride]) >= signed_y)
-            settled |= hit
-            node = np.where(settled | ~inside, node, node + 1)
+            k = base[looking] + node[looking]
+            hit = (
+                sign[looking] * (one[looking] * flat[k] + w[looking] * flat[k + stride]) >= signed_y[looking]
+            )
+            settled[looking[hit]] = True
+            looking = looking[~hit]
+            node[looking] += 1
+            looking = looking[node[looking] < stride]
         none = node >= stride  # no node reaches y: no root (the bound says so, or the steps ran out)
         uncertain = ~settled & ~none
         # another root: v back across y after the first one, ruled out where the extremes after it say
@@ -217,20 +222,27 @@ def polish(
     float32: bool,
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """x with ln f(x) = y per point, by secant steps in ln x on the forward look-up ``f(i, x)`` from
-    the grid's root t0 = ln x0 and slope; steps must stay in [t_lo, t_hi]. Returns x (the last value
-    looked up, NaN where none converged) and whether each point converged: the look-up within a few
-    of its own ulps of y, or a step below two float32 ulps of x (four double ulps for float64 models),
-    at most :data:`MAX_POLISH` look-ups."""
+    the grid's root t0 = ln x0 and slope, kept inside the bracket of the points looked up on either
+    side of y once there are both (a bisection where a step leaves it) and inside [t_lo, t_hi].
+    Returns x (the last value looked up, NaN where none converged) and whether each point converged:
+    the look-up within a few of its own ulps of y, or a step or bracket below two float32 ulps of x
+    (four double ulps for float64 models) where the look-up is continuous; at most
+    :data:`MAX_POLISH` look-ups."""
     n = t0.size
     rel = 2.0**-22 if float32 else 4 * 2.0**-52
     # the look-up interpolates ln f in its precision: closer than a few of its ulps it cannot say
-    near = 3 * (2.0**-23 if float32 else 2.0**-52) * np.maximum(1.0, np.abs(y))
+    ulp = (2.0**-23 if float32 else 2.0**-52) * np.maximum(1.0, np.abs(y))
+    near = 3 * ulp
+    # float32 weights carry ~1e-5 of ln f (a weight's ulp over a narrow cell): what f wanders by
+    noise = NOISE_ULPS * ulp
     x_out = np.full(n, np.nan)
     ok = np.zeros(n, dtype=bool)
     active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope) & (slope != 0))
     t = t0[active]
     s = s0 = slope[active]
     t_prev = g_prev = None
+    below = np.full(active.size, np.nan)  # the last ln x looked up with f under y, and over it
+    above = np.full(active.size, np.nan)
     for _ in range(MAX_POLISH):
         if active.size == 0:
             break
@@ -244,18 +256,28 @@ def polish(
                 secant = (g - g_prev) / (t - t_prev)
                 s = np.where(np.isfinite(secant) & (secant != 0), secant, s)
             step = g / s
+        below = np.where(g < 0, t, below)
+        above = np.where(g > 0, t, above)
+        width = np.abs(above - below)  # NaN until both sides are seen
         t_next = t - step
-        done = (np.abs(g) <= near[active]) | (np.abs(step) <= rel)
+        outside = ~((t_next - below) * (t_next - above) < 0) & (width >= 0)
+        t_next = np.where(outside, 0.5 * (below + above), t_next)
+        done = (np.abs(g) <= near[active]) | (np.abs(step) <= rel) | (width <= rel)
         # a step also vanishes at a jump of the look-up, where the secant's slope blows up: beyond
-        # the round-off of f, a root only where the grid's slope explains the miss by x's round-off
-        # and the secant is about as steep as the grid
-        jump = np.abs(s) > STEEPER * np.abs(s0)
-        good = done & ((np.abs(g) <= near[active]) | ((np.abs(g) <= 4 * rel * np.abs(s0)) & ~jump))
-        good &= np.abs(g) <= ACCEPT
+        # the round-off of f, a root only where the secant is about as steep as the grid and its
+        # slope explains the miss by x's round-off
+        if t_prev is None:
+            jump = np.zeros(g.size, dtype=bool)
+        else:  # f changed across the last step by more than the grid's slope and f's noise allow
+            change = np.abs(g - g_prev)
+            jump = (change > STEEPER * np.abs(s0 * (t - t_prev))) & (change > noise[active])
+        close = (np.abs(g) <= noise[active]) | (np.abs(g) <= 4 * rel * np.abs(s))
+        good = done & ((np.abs(g) <= near[active]) | (close & ~jump)) & (np.abs(g) <= ACCEPT)
         x_out[active[good]] = x[good]
         ok[active[good]] = True
         keep = ~done & np.isfinite(t_next) & (t_next >= t_lo[active]) & (t_next <= t_hi[active])
         active, t_prev, g_prev, t, s, s0 = active[keep], t[keep], g[keep], t_next[keep], s[keep], s0[keep]
+        below, above = below[keep], above[keep]
     return x_out, ok
 
 
@@ -286,9 +308,9 @@ def solve_on_grid(
         line[on], w[on], y[on], PLATEAU_ULPS * (2.0**-23 if float32 else 2.0**-52)
     )
     has = np.isfinite(root)
-    # the polish may leave the grid's segment by one segment on either side (the grid is not exact)
+    # the polish may leave the grid's segment by two segments on either side (the grid is not exact)
     x_nodes = grid.x
-    ends = x_nodes[np.maximum(node - 2, 0)], x_nodes[np.minimum(node + 1, x_nodes.size - 1)]
+    ends = x_nodes[np.maximum(node - 3, 0)], x_nodes[np.minimum(node + 2, x_nodes.size - 1)]
     t_lo, t_hi = np.minimum(*ends), np.maximum(*ends)
     x, ok = polish(f, on, y[on], root, slope, t_lo, t_hi, float32=float32)
     settled = on[ok & has]
