@@ -26,6 +26,10 @@ region, P falling with T), the lowest-u root is returned for (rho, P) and (rho, 
 root for (P, u), (P, s) and (P, T) (the condensed branch), and ``MULTIPLE_ROOTS`` is set. Roots
 closer together than the scan's spacing are not seen. No sign change in the range: NaN and
 ``NO_ROOT``.
+
+SESAME-style tables (rho, P), (P, u), (P, s) and (P, T) are solved on a grid of the look-up instead
+(:mod:`eostool.eos.inverse_grid`: the same choice of root, every crossing of the grid counted, a few
+look-ups per point); the scan above decides only the points the grid leaves.
 """
 
 from __future__ import annotations

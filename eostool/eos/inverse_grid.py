@@ -11,19 +11,24 @@ look-ups per point:
   (P, u) it is ln P(rho_i, u_k) at the density nodes and :data:`SAMPLES` values of u spaced evenly in
   ln u over the table's range (lines rho_i for (rho, P), u_k for (P, u)); for (P, s), ln P(rho_i,
   u(rho_i, s_k)) at as many values of s;
-- the segments between nodes are grouped, once per pair of lines, into runs where both lines rise (or
-  both fall): inside a run the weighted line is monotone for any w in [0, 1], so a run holds a root
-  when the target lies between its end values, and a bisection over its segments finds it. Two or
-  more runs with a root: ``MULTIPLE_ROOTS``, and the lowest root (rho, P) or the highest (P, *) is
-  taken, as :mod:`eostool.eos.inverse` documents;
+- the first node from the search's end (the lowest unknown for (rho, P), the highest density for the
+  others) where the weighted line reaches the target is found by bisection on the running extremes of
+  the two lines (weighted alike they bound the weighted line and never turn back), then checked node
+  by node; whether the line comes back across the target after it, from the extremes after it (and,
+  where they cannot rule it out, the last node where they do not). Several crossings, or a node
+  beyond the root's segment within :data:`PLATEAU_ULPS` of the target (a plateau: the look-up's
+  round-off cannot tell its roots apart), set ``MULTIPLE_ROOTS``;
 - the grid's root is then polished on the forward look-up itself by secant steps in (ln x, ln f)
-  (the first with the grid's slope) until a step is below two float32 ulps of x (4 double ulps for
-  float64 models), at most :data:`MAX_POLISH` look-ups; the answer is the last point looked up.
+  (the first with the grid's slope; bisection inside the bracket once both sides are seen) until f
+  is within 3 of its ulps of the target or a step or the bracket is below two float32 ulps of x
+  (4 double ulps for float64 models), at most :data:`MAX_POLISH` look-ups; beyond f's round-off the
+  point is a root only where f is continuous there (see :data:`NOISE_ULPS`). The answer is the last
+  point looked up.
 
 Points the grid cannot answer (inputs outside its lines, a non-positive or non-finite target, no
-run with a root, a polish that leaves the grid segment or does not converge: a jump of the look-up)
-go to :func:`eostool.eos.inverse.solve`, which decides them as before. Roots closer together than the
-grid's nodes are not told apart.
+root on the grid, a polish that leaves the grid segment by more than two segments, does not
+converge or ends at a jump of the look-up) go to :func:`eostool.eos.inverse.solve`, which decides
+them as before. Roots closer together than the grid's nodes are not told apart.
 """
 
 from __future__ import annotations
