@@ -4,17 +4,21 @@ pair. Target: each within 5x of the forward P(rho, u). Also the rate of states f
 and of states with no root (a jump of the look-up) per pair, on 1e5 of the states.
 
 The table comes from ``$EOSTOOL_REAL_TABLES`` or ``../shared/tables``; the benchmark returns ``[]``
-when it is absent. Times are the best of a few runs after a warm-up.
+when it is absent. Times are the best of a few runs after a warm-up; the first call of each inverse,
+which also builds the grid :mod:`eostool.eos.inverse_grid` solves SESAME-style tables on, is given
+apart. Run it with ``EOSTOOL_KERNELS=numpy`` to compare the numpy paths with each other.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from common import best_time, real_table
+from common import best_time, real_table, timings
 
 NUM_POINTS = 1_000_000
 RATE_POINTS = 100_000
 REPEATS = 2
+#: Timed runs of each inverse (the best is kept): the machine may be shared.
+INVERSE_REPEATS = 3
 
 
 def _states(eos, n):
@@ -51,7 +55,8 @@ def bench_quantities() -> list[tuple[str, float, str]]:
     rows += [("  all 8 derivatives from (rho, u)", t, "s"), ("    / forward P", t / forward, "x")]
     for pair in (("rho", "T"), ("rho", "P"), ("rho", "s"), ("P", "T"), ("P", "u"), ("P", "s")):
         inputs = {k: x[k] for k in pair}
-        t = best_time(lambda inputs=inputs: state(iron, inputs), 1)
+        first = timings(lambda inputs=inputs: state(iron, inputs), 1, warm_up=False)[0]
+        t = best_time(lambda inputs=inputs: state(iron, inputs), INVERSE_REPEATS, warm_up=False)
         sub = {k: v[:RATE_POINTS] for k, v in inputs.items()}
         _, _, flags = state(iron, sub)
         multiple = float(((flags & Flag.MULTIPLE_ROOTS) != 0).mean())
@@ -60,6 +65,7 @@ def bench_quantities() -> list[tuple[str, float, str]]:
         rows += [
             (f"  state from {label}", t, "s"),
             ("    / forward P", t / forward, "x"),
+            ("    first call (with the grid's making)", first, "s"),
             ("    flagged MULTIPLE_ROOTS", 100 * multiple, "%"),
             ("    NO_ROOT", 100 * none, "%"),
         ]
