@@ -75,10 +75,13 @@ class NodeGrid:
     after: FloatArray  # [running min, -running max] of values[j, m:], stacked
 
     @classmethod
-    def build(cls, values: FloatArray, x: FloatArray, *, from_high: bool = False) -> NodeGrid:
+    def build(
+        cls, values: FloatArray, x: FloatArray, *, from_high: bool = False, dtype: Any = np.float64
+    ) -> NodeGrid:
         """The grid of ``values`` (lines x nodes, finite) at nodes ``x`` (increasing), searched from
-        the highest node down when ``from_high``."""
-        values = np.asarray(values, dtype=np.float64)
+        the highest node down when ``from_high``, held in ``dtype`` (a float32 model's grid in float32:
+        half the memory, and its running extremes are those of the values held)."""
+        values = np.asarray(values, dtype=dtype)
         x = np.asarray(x, np.float64)
         if from_high:
             values, x = values[:, ::-1], x[::-1]
@@ -384,14 +387,15 @@ def _P_rho_s(eos: Any) -> FloatArray:
 def _make(eos: Any, name: str) -> NodeGrid:
     prep = eos.prepared
     log_rho = np.log(_rho_nodes(eos))
+    dtype = prep.log_P.dtype
     if name == "rho-P":
-        return NodeGrid.build(_P_rho_u(eos), _u_samples(eos))
+        return NodeGrid.build(_P_rho_u(eos), _u_samples(eos), dtype=dtype)
     if name == "P-u":
         rho_P = grids(eos, "rho-P", lambda: _make(eos, "rho-P"))
-        return NodeGrid.build(rho_P.values.T, log_rho, from_high=True)
+        return NodeGrid.build(rho_P.values.T, log_rho, from_high=True, dtype=dtype)
     if name == "P-s":
-        return NodeGrid.build(_P_rho_s(eos).T, log_rho, from_high=True)
-    return NodeGrid.build(np.asarray(prep.log_P, np.float64).T, log_rho, from_high=True)  # P-T
+        return NodeGrid.build(_P_rho_s(eos).T, log_rho, from_high=True, dtype=dtype)
+    return NodeGrid.build(prep.log_P.T, log_rho, from_high=True, dtype=dtype)  # P-T
 
 
 def grid_of(eos: Any, pair: tuple[str, str]) -> NodeGrid:
