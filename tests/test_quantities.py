@@ -199,12 +199,12 @@ def test_table_inverses_round_trip_on_random_states(real_table, name):
         assert solved.mean() > (0.7 if name.startswith(("CMS19", "CD21")) else 0.95), pair
         # the solved state meets the condition asked to the round-off of the float32 look-up: 5e-4,
         # or where the look-up is steeper (a condensed branch at low P), its change over one float32
-        # ulp of the unknown
+        # ulp of the unknown's log (the look-up's input)
         if "P" in pair:
             r, e = got_rho[solved], got_u[solved]
             back = eos.pressure(r, e)
             rel = np.abs(back - P[solved]) / P[solved]
-            ulp = 2.0**-23
+            ulp = 2.0**-23 * np.maximum(1.0, np.abs(np.log(e if pair == ("rho", "P") else r)))
             if pair == ("rho", "P"):
                 sides = [eos.pressure(r, e * (1 + d * ulp)) for d in (-1, 1)]
             elif pair == ("P", "s"):  # along the isentrope

@@ -41,17 +41,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from eostool.eos.inverse import _continuous
 from eostool.model import FloatArray
 
 IntArray = NDArray[np.intp]
 #: Values of u (or s) per density node in the grids of (rho, P), (P, u) and (P, s).
-SAMPLES = 1024
+SAMPLES = 2048
+#: The version of the grids kept in a table's store: bumped when what they hold changes.
+GRID_LAYOUT = 1
 #: Forward look-ups at most per point in the polish.
 MAX_POLISH = 10
-#: A converged polish beyond f's round-off (3 ulps of ln f) is a root where f is within its noise
-#: (NOISE_ULPS ulps of ln f) or within what x's round-off allows at the secant's slope, unless f
-#: jumped across the last step (by more than its noise and STEEPER times the grid's slope predicts),
-#: and f is within ACCEPT (relative, as :data:`eostool.eos.inverse.ACCEPT`) of the target.
+#: A converged polish is a root where f is within its noise (NOISE_ULPS ulps of ln f), or within
+#: what x's round-off allows at the secant's slope and ACCEPT (relative, as
+#: :data:`eostool.eos.inverse.ACCEPT`) of the target, where f is continuous: it did not jump across
+#: the last step (by more than its noise and STEEPER times the grid's slope predicts) and passes the
+#: scan's continuity test there.
 NOISE_ULPS = 16
 STEEPER = 16
 ACCEPT = 1e-3
@@ -279,8 +283,15 @@ def polish(
         else:  # f changed across the last step by more than the grid's slope and f's noise allow
             change = np.abs(g - g_prev)
             jump = (change > STEEPER * np.abs(s0 * (t - t_prev))) & (change > noise[active])
-        close = (np.abs(g) <= noise[active]) | (np.abs(g) <= 4 * rel * np.abs(s))
-        good = done & ((np.abs(g) <= near[active]) | (close & ~jump)) & (np.abs(g) <= ACCEPT)
+        good = done & (np.abs(g) <= noise[active])
+        # beyond f's noise (a steep f, which float32 x resolves coarsely, or a jump): a root where f
+        # is continuous there, as the scan decides it
+        steep = np.flatnonzero(
+            done & ~good & ~jump & (np.abs(g) <= 4 * rel * np.abs(s)) & (np.abs(g) <= ACCEPT)
+        )
+        if steep.size:
+            miss = np.exp(y[active[steep]]) * np.abs(np.expm1(g[steep]))
+            good[steep] = _continuous(f, index[active[steep]], x[steep], miss)
         x_out[active[good]] = x[good]
         ok[active[good]] = True
         keep = ~done & np.isfinite(t_next) & (t_next >= t_lo[active]) & (t_next <= t_hi[active])
@@ -388,14 +399,20 @@ def _make(eos: Any, name: str) -> NodeGrid:
     prep = eos.prepared
     log_rho = np.log(_rho_nodes(eos))
     dtype = prep.log_P.dtype
+    if name == "P-T":
+        return NodeGrid.build(prep.log_P.T, log_rho, from_high=True, dtype=dtype)
+    # the look-ups on the grid cost about a second for a large table: kept in the table's store
+    key = f"inverse-grid-{'P-s' if name == 'P-s' else 'P-u'}-{eos.precision}-{SAMPLES}-v{GRID_LAYOUT}"
+    store = getattr(eos, "store", None)
+    kept = store.load(key) if store is not None else None
+    values = None if kept is None else kept.get("values")
+    if values is None or np.shape(values) != (prep.rho.size, SAMPLES):
+        values = (_P_rho_s(eos) if name == "P-s" else _P_rho_u(eos)).astype(dtype)
+        if store is not None:
+            store.save(key, {"values": values})
     if name == "rho-P":
-        return NodeGrid.build(_P_rho_u(eos), _u_samples(eos), dtype=dtype)
-    if name == "P-u":
-        rho_P = grids(eos, "rho-P", lambda: _make(eos, "rho-P"))
-        return NodeGrid.build(rho_P.values.T, log_rho, from_high=True, dtype=dtype)
-    if name == "P-s":
-        return NodeGrid.build(_P_rho_s(eos).T, log_rho, from_high=True, dtype=dtype)
-    return NodeGrid.build(prep.log_P.T, log_rho, from_high=True, dtype=dtype)  # P-T
+        return NodeGrid.build(values, _u_samples(eos), dtype=dtype)
+    return NodeGrid.build(values.T, log_rho, from_high=True, dtype=dtype)  # P-u, P-s
 
 
 def grid_of(eos: Any, pair: tuple[str, str]) -> NodeGrid:
