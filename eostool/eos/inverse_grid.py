@@ -41,21 +41,22 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from eostool.eos.inverse import _continuous
 from eostool.model import FloatArray
 
 IntArray = NDArray[np.intp]
 #: Values of u (or s) per density node in the grids of (rho, P), (P, u) and (P, s).
 SAMPLES = 2048
+#: Crossings of the grid tried in turn when the preferred one is a jump of the look-up (as
+#: :data:`eostool.eos.inverse.MAX_BRACKETS`).
+MAX_BRACKETS = 4
 #: The version of the grids kept in a table's store: bumped when what they hold changes.
 GRID_LAYOUT = 1
 #: Forward look-ups at most per point in the polish.
 MAX_POLISH = 10
 #: A converged polish is a root where f is within its noise (NOISE_ULPS ulps of ln f), or within
-#: what x's round-off allows at the secant's slope and ACCEPT (relative, as
-#: :data:`eostool.eos.inverse.ACCEPT`) of the target, where f is continuous: it did not jump across
-#: the last step (by more than its noise and STEEPER times the grid's slope predicts) and passes the
-#: scan's continuity test there.
+#: what x's round-off allows at the secant's slope where f did not jump across the last step (by
+#: more than its noise and STEEPER times the grid's slope predicts); and always within ACCEPT
+#: (relative, as :data:`eostool.eos.inverse.ACCEPT`, the scan's own limit) of the target.
 NOISE_ULPS = 16
 STEEPER = 16
 ACCEPT = 1e-3
@@ -207,6 +208,33 @@ class NodeGrid:
             node[part] = np.argmax(change, axis=1) + 1
         return node, count
 
+    def next_root(
+        self, line: IntArray, w: FloatArray, y: FloatArray, node: IntArray
+    ) -> tuple[FloatArray, FloatArray, IntArray]:
+        """As :meth:`roots` (root, slope, node past it; NaN and 0 where none) for the first crossing
+        of y after the crossing that ends at ``node``, node by node (for a few points)."""
+        root = np.full(line.size, np.nan)
+        slope = np.full(line.size, np.nan)
+        after = np.zeros(line.size, dtype=np.intp)
+        stride = self.values.shape[1]
+        for start in range(0, line.size, COUNT_BLOCK):
+            part = slice(start, start + COUNT_BLOCK)
+            j = line[part]
+            v = (1.0 - w[part])[:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            side = v > y[part][:, None]
+            change = (side[:, 1:] != side[:, :-1]) & (np.arange(stride - 1) >= node[part][:, None])
+            has = change.any(axis=1)
+            m = np.argmax(change, axis=1) + 1
+            rows = np.arange(m.size)
+            va, vb = v[rows, m - 1], v[rows, m]
+            xa, xb = self.x[m - 1], self.x[m]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                frac = np.clip((y[part] - va) / (vb - va), 0.0, 1.0)
+                root[part] = np.where(has, xa + frac * (xb - xa), np.nan)
+                slope[part] = (vb - va) / (xb - xa)
+            after[part] = np.where(has, m, 0)
+        return root, slope, after
+
 
 #: Nodes checked one by one after the bisection on the running extremes.
 STEPS = 3
@@ -283,15 +311,10 @@ def polish(
         else:  # f changed across the last step by more than the grid's slope and f's noise allow
             change = np.abs(g - g_prev)
             jump = (change > STEEPER * np.abs(s0 * (t - t_prev))) & (change > noise[active])
-        good = done & (np.abs(g) <= noise[active])
-        # beyond f's noise (a steep f, which float32 x resolves coarsely, or a jump): a root where f
-        # is continuous there, as the scan decides it
-        steep = np.flatnonzero(
-            done & ~good & ~jump & (np.abs(g) <= 4 * rel * np.abs(s)) & (np.abs(g) <= ACCEPT)
-        )
-        if steep.size:
-            miss = np.exp(y[active[steep]]) * np.abs(np.expm1(g[steep]))
-            good[steep] = _continuous(f, index[active[steep]], x[steep], miss)
+        # beyond f's noise (a steep f, which float32 ln x resolves coarsely): a root where the secant's
+        # slope explains the miss by x's round-off and f did not jump across the last step
+        close = (np.abs(g) <= noise[active]) | ((np.abs(g) <= 4 * rel * np.abs(s)) & ~jump)
+        good = done & close & (np.abs(g) <= ACCEPT)
         x_out[active[good]] = x[good]
         ok[active[good]] = True
         keep = ~done & np.isfinite(t_next) & (t_next >= t_lo[active]) & (t_next <= t_hi[active])
@@ -326,15 +349,31 @@ def solve_on_grid(
     root, slope, node, count = grid.roots(
         line[on], w[on], y[on], PLATEAU_ULPS * (2.0**-23 if float32 else 2.0**-52)
     )
-    has = np.isfinite(root)
     # the polish may leave the grid's segment by two segments on either side (the grid is not exact)
     x_nodes = grid.x
-    ends = x_nodes[np.maximum(node - 3, 0)], x_nodes[np.minimum(node + 2, x_nodes.size - 1)]
-    t_lo, t_hi = np.minimum(*ends), np.maximum(*ends)
-    x, ok = polish(f, on, y[on], root, slope, t_lo, t_hi, float32=float32)
-    settled = on[ok & has]
-    x_out[settled] = x[ok & has]
-    flags[settled[count[ok & has] > 1]] |= MULTIPLE_ROOTS
+
+    def polish_at(where: IntArray, root: FloatArray, slope: FloatArray, node: IntArray) -> NDArray[np.bool_]:
+        ends = x_nodes[np.maximum(node - 3, 0)], x_nodes[np.minimum(node + 2, x_nodes.size - 1)]
+        x, ok = polish(f, where, y[where], root, slope, np.minimum(*ends), np.maximum(*ends), float32=float32)
+        ok &= np.isfinite(root)
+        x_out[where[ok]] = x[ok]
+        return ok
+
+    ok = polish_at(on, root, slope, node)
+    flags[on[ok & (count > 1)]] |= MULTIPLE_ROOTS
+    # where the preferred crossing is a jump of the look-up, the next ones, as the scan tries them
+    retry = np.flatnonzero(~ok & (count > 1) & np.isfinite(root))
+    for _ in range(MAX_BRACKETS - 1):
+        if retry.size == 0:
+            break
+        where = on[retry]
+        root_r, slope_r, node_r = grid.next_root(line[where], w[where], y[where], node[retry])
+        ok_r = polish_at(where, root_r, slope_r, node_r)
+        flags[where[ok_r]] |= MULTIPLE_ROOTS
+        ok[retry[ok_r]] = True
+        node[retry] = node_r
+        retry = retry[~ok_r & np.isfinite(root_r)]
+    settled = on[ok]
     rest = np.setdiff1d(np.arange(n), settled, assume_unique=True)
     if rest.size:
         x_rest, flags_rest = fallback(rest)
