@@ -158,4 +158,4 @@ def test_the_grid_and_the_scan_agree_where_the_root_is_unique(real_table, monkey
         back = eos.pressure_from_temperature(r, temp[unique]) if "T" in pair else eos.pressure(r, e)
         miss_scan = np.abs(back / P[unique] - 1)
         assert np.quantile(miss, 0.99) <= max(2 * np.quantile(miss_scan, 0.99), 1e-5), pair
-    assert inverse.MULTIPLE_ROOTS == Flag.MULTIPLE_ROOTS
+    assert inverse.MULTIPLE_ROOTS == inverse_grid.MULTIPLE_ROOTS == Flag.MULTIPLE_ROOTS

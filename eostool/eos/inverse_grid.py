@@ -44,6 +44,9 @@ from numpy.typing import NDArray
 from eostool.model import FloatArray
 
 IntArray = NDArray[np.intp]
+#: The Flag bit of several roots (eostool.eos.base.Flag.MULTIPLE_ROOTS; not imported, as
+#: :mod:`eostool.eos.inverse` imports this module; tests/test_inverse_grid.py checks they agree).
+MULTIPLE_ROOTS = 8192
 #: Values of u (or s) per density node in the grids of (rho, P), (P, u) and (P, s).
 SAMPLES = 2048
 #: Crossings of the grid tried in turn when the preferred one is a jump of the look-up (as
@@ -337,8 +340,6 @@ def solve_on_grid(
     """x (the unknown, not its log) with f(i, x) = target per point, and the Flag ints, as
     :func:`eostool.eos.inverse.solve` promises; points not ``usable`` on the grid (or that it cannot
     settle) are handed to ``fallback(indices)``, which returns their x and flags."""
-    from eostool.eos.inverse import MULTIPLE_ROOTS
-
     n = target.size
     x_out = np.full(n, np.nan)
     flags = np.zeros(n, dtype=np.int64)
