@@ -49,6 +49,8 @@ IntArray = NDArray[np.intp]
 MULTIPLE_ROOTS = 8192
 #: Values of u (or s) per density node in the grids of (rho, P), (P, u) and (P, s).
 SAMPLES = 2048
+#: Points solved on the grid at a time: small enough for the temporaries to stay in cache.
+BLOCK = 1 << 15
 #: Crossings of the grid tried in turn when the preferred one is a jump of the look-up (as
 #: :data:`eostool.eos.inverse.MAX_BRACKETS`).
 MAX_BRACKETS = 4
@@ -281,8 +283,11 @@ def polish(
     x_out = np.full(n, np.nan)
     ok = np.zeros(n, dtype=bool)
     active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope) & (slope != 0))
-    t = t0[active]
-    s = s0 = slope[active]
+    # what each point still looking needs, cut down with it
+    t, s0 = t0[active], slope[active]
+    s = s0
+    at, y_a, near_a, noise_a = index[active], y[active], near[active], noise[active]
+    lo_a, hi_a = t_lo[active], t_hi[active]
     t_prev = g_prev = None
     below = np.full(active.size, np.nan)  # the last ln x looked up with f under y, and over it
     above = np.full(active.size, np.nan)
@@ -291,37 +296,40 @@ def polish(
             break
         x = np.exp(t)
         if float32:  # the look-up rounds its inputs to float32: step on those values only
-            x = x.astype(np.float32).astype(np.float64)
-            t = np.log(x)
+            x = x.astype(np.float32)
+            t = np.log(x, dtype=np.float64)
         with np.errstate(divide="ignore", invalid="ignore"):
-            g = np.log(f(index[active], x)) - y[active]
+            g = np.log(f(at, x), dtype=np.float64)
+            g -= y_a
             if t_prev is not None:
                 secant = (g - g_prev) / (t - t_prev)
                 s = np.where(np.isfinite(secant) & (secant != 0), secant, s)
             step = g / s
         below = np.where(g < 0, t, below)
         above = np.where(g > 0, t, above)
-        width = np.abs(above - below)  # NaN until both sides are seen
         t_next = t - step
-        outside = ~((t_next - below) * (t_next - above) < 0) & (width >= 0)
-        t_next = np.where(outside, 0.5 * (below + above), t_next)
-        done = (np.abs(g) <= near[active]) | (np.abs(step) <= rel) | (width <= rel)
-        # a step also vanishes at a jump of the look-up, where the secant's slope blows up: beyond
-        # the round-off of f, a root only where the secant is about as steep as the grid and its
-        # slope explains the miss by x's round-off
+        size = np.abs(g)
+        done = (size <= near_a) | (np.abs(step) <= rel)
         if t_prev is None:
-            jump = np.zeros(g.size, dtype=bool)
-        else:  # f changed across the last step by more than the grid's slope and f's noise allow
+            close = size <= noise_a
+        else:
+            width = np.abs(above - below)  # NaN until both sides are seen
+            outside = ~((t_next - below) * (t_next - above) < 0) & (width >= 0)
+            t_next = np.where(outside, 0.5 * (below + above), t_next)
+            done |= width <= rel
+            # a step also vanishes at a jump of the look-up, where the secant's slope blows up: f
+            # changed across the last step by more than the grid's slope and f's noise allow
             change = np.abs(g - g_prev)
-            jump = (change > STEEPER * np.abs(s0 * (t - t_prev))) & (change > noise[active])
-        # beyond f's noise (a steep f, which float32 ln x resolves coarsely): a root where the secant's
-        # slope explains the miss by x's round-off and f did not jump across the last step
-        close = (np.abs(g) <= noise[active]) | ((np.abs(g) <= 4 * rel * np.abs(s)) & ~jump)
-        good = done & close & (np.abs(g) <= ACCEPT)
+            jump = (change > STEEPER * np.abs(s0 * (t - t_prev))) & (change > noise_a)
+            # beyond f's noise (a steep f, which float32 ln x resolves coarsely): a root where the
+            # secant's slope explains the miss by x's round-off and f did not jump
+            close = (size <= noise_a) | ((size <= 4 * rel * np.abs(s)) & ~jump)
+        good = done & close & (size <= ACCEPT)
         x_out[active[good]] = x[good]
         ok[active[good]] = True
-        keep = ~done & np.isfinite(t_next) & (t_next >= t_lo[active]) & (t_next <= t_hi[active])
-        active, t_prev, g_prev, t, s, s0 = active[keep], t[keep], g[keep], t_next[keep], s[keep], s0[keep]
+        keep = np.flatnonzero(~done & np.isfinite(t_next) & (t_next >= lo_a) & (t_next <= hi_a))
+        active, at, t_prev, g_prev, t, s, s0 = (a[keep] for a in (active, at, t, g, t_next, s, s0))
+        y_a, near_a, noise_a, lo_a, hi_a = (a[keep] for a in (y_a, near_a, noise_a, lo_a, hi_a))
         below, above = below[keep], above[keep]
     return x_out, ok
 
@@ -346,12 +354,9 @@ def solve_on_grid(
     with np.errstate(divide="ignore", invalid="ignore"):
         y = np.log(target)
     usable = usable & np.isfinite(y) & (w >= 0) & (w <= 1)
-    on = np.flatnonzero(usable)
-    root, slope, node, count = grid.roots(
-        line[on], w[on], y[on], PLATEAU_ULPS * (2.0**-23 if float32 else 2.0**-52)
-    )
     # the polish may leave the grid's segment by two segments on either side (the grid is not exact)
     x_nodes = grid.x
+    plateau = PLATEAU_ULPS * (2.0**-23 if float32 else 2.0**-52)
 
     def polish_at(where: IntArray, root: FloatArray, slope: FloatArray, node: IntArray) -> NDArray[np.bool_]:
         ends = x_nodes[np.maximum(node - 3, 0)], x_nodes[np.minimum(node + 2, x_nodes.size - 1)]
@@ -360,21 +365,28 @@ def solve_on_grid(
         x_out[where[ok]] = x[ok]
         return ok
 
-    ok = polish_at(on, root, slope, node)
-    flags[on[ok & (count > 1)]] |= MULTIPLE_ROOTS
-    # where the preferred crossing is a jump of the look-up, the next ones, as the scan tries them
-    retry = np.flatnonzero(~ok & (count > 1) & np.isfinite(root))
-    for _ in range(MAX_BRACKETS - 1):
-        if retry.size == 0:
-            break
-        where = on[retry]
-        root_r, slope_r, node_r = grid.next_root(line[where], w[where], y[where], node[retry])
-        ok_r = polish_at(where, root_r, slope_r, node_r)
-        flags[where[ok_r]] |= MULTIPLE_ROOTS
-        ok[retry[ok_r]] = True
-        node[retry] = node_r
-        retry = retry[~ok_r & np.isfinite(root_r)]
-    settled = on[ok]
+    def settle(on: IntArray) -> IntArray:
+        """Solve the points ``on`` on the grid; the ones it settled."""
+        root, slope, node, count = grid.roots(line[on], w[on], y[on], plateau)
+        ok = polish_at(on, root, slope, node)
+        flags[on[ok & (count > 1)]] |= MULTIPLE_ROOTS
+        # where the preferred crossing is a jump of the look-up, the next ones, as the scan tries them
+        retry = np.flatnonzero(~ok & (count > 1) & np.isfinite(root))
+        for _ in range(MAX_BRACKETS - 1):
+            if retry.size == 0:
+                break
+            where = on[retry]
+            root_r, slope_r, node_r = grid.next_root(line[where], w[where], y[where], node[retry])
+            ok_r = polish_at(where, root_r, slope_r, node_r)
+            flags[where[ok_r]] |= MULTIPLE_ROOTS
+            ok[retry[ok_r]] = True
+            node[retry] = node_r
+            retry = retry[~ok_r & np.isfinite(root_r)]
+        return on[ok]
+
+    # a block at a time, so that the temporaries stay in cache (as the look-ups do)
+    on = np.flatnonzero(usable)
+    settled = np.concatenate([settle(on[k : k + BLOCK]) for k in range(0, on.size, BLOCK)] or [on])
     rest = np.setdiff1d(np.arange(n), settled, assume_unique=True)
     if rest.size:
         x_rest, flags_rest = fallback(rest)
