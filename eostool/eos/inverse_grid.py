@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from eostool.eos.bracket import log
 from eostool.model import FloatArray
 
 IntArray = NDArray[np.intp]
@@ -222,27 +223,35 @@ class NodeGrid:
         slope = np.full(line.size, np.nan)
         after = np.zeros(line.size, dtype=np.intp)
         stride = self.values.shape[1]
-        for start in range(0, line.size, COUNT_BLOCK):
-            part = slice(start, start + COUNT_BLOCK)
-            j = line[part]
-            v = (1.0 - w[part])[:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
-            side = v > y[part][:, None]
-            change = (side[:, 1:] != side[:, :-1]) & (np.arange(stride - 1) >= node[part][:, None])
+        # the nodes from the crossing on, a window at a time (the next crossing is mostly near)
+        todo = np.arange(line.size)
+        start = node.copy()  # the pairs of nodes (start, start + 1) after the crossing
+        while todo.size:
+            cols = np.minimum(start[todo, None] + np.arange(WINDOW + 1), stride - 1)
+            j = line[todo, None]
+            v = (1.0 - w[todo, None]) * self.values[j, cols] + w[todo, None] * self.values[j + 1, cols]
+            side = v > y[todo, None]
+            change = side[:, 1:] != side[:, :-1]
             has = change.any(axis=1)
-            m = np.argmax(change, axis=1) + 1
-            rows = np.arange(m.size)
-            va, vb = v[rows, m - 1], v[rows, m]
+            c = np.argmax(change, axis=1)
+            rows = np.arange(c.size)
+            m = cols[rows, c + 1]
+            va, vb = v[rows, c], v[rows, c + 1]
             xa, xb = self.x[m - 1], self.x[m]
             with np.errstate(invalid="ignore", divide="ignore"):
-                frac = np.clip((y[part] - va) / (vb - va), 0.0, 1.0)
-                root[part] = np.where(has, xa + frac * (xb - xa), np.nan)
-                slope[part] = (vb - va) / (xb - xa)
-            after[part] = np.where(has, m, 0)
+                frac = np.clip((y[todo] - va) / (vb - va), 0.0, 1.0)
+                root[todo] = np.where(has, xa + frac * (xb - xa), np.nan)
+                slope[todo] = (vb - va) / (xb - xa)
+            after[todo] = np.where(has, m, 0)
+            start[todo] += WINDOW
+            todo = todo[~has & (start[todo] < stride - 1)]
         return root, slope, after
 
 
 #: Nodes checked one by one after the bisection on the running extremes.
 STEPS = 3
+#: Nodes looked at a time for the next crossing.
+WINDOW = 64
 #: Points counted node by node at a time (each holds a row of the grid).
 COUNT_BLOCK = 4096
 
@@ -473,6 +482,15 @@ def grid_of(eos: Any, pair: tuple[str, str]) -> NodeGrid:
     return grids(eos, name, lambda: _make(eos, name))
 
 
+def _uniform_cell(nodes: FloatArray, v: FloatArray) -> tuple[IntArray, FloatArray]:
+    """As :func:`_cell` for nodes spaced evenly, by arithmetic rather than a search."""
+    spacing = (nodes[-1] - nodes[0]) / (nodes.size - 1)
+    with np.errstate(invalid="ignore"):
+        place = (v - nodes[0]) / spacing
+        i = np.clip(np.nan_to_num(np.floor(place), nan=0.0), 0, nodes.size - 2).astype(np.intp)
+        return i, (v - nodes[i]) / (nodes[i + 1] - nodes[i])
+
+
 def _cell(nodes: FloatArray, v: FloatArray) -> tuple[IntArray, FloatArray]:
     """The cell of ``nodes`` (increasing) each v lies in, and its weight (outside [0, 1] beyond the
     ends; NaN for equal nodes)."""
@@ -499,13 +517,15 @@ def sesame_solve(
         known = known.astype(np.float32).astype(np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):
         log_known = np.log(known)
-    if name == "rho-P":
+    if name == "rho-P" and hasattr(eos, "_rho_cell"):  # the look-up's own bucketed search: faster
+        with np.errstate(divide="ignore", invalid="ignore"):
+            line, w = eos._rho_cell(log(known.astype(eos.dtype)))
+        w = w.astype(np.float64)
+    elif name == "rho-P":
         line, w = _cell(np.log(_rho_nodes(eos)), log_known)
-    elif name == "P-u":
-        line, w = _cell(_u_samples(eos), log_known)
-    elif name == "P-s":
-        line, w = _cell(_s_samples(eos), log_known)
-    else:
+    elif name == "P-T":
         line, w = _cell(np.asarray(eos.prepared.log_T, np.float64), log_known)
+    else:
+        line, w = _uniform_cell(_s_samples(eos) if name == "P-s" else _u_samples(eos), log_known)
     usable = np.isfinite(w) & (known > 0) & (target > 0)
     return solve_on_grid(grid, line, w, target, f, fallback, float32=float32, usable=usable)
