@@ -139,8 +139,10 @@ class RowSearch:
 
     ``cells(rows, x)`` returns the clamped cell i of each x in its row (SWIFT's search result k
     clamped to 0 .. n - 2) and the row's values at i and i + 1. Tables whose rows are not finite and
-    non-decreasing use SWIFT's step-by-step bisection (:func:`swift_find`). For the others (u after
-    SWIFT's monotonic fix, the grids) an exact table-driven equivalent of the bisection is used:
+    non-decreasing use SWIFT's step-by-step bisection (:func:`swift_find`); so do the rows that are
+    not, in a table where others are (``slow_rows``: the buckets are made with a copy of a good row
+    in their place). For the others (u after SWIFT's monotonic fix, the grids) an exact table-driven
+    equivalent of the bisection is used:
 
     Each row is cut into uniform buckets, and a node's bucket is computed with the same floating-point
     operations as a query's, so nodes in lower buckets are below the query and nodes in higher
@@ -155,7 +157,7 @@ class RowSearch:
     #: Most buckets per level (40 bytes each): huge tables get fewer buckets per node.
     MAX_BUCKETS = 1 << 21
     #: The version of the layout of :meth:`state`: bumped whenever the buckets are made differently.
-    LAYOUT = 1
+    LAYOUT = 2
 
     def __init__(self, table: FloatArray, buckets_per_node: float = 2.0, state: StateArrays | None = None):
         """Buckets over the rows of ``table``; or, with ``state`` (from :meth:`state` of a search
@@ -166,13 +168,19 @@ class RowSearch:
         self.num_rows, self.n = num_rows, n = table.shape
         self.flat = table.ravel()
         self.buckets_per_node = buckets_per_node
+        self.slow_rows = np.zeros(0, dtype=np.intp)
         self.restored = state is not None and self._restore(state)
         if self.restored:
             return
         with np.errstate(invalid="ignore"):
-            self.fast = bool(np.isfinite(table).all() and (np.diff(table, axis=1) >= 0).all())
+            good = np.isfinite(table).all(axis=1) & (np.diff(table, axis=1) >= 0).all(axis=1)
+        self.fast = bool(good.any())
         if not self.fast:
             return
+        if not good.all():  # those rows are bisected; the buckets see a good row in their place
+            self.slow_rows = np.flatnonzero(~good)
+            table = table.copy()
+            table[self.slow_rows] = table[np.flatnonzero(good)[0]]
         # the last index of the run of equal values that each node belongs to
         is_end = np.ones(table.shape, dtype=bool)
         is_end[:, :-1] = table[:, 1:] != table[:, :-1]
@@ -206,6 +214,7 @@ class RowSearch:
         arrays: StateArrays = {"check": self._check(), "fast": np.array(self.fast)}
         if not self.fast:
             return arrays
+        arrays["slow_rows"] = self.slow_rows
         arrays.update(run_end=self.run_end, low_scale=self.low_scale, buckets=np.array(self.buckets))
         for i, level in enumerate(self.levels):
             for name in ("low", "scale", "top", "top_float", "offset", "records", "segment_of"):
@@ -239,8 +248,11 @@ class RowSearch:
         fast = bool(state.get("fast", False))
         if fast and not (levels and all(k in state for k in ("run_end", "low_scale", "buckets"))):
             return False
+        if fast and "slow_rows" not in state:
+            return False
         self.fast, self.levels = fast, levels
         if fast:
+            self.slow_rows = np.asarray(state["slow_rows"], dtype=np.intp)
             self.run_end, self.low_scale = state["run_end"], state["low_scale"]
             self.buckets = int(state["buckets"])
         return True
@@ -362,12 +374,20 @@ class RowSearch:
             rest = self._resolve(fine, x_todo, f_cell, f_low, f_high)
             cell[todo], low[todo], high[todo] = f_cell, f_low, f_high
             todo, index = todo[rest], index[rest]
+        if self.slow_rows.size and rows is not None:  # rows that are not non-decreasing: bisected
+            todo = np.union1d(todo, np.flatnonzero(self._slow_row[rows]))
         if todo.size:  # still crowded: the bisection
             row = 0 if rows is None else rows[todo]
             i = clamp_cell(swift_find(self.flat, row * n, 1, n, x[todo]), n)
             pair = np.take(self.pairs, i + row * (n - 1))
             cell[todo], low[todo], high[todo] = i, pair.real, pair.imag
         return cell, low, high
+
+    @functools.cached_property
+    def _slow_row(self) -> NDArray[np.bool_]:
+        slow = np.zeros(self.num_rows, dtype=bool)
+        slow[self.slow_rows] = True
+        return slow
 
     def _resolve(self, record: Any, x: FloatArray, cell: Any, low: Any, high: Any) -> IntArray:
         """Take the records' second result where x reaches "follow"; return the points that also
