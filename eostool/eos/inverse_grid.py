@@ -376,7 +376,10 @@ def solve_on_grid(
 
     def settle(on: IntArray) -> IntArray:
         """Solve the points ``on`` on the grid; the ones it settled."""
-        root, slope, node, count = grid.roots(line[on], w[on], y[on], plateau)
+        # the grid a block at a time, so that its temporaries stay in cache (as the look-ups do);
+        # the polish at once (the look-ups cut their inputs into blocks themselves)
+        parts = [grid.roots(line[b], w[b], y[b], plateau) for b in np.array_split(on, -(-on.size // BLOCK))]
+        root, slope, node, count = (np.concatenate(group) for group in zip(*parts, strict=True))
         ok = polish_at(on, root, slope, node)
         flags[on[ok & (count > 1)]] |= MULTIPLE_ROOTS
         # where the preferred crossing is a jump of the look-up, the next ones, as the scan tries them
@@ -393,9 +396,8 @@ def solve_on_grid(
             retry = retry[~ok_r & np.isfinite(root_r)]
         return on[ok]
 
-    # a block at a time, so that the temporaries stay in cache (as the look-ups do)
     on = np.flatnonzero(usable)
-    settled = np.concatenate([settle(on[k : k + BLOCK]) for k in range(0, on.size, BLOCK)] or [on])
+    settled = settle(on) if on.size else on
     rest = np.setdiff1d(np.arange(n), settled, assume_unique=True)
     if rest.size:
         x_rest, flags_rest = fallback(rest)
