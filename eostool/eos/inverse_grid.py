@@ -26,7 +26,7 @@ look-ups per point:
   point looked up.
 
 Points the grid cannot answer (inputs outside its lines, a non-positive or non-finite target, no
-root on the grid, a polish that leaves the grid segment by more than two segments, does not
+root on the grid, a polish that leaves the grid segment by more than four segments, does not
 converge or ends at a jump of the look-up) go to :func:`eostool.eos.inverse.solve`, which decides
 them as before. Roots closer together than the grid's nodes are not told apart.
 """
@@ -58,7 +58,7 @@ MAX_BRACKETS = 4
 #: The version of the grids kept in a table's store: bumped when what they hold changes.
 GRID_LAYOUT = 1
 #: Forward look-ups at most per point in the polish.
-MAX_POLISH = 10
+MAX_POLISH = 16
 #: A converged polish is a root where f is within its noise (NOISE_ULPS ulps of ln f), or within
 #: what x's round-off allows at the secant's slope where f did not jump across the last step (by
 #: more than its noise and STEEPER times the grid's slope predicts); and always within ACCEPT
@@ -363,12 +363,12 @@ def solve_on_grid(
     with np.errstate(divide="ignore", invalid="ignore"):
         y = np.log(target)
     usable = usable & np.isfinite(y) & (w >= 0) & (w <= 1)
-    # the polish may leave the grid's segment by two segments on either side (the grid is not exact)
+    # the polish may leave the grid's segment by four segments on either side (the grid is not exact)
     x_nodes = grid.x
     plateau = PLATEAU_ULPS * (2.0**-23 if float32 else 2.0**-52)
 
     def polish_at(where: IntArray, root: FloatArray, slope: FloatArray, node: IntArray) -> NDArray[np.bool_]:
-        ends = x_nodes[np.maximum(node - 3, 0)], x_nodes[np.minimum(node + 2, x_nodes.size - 1)]
+        ends = x_nodes[np.maximum(node - 5, 0)], x_nodes[np.minimum(node + 4, x_nodes.size - 1)]
         x, ok = polish(f, where, y[where], root, slope, np.minimum(*ends), np.maximum(*ends), float32=float32)
         ok &= np.isfinite(root)
         x_out[where[ok]] = x[ok]
