@@ -30,7 +30,9 @@ def test_rows_that_fall_are_bisected_and_the_others_bucketed_alike(dtype):
     np.testing.assert_array_equal(cell, want)
     np.testing.assert_array_equal(low, table[rows, want])
     np.testing.assert_array_equal(high, table[rows, want + 1])
-    # kept and given back: the same cells
-    again = RowSearch(table, state=search.state())
+    # kept and given back: the same cells; a reader that knows no slow rows sees a slow search
+    state = search.state()
+    assert not state["fast"]
+    again = RowSearch(table, state=state)
     assert again.restored
     np.testing.assert_array_equal(again.cells(rows, x)[0], want)

@@ -101,8 +101,8 @@ def test_search_buckets_are_kept_and_the_second_run_uses_them(cache_dir):
     assert not u_first.restored
     sets = sorted(p.name for p in cache_dir.glob("*/*"))
     assert sets == [
-        f"log_s-float32-rowsearch{RowSearch.LAYOUT}",
-        f"log_u-float32-rowsearch{RowSearch.LAYOUT}",
+        "log_s-float32-rowsearch1",
+        "log_u-float32-rowsearch1",
         "prepared-float32-v1",
         "table-auto",
     ]

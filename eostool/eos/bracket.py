@@ -157,7 +157,7 @@ class RowSearch:
     #: Most buckets per level (40 bytes each): huge tables get fewer buckets per node.
     MAX_BUCKETS = 1 << 21
     #: The version of the layout of :meth:`state`: bumped whenever the buckets are made differently.
-    LAYOUT = 2
+    LAYOUT = 1
 
     def __init__(self, table: FloatArray, buckets_per_node: float = 2.0, state: StateArrays | None = None):
         """Buckets over the rows of ``table``; or, with ``state`` (from :meth:`state` of a search
@@ -214,7 +214,8 @@ class RowSearch:
         arrays: StateArrays = {"check": self._check(), "fast": np.array(self.fast)}
         if not self.fast:
             return arrays
-        arrays["slow_rows"] = self.slow_rows
+        if self.slow_rows.size:  # "fast" stays False for readers that know no slow rows
+            arrays.update(fast=np.array(False), partial=np.array(True), slow_rows=self.slow_rows)
         arrays.update(run_end=self.run_end, low_scale=self.low_scale, buckets=np.array(self.buckets))
         for i, level in enumerate(self.levels):
             for name in ("low", "scale", "top", "top_float", "offset", "records", "segment_of"):
@@ -245,14 +246,21 @@ class RowSearch:
             if any(v is None for v in values.values()) or (levels and segment_of is None):
                 return False  # an incomplete set
             levels.append(_Level(**values, segment_of=segment_of, crowded=None))
-        fast = bool(state.get("fast", False))
+        partial = bool(state.get("partial", False))
+        if partial and "slow_rows" not in state:
+            return False
+        fast = bool(state.get("fast", False)) or partial
+        if not fast:  # saved before slow rows were told apart: made again if some rows are good
+            table = self.flat.reshape(self.num_rows, self.n)
+            with np.errstate(invalid="ignore"):
+                if (np.isfinite(table).all(axis=1) & (np.diff(table, axis=1) >= 0).all(axis=1)).any():
+                    return False
         if fast and not (levels and all(k in state for k in ("run_end", "low_scale", "buckets"))):
             return False
-        if fast and "slow_rows" not in state:
-            return False
         self.fast, self.levels = fast, levels
-        if fast:
+        if partial:
             self.slow_rows = np.asarray(state["slow_rows"], dtype=np.intp)
+        if fast:
             self.run_end, self.low_scale = state["run_end"], state["low_scale"]
             self.buckets = int(state["buckets"])
         return True
