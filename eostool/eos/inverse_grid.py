@@ -319,8 +319,8 @@ def polish(
         t_next = t - step
         size = np.abs(g)
         done = (size <= near_a) | (np.abs(step) <= rel)
-        if t_prev is None:
-            close = size <= noise_a
+        if t_prev is None:  # no step yet to see a jump across: the grid's slope only
+            close = (size <= noise_a) | (size <= 4 * rel * np.abs(s))
         else:
             width = np.abs(above - below)  # NaN until both sides are seen
             outside = ~((t_next - below) * (t_next - above) < 0) & (width >= 0)
