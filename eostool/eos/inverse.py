@@ -26,6 +26,10 @@ region, P falling with T), the lowest-u root is returned for (rho, P) and (rho, 
 root for (P, u), (P, s) and (P, T) (the condensed branch), and ``MULTIPLE_ROOTS`` is set. Roots
 closer together than the scan's spacing are not seen. No sign change in the range: NaN and
 ``NO_ROOT``.
+
+SESAME-style tables (rho, P), (P, u), (P, s) and (P, T) are solved on a grid of the look-up instead
+(:mod:`eostool.eos.inverse_grid`: the same choice of root, every crossing of the grid counted, a few
+look-ups per point); the scan above decides only the points the grid leaves.
 """
 
 from __future__ import annotations
@@ -236,32 +240,76 @@ def state(eos: EoS, inputs: dict[str, Any]) -> tuple[FloatArray, FloatArray, Flo
         u, flags = solve(lambda i, x: _call(T_of, first[i], x), second, *rng["u"], highest=False, float32=f32)
         return first, u, flags
     if pair == ("rho", "P"):
-        u, flags = solve(
-            lambda i, x: _call(eos.pressure, first[i], x), second, *rng["u"], highest=False, float32=f32
+        u, flags = _solve_pair(
+            eos, pair, first, second, lambda i, x: _call(eos.pressure, first[i], x), rng["u"], False, f32
         )
         return first, u, flags
     P = first
     if pair == ("P", "u"):
-        rho, flags = solve(
-            lambda i, x: _call(eos.pressure, x, second[i]), P, *rng["rho"], highest=True, float32=f32
+        rho, flags = _solve_pair(
+            eos, pair, second, P, lambda i, x: _call(eos.pressure, x, second[i]), rng["rho"], True, f32
         )
         return rho, second, flags
     if pair == ("P", "s"):
         u_of = _need(eos, "internal_energy_from_entropy", "u(rho, s)")
 
-        def p_of_s(i: Any, x: FloatArray) -> FloatArray:
-            return _call(eos.pressure, x, _call(u_of, x, second[i]))
+        # the u of the last look-up at each point: the solve's answer where it was the last one tried
+        last_rho, last_u = np.full(P.size, np.nan), np.full(P.size, np.nan)
 
-        rho, flags = solve(p_of_s, P, *rng["rho"], highest=True, float32=f32)
+        def p_of_s(i: Any, x: FloatArray) -> FloatArray:
+            u = _call(u_of, x, second[i])
+            last_rho[i], last_u[i] = x, u
+            return _call(eos.pressure, x, u)
+
+        rho, flags = _solve_pair(eos, pair, second, P, p_of_s, rng["rho"], True, f32)
+        again = np.flatnonzero(last_rho != rho)
         with np.errstate(invalid="ignore"):
-            return rho, _call(u_of, rho, second), flags
+            last_u[again] = _call(u_of, rho[again], second[again])
+        return rho, last_u, flags
     # (P, T)
     P_of_T = _need(eos, "pressure_from_temperature", "P(rho, T)")
     u_of_T = _need(eos, "internal_energy_from_temperature", "u(rho, T)")
-    rho, flags = solve(lambda i, x: _call(P_of_T, x, second[i]), P, *rng["rho"], highest=True, float32=f32)
+    rho, flags = _solve_pair(
+        eos, pair, second, P, lambda i, x: _call(P_of_T, x, second[i]), rng["rho"], True, f32
+    )
     with np.errstate(invalid="ignore"):
         u = np.where(np.isfinite(rho), _call(u_of_T, np.where(np.isfinite(rho), rho, 1.0), second), np.nan)
     return rho, u, flags
+
+
+def _solve_pair(
+    eos: EoS,
+    pair: tuple[str, str],
+    known: FloatArray,
+    target: FloatArray,
+    f: Callable[[FloatArray, FloatArray], FloatArray],
+    limits: tuple[float, float],
+    highest: bool,
+    f32: bool,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`solve` for one pair: on the table's grid where :mod:`eostool.eos.inverse_grid` applies
+    (SESAME-style tables), the scan otherwise and for the points the grid leaves."""
+    from eostool.eos import inverse_grid
+    from eostool.eos.parallel import split_map
+
+    if not inverse_grid.applies(eos, pair):
+        return solve(f, target, *limits, highest=highest, float32=f32)
+    inverse_grid.grid_of(eos, pair)  # made once, before any threads
+
+    def part(index: Any) -> tuple[FloatArray, FloatArray]:  # the points ``index`` (contiguous)
+        def f_part(i: Any, x: FloatArray) -> FloatArray:
+            return f(index[i], x)
+
+        def fallback(rest: Any) -> tuple[FloatArray, FloatArray]:
+            return solve(
+                lambda i, x: f_part(rest[i], x), target[index[rest]], *limits, highest=highest, float32=f32
+            )
+
+        return inverse_grid.sesame_solve(
+            eos, pair, known[index], target[index], f_part, fallback, float32=f32
+        )
+
+    return split_map(part, [np.arange(target.size)])
 
 
 def _has(eos: EoS, method: str) -> bool:

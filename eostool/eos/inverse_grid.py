@@ -1,0 +1,533 @@
+"""The inverse look-ups of SESAME-style tables solved on the table's own structure (issue 21).
+
+:func:`eostool.eos.inverse.solve` scans 24 values of the unknown per point; this module finds the
+roots from a grid of the forward look-up's values instead, so that a solve costs a few forward
+look-ups per point:
+
+- a :class:`NodeGrid` holds ln f at nodes (lines j x nodes m, the unknown's ln x at the nodes); a point
+  lies between lines j and j + 1 with weight w, where f is taken as (1 - w) V[j] + w V[j + 1], linear
+  in ln x between nodes. For (P, T) the grid is the table itself (ln P at the (rho, T) nodes, lines the
+  T nodes, w the T weight of the look-up), which is exactly the look-up's interpolant. For (rho, P) and
+  (P, u) it is ln P(rho_i, u_k) at the density nodes and :data:`SAMPLES` values of u spaced evenly in
+  ln u over the table's range (lines rho_i for (rho, P), u_k for (P, u)); for (P, s), ln P(rho_i,
+  u(rho_i, s_k)) at as many values of s;
+- the first node from the search's end (the lowest unknown for (rho, P), the highest density for the
+  others) where the weighted line reaches the target is found by bisection on the running extremes of
+  the two lines (weighted alike they bound the weighted line and never turn back), then checked node
+  by node; whether the line comes back across the target after it, from the extremes after it (and,
+  where they cannot rule it out, the last node where they do not). Several crossings, or a node
+  beyond the root's segment within :data:`PLATEAU_ULPS` of the target (a plateau: the look-up's
+  round-off cannot tell its roots apart), set ``MULTIPLE_ROOTS``;
+- the grid's root is then polished on the forward look-up itself by secant steps in (ln x, ln f)
+  (the first with the grid's slope; bisection inside the bracket once both sides are seen) until f
+  is within 3 of its ulps of the target or a step or the bracket is below two float32 ulps of x
+  (4 double ulps for float64 models), at most :data:`MAX_POLISH` look-ups; beyond f's round-off the
+  point is a root only where f is continuous there (see :data:`NOISE_ULPS`). The answer is the last
+  point looked up.
+
+Points the grid cannot answer (inputs outside its lines, a non-positive or non-finite target, no
+root on the grid, a polish that leaves the grid segment by more than four segments, does not
+converge or ends at a jump of the look-up) go to :func:`eostool.eos.inverse.solve`, which decides
+them as before. Roots closer together than the grid's nodes are not told apart.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from eostool.eos.bracket import log
+from eostool.model import FloatArray
+
+IntArray = NDArray[np.intp]
+#: The Flag bit of several roots (eostool.eos.base.Flag.MULTIPLE_ROOTS; not imported, as
+#: :mod:`eostool.eos.inverse` imports this module; tests/test_inverse_grid.py checks they agree).
+MULTIPLE_ROOTS = 8192
+#: Values of u (or s) per density node in the grids of (rho, P), (P, u) and (P, s).
+SAMPLES = 2048
+#: Points solved on the grid at a time: small enough for the temporaries to stay in cache.
+BLOCK = 1 << 15
+#: Crossings of the grid tried in turn when the preferred one is a jump of the look-up (as
+#: :data:`eostool.eos.inverse.MAX_BRACKETS`).
+MAX_BRACKETS = 4
+#: The version of the grids kept in a table's store: bumped when what they hold changes.
+GRID_LAYOUT = 1
+#: Forward look-ups at most per point in the polish.
+MAX_POLISH = 16
+#: A converged polish is a root where f is within its noise (NOISE_ULPS ulps of ln f), or within
+#: what x's round-off allows at the secant's slope where f did not jump across the last step (by
+#: more than its noise and STEEPER times the grid's slope predicts); and always within ACCEPT
+#: (relative, as :data:`eostool.eos.inverse.ACCEPT`, the scan's own limit) of the target.
+NOISE_ULPS = 16
+STEEPER = 16
+ACCEPT = 1e-3
+#: A node beyond the root's segment this many ulps (of ln f in the model's precision) from the
+#: target makes a plateau: several roots.
+PLATEAU_ULPS = 8
+#: Grids per model, kept as long as the model lives (keyed by the model object).
+_GRIDS: weakref.WeakKeyDictionary[Any, dict[str, NodeGrid]] = weakref.WeakKeyDictionary()
+
+
+@dataclass(frozen=True, eq=False)
+class NodeGrid:
+    """ln f at nodes: ``values[j, m]`` on line j at node m, whose unknown is ``x[m]`` (its ln; the nodes
+    run from the end the preferred root is searched from, so ``x`` falls for the highest root), and
+    the running extremes of each line: ``before_max[j, m]`` = max of values[j, :m + 1], ``before_min``,
+    and ``after_max[j, m]`` = max of values[j, m:], ``after_min``."""
+
+    values: FloatArray
+    x: FloatArray
+    before: FloatArray  # [running max, -running min] of values[j, :m + 1], stacked
+    after: FloatArray  # [running min, -running max] of values[j, m:], stacked
+
+    @classmethod
+    def build(
+        cls, values: FloatArray, x: FloatArray, *, from_high: bool = False, dtype: Any = np.float64
+    ) -> NodeGrid:
+        """The grid of ``values`` (lines x nodes, finite) at nodes ``x`` (increasing), searched from
+        the highest node down when ``from_high``, held in ``dtype`` (a float32 model's grid in float32:
+        half the memory, and its running extremes are those of the values held)."""
+        values = np.asarray(values, dtype=dtype)
+        x = np.asarray(x, np.float64)
+        if from_high:
+            values, x = values[:, ::-1], x[::-1]
+        values = np.ascontiguousarray(values)
+        flip = values[:, ::-1]
+        before = np.stack([np.maximum.accumulate(values, axis=1), -np.minimum.accumulate(values, axis=1)])
+        after = np.stack([np.minimum.accumulate(flip, axis=1), -np.maximum.accumulate(flip, axis=1)])
+        return cls(values, x, before, np.ascontiguousarray(after[:, :, ::-1]))
+
+    def roots(
+        self, line: IntArray, w: FloatArray, y: FloatArray, plateau: float = 0.0
+    ) -> tuple[FloatArray, FloatArray, IntArray, IntArray]:
+        """Per point (between lines ``line`` and ``line + 1`` with weight ``w`` in [0, 1], target ln f
+        ``y``): the grid's first root ln x from the search end, the slope d ln f / d ln x there, the node
+        after it, and how many roots the grid has (0: NaN root; crossings of y, and 2 more where v is
+        within ``plateau`` (relative to max(1, |y|)) of y at a node beyond the root's segment: a plateau).
+
+        The weighted line is v = (1 - w) V[j] + w V[j + 1]. From the first node's side of y, the first
+        node m where v reaches y is found by bisection on the running extreme of the two lines (weighted
+        alike it bounds v and never turns back), then checked at m and the next :data:`STEPS` nodes;
+        a further root needs v back across y after m, which the weighted extremes after m rule out for
+        most points. The rest are counted node by node."""
+        n = line.size
+        stride = self.values.shape[1]
+        base = line * stride
+        one = 1.0 - w
+        flat = self.values.ravel()
+        above = one * flat[base] + w * flat[base + stride] > y  # the start's side of y
+        sign = np.where(above, -1.0, 1.0)
+        signed_y = sign * y  # the bounds of the points above y are stored negated
+        block = base + above * self.values.size
+
+        def mix(table: FloatArray, node: IntArray, at: Any = None) -> FloatArray:
+            if at is None:
+                k = block + node
+                return one * table[k] + w * table[k + stride]
+            k = block[at] + node
+            return one[at] * table[k] + w[at] * table[k + stride]
+
+        # the last node before the bound reaches y (node 0, the start, never does): steps of 2^k
+        before = self.before.ravel()
+        last = np.zeros(n, dtype=np.intp)
+        step = 1 << int(np.log2(stride - 1))
+        while step:
+            candidate = last + step
+            ahead = np.minimum(candidate, stride - 1)
+            last += step * ((mix(before, ahead) < signed_y) & (candidate < stride))
+            step >>= 1
+        node = last + 1
+        count = np.zeros(n, dtype=np.intp)
+        settled = np.zeros(n, dtype=bool)
+        looking = np.flatnonzero(node < stride)
+        for _ in range(STEPS):
+            k = base[looking] + node[looking]
+            hit = (
+                sign[looking] * (one[looking] * flat[k] + w[looking] * flat[k + stride]) >= signed_y[looking]
+            )
+            settled[looking[hit]] = True
+            looking = looking[~hit]
+            node[looking] += 1
+            looking = looking[node[looking] < stride]
+        none = node >= stride  # no node reaches y: no root (the bound says so, or the steps ran out)
+        uncertain = ~settled & ~none
+        # another root: v back across y after the first one, ruled out where the extremes after it say
+        # so; else the last node where they do not is looked at: v there on the start's side is one
+        after = self.after.ravel()
+        single = settled & (mix(after, np.minimum(node, stride - 1)) >= signed_y)
+        count[settled] = 1
+        maybe = np.flatnonzero(settled & ~single)
+        last = node[maybe]
+        step = 1 << int(np.log2(stride - 1))
+        while step and maybe.size:
+            candidate = last + step
+            ahead = np.minimum(candidate, stride - 1)
+            last += step * ((mix(after, ahead, maybe) < signed_y[maybe]) & (candidate < stride))
+            step >>= 1
+        k = base[maybe] + last
+        back = sign[maybe] * (one[maybe] * flat[k] + w[maybe] * flat[k + stride]) < signed_y[maybe]
+        count[maybe[back]] = 2
+        uncertain[maybe[~back]] = True
+        root = np.full(n, np.nan)
+        slope = np.full(n, np.nan)
+        if uncertain.any():
+            node_u, count_u = self._count(line[uncertain], w[uncertain], y[uncertain])
+            node[uncertain], count[uncertain] = node_u, count_u
+            settled[uncertain] = count_u > 0
+        found = np.flatnonzero(settled)
+        m = node[found]
+        k = base[found] + m
+        va = one[found] * flat[k - 1] + w[found] * flat[k - 1 + stride]
+        vb = one[found] * flat[k] + w[found] * flat[k + stride]
+        # a plateau: v within ``plateau`` of y at a node beyond the root's segment, where the look-up's
+        # round-off cannot tell the roots along it apart (a two-phase plateau): several roots
+        tol = plateau * np.maximum(1.0, np.abs(y[found]))
+        for beyond in (m - 2, m + 1):
+            inside = (beyond >= 0) & (beyond < stride)
+            at = base[found] + np.clip(beyond, 0, stride - 1)
+            v = one[found] * flat[at] + w[found] * flat[at + stride]
+            count[found[inside & (np.abs(v - y[found]) <= tol)]] += 2
+        xa, xb = self.x[m - 1], self.x[m]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            frac = np.clip((y[found] - va) / (vb - va), 0.0, 1.0)
+            root[found] = xa + frac * (xb - xa)
+            slope[found] = (vb - va) / (xb - xa)
+        node[~settled] = 0
+        return root, slope, node, count
+
+    def _count(self, line: IntArray, w: FloatArray, y: FloatArray) -> tuple[IntArray, IntArray]:
+        """The first node past the first crossing of y, and the number of crossings, node by node."""
+        node = np.zeros(line.size, dtype=np.intp)
+        count = np.zeros(line.size, dtype=np.intp)
+        for start in range(0, line.size, COUNT_BLOCK):
+            part = slice(start, start + COUNT_BLOCK)
+            j = line[part]
+            v = (1.0 - w[part])[:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            side = v > y[part][:, None]
+            change = side[:, 1:] != side[:, :-1]
+            count[part] = change.sum(axis=1)
+            node[part] = np.argmax(change, axis=1) + 1
+        return node, count
+
+    def next_root(
+        self, line: IntArray, w: FloatArray, y: FloatArray, node: IntArray
+    ) -> tuple[FloatArray, FloatArray, IntArray]:
+        """As :meth:`roots` (root, slope, node past it; NaN and 0 where none) for the first crossing
+        of y after the crossing that ends at ``node``, node by node (for a few points)."""
+        root = np.full(line.size, np.nan)
+        slope = np.full(line.size, np.nan)
+        after = np.zeros(line.size, dtype=np.intp)
+        stride = self.values.shape[1]
+        # the nodes from the crossing on, a window at a time (the next crossing is mostly near)
+        todo = np.arange(line.size)
+        start = node.copy()  # the pairs of nodes (start, start + 1) after the crossing
+        while todo.size:
+            cols = np.minimum(start[todo, None] + np.arange(WINDOW + 1), stride - 1)
+            j = line[todo, None]
+            v = (1.0 - w[todo, None]) * self.values[j, cols] + w[todo, None] * self.values[j + 1, cols]
+            side = v > y[todo, None]
+            change = side[:, 1:] != side[:, :-1]
+            has = change.any(axis=1)
+            c = np.argmax(change, axis=1)
+            rows = np.arange(c.size)
+            m = cols[rows, c + 1]
+            va, vb = v[rows, c], v[rows, c + 1]
+            xa, xb = self.x[m - 1], self.x[m]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                frac = np.clip((y[todo] - va) / (vb - va), 0.0, 1.0)
+                root[todo] = np.where(has, xa + frac * (xb - xa), np.nan)
+                slope[todo] = (vb - va) / (xb - xa)
+            after[todo] = np.where(has, m, 0)
+            start[todo] += WINDOW
+            todo = todo[~has & (start[todo] < stride - 1)]
+        return root, slope, after
+
+
+#: Nodes checked one by one after the bisection on the running extremes.
+STEPS = 3
+#: Nodes looked at a time for the next crossing.
+WINDOW = 64
+#: Points counted node by node at a time (each holds a row of the grid).
+COUNT_BLOCK = 4096
+
+
+def grids(eos: Any, name: str, make: Callable[[], NodeGrid]) -> NodeGrid:
+    """The grid ``name`` of ``eos``, made by ``make`` the first time it is asked for."""
+    kept = _GRIDS.setdefault(eos, {})
+    if name not in kept:
+        kept[name] = make()
+    return kept[name]
+
+
+def polish(
+    f: Callable[[IntArray, FloatArray], FloatArray],
+    index: IntArray,
+    y: FloatArray,
+    t0: FloatArray,
+    slope: FloatArray,
+    t_lo: FloatArray,
+    t_hi: FloatArray,
+    *,
+    float32: bool,
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """x with ln f(x) = y per point, by secant steps in ln x on the forward look-up ``f(i, x)`` from
+    the grid's root t0 = ln x0 and slope, kept inside the bracket of the points looked up on either
+    side of y once there are both (a bisection where a step leaves it) and inside [t_lo, t_hi].
+    Returns x (the last value looked up, NaN where none converged) and whether each point converged:
+    the look-up within a few of its own ulps of y, or a step or bracket below two float32 ulps of x
+    (four double ulps for float64 models) where the look-up is continuous; at most
+    :data:`MAX_POLISH` look-ups."""
+    n = t0.size
+    rel = 2.0**-22 if float32 else 4 * 2.0**-52
+    # the look-up interpolates ln f in its precision: closer than a few of its ulps it cannot say
+    ulp = (2.0**-23 if float32 else 2.0**-52) * np.maximum(1.0, np.abs(y))
+    near = 3 * ulp
+    # float32 weights carry ~1e-5 of ln f (a weight's ulp over a narrow cell): what f wanders by
+    noise = NOISE_ULPS * ulp
+    x_out = np.full(n, np.nan)
+    ok = np.zeros(n, dtype=bool)
+    active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope) & (slope != 0))
+    # what each point still looking needs, cut down with it
+    t, s0 = t0[active], slope[active]
+    s = s0
+    at, y_a, near_a, noise_a = index[active], y[active], near[active], noise[active]
+    lo_a, hi_a = t_lo[active], t_hi[active]
+    t_prev = g_prev = None
+    below = np.full(active.size, np.nan)  # the last ln x looked up with f under y, and over it
+    above = np.full(active.size, np.nan)
+    for _ in range(MAX_POLISH):
+        if active.size == 0:
+            break
+        x = np.exp(t)
+        if float32:  # the look-up rounds its inputs to float32: step on those values only
+            x = x.astype(np.float32)
+            t = np.log(x, dtype=np.float64)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g = np.log(f(at, x), dtype=np.float64)
+            g -= y_a
+            if t_prev is not None:
+                secant = (g - g_prev) / (t - t_prev)
+                s = np.where(np.isfinite(secant) & (secant != 0), secant, s)
+            step = g / s
+        below = np.where(g < 0, t, below)
+        above = np.where(g > 0, t, above)
+        t_next = t - step
+        size = np.abs(g)
+        done = (size <= near_a) | (np.abs(step) <= rel)
+        if t_prev is None:  # no step yet to see a jump across: the grid's slope only
+            close = (size <= noise_a) | (size <= 4 * rel * np.abs(s))
+        else:
+            width = np.abs(above - below)  # NaN until both sides are seen
+            outside = ~((t_next - below) * (t_next - above) < 0) & (width >= 0)
+            t_next = np.where(outside, 0.5 * (below + above), t_next)
+            done |= width <= rel
+            # a step also vanishes at a jump of the look-up, where the secant's slope blows up: f
+            # changed across the last step by more than the grid's slope and f's noise allow
+            change = np.abs(g - g_prev)
+            jump = (change > STEEPER * np.abs(s0 * (t - t_prev))) & (change > noise_a)
+            # beyond f's noise (a steep f, which float32 ln x resolves coarsely): a root where the
+            # secant's slope explains the miss by x's round-off and f did not jump
+            close = (size <= noise_a) | ((size <= 4 * rel * np.abs(s)) & ~jump)
+        good = done & close & (size <= ACCEPT)
+        x_out[active[good]] = x[good]
+        ok[active[good]] = True
+        keep = np.flatnonzero(~done & np.isfinite(t_next) & (t_next >= lo_a) & (t_next <= hi_a))
+        active, at, t_prev, g_prev, t, s, s0 = (a[keep] for a in (active, at, t, g, t_next, s, s0))
+        y_a, near_a, noise_a, lo_a, hi_a = (a[keep] for a in (y_a, near_a, noise_a, lo_a, hi_a))
+        below, above = below[keep], above[keep]
+    return x_out, ok
+
+
+def solve_on_grid(
+    grid: NodeGrid,
+    line: IntArray,
+    w: FloatArray,
+    target: FloatArray,
+    f: Callable[[IntArray, FloatArray], FloatArray],
+    fallback: Callable[[IntArray], tuple[FloatArray, FloatArray]],
+    *,
+    float32: bool,
+    usable: NDArray[np.bool_],
+) -> tuple[FloatArray, FloatArray]:
+    """x (the unknown, not its log) with f(i, x) = target per point, and the Flag ints, as
+    :func:`eostool.eos.inverse.solve` promises; points not ``usable`` on the grid (or that it cannot
+    settle) are handed to ``fallback(indices)``, which returns their x and flags."""
+    n = target.size
+    x_out = np.full(n, np.nan)
+    flags = np.zeros(n, dtype=np.int64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        y = np.log(target)
+    usable = usable & np.isfinite(y) & (w >= 0) & (w <= 1)
+    # the polish may leave the grid's segment by four segments on either side (the grid is not exact)
+    x_nodes = grid.x
+    plateau = PLATEAU_ULPS * (2.0**-23 if float32 else 2.0**-52)
+
+    def polish_at(where: IntArray, root: FloatArray, slope: FloatArray, node: IntArray) -> NDArray[np.bool_]:
+        ends = x_nodes[np.maximum(node - 5, 0)], x_nodes[np.minimum(node + 4, x_nodes.size - 1)]
+        x, ok = polish(f, where, y[where], root, slope, np.minimum(*ends), np.maximum(*ends), float32=float32)
+        ok &= np.isfinite(root)
+        x_out[where[ok]] = x[ok]
+        return ok
+
+    def settle(on: IntArray) -> IntArray:
+        """Solve the points ``on`` on the grid; the ones it settled."""
+        # the grid a block at a time, so that its temporaries stay in cache (as the look-ups do);
+        # the polish at once (the look-ups cut their inputs into blocks themselves)
+        parts = [grid.roots(line[b], w[b], y[b], plateau) for b in np.array_split(on, -(-on.size // BLOCK))]
+        root, slope, node, count = (np.concatenate(group) for group in zip(*parts, strict=True))
+        ok = polish_at(on, root, slope, node)
+        flags[on[ok & (count > 1)]] |= MULTIPLE_ROOTS
+        # where the preferred crossing is a jump of the look-up, the next ones, as the scan tries them
+        retry = np.flatnonzero(~ok & (count > 1) & np.isfinite(root))
+        for _ in range(MAX_BRACKETS - 1):
+            if retry.size == 0:
+                break
+            where = on[retry]
+            root_r, slope_r, node_r = grid.next_root(line[where], w[where], y[where], node[retry])
+            ok_r = polish_at(where, root_r, slope_r, node_r)
+            flags[where[ok_r]] |= MULTIPLE_ROOTS
+            ok[retry[ok_r]] = True
+            node[retry] = node_r
+            retry = retry[~ok_r & np.isfinite(root_r)]
+        return on[ok]
+
+    on = np.flatnonzero(usable)
+    settled = settle(on) if on.size else on
+    rest = np.setdiff1d(np.arange(n), settled, assume_unique=True)
+    if rest.size:
+        x_rest, flags_rest = fallback(rest)
+        x_out[rest], flags[rest] = x_rest, flags_rest
+    return x_out, flags
+
+
+# ---------------------------------------------------------------------------------------------
+# The grids of a SESAME-style table (eostool.eos.sesame.Sesame)
+# ---------------------------------------------------------------------------------------------
+#: The pairs this module solves, with the grid each uses.
+PAIRS = {("rho", "P"): "rho-P", ("P", "u"): "P-u", ("P", "s"): "P-s", ("P", "T"): "P-T"}
+
+
+def applies(eos: Any, pair: tuple[str, str]) -> bool:
+    """Whether ``pair`` of ``eos`` is solved here: a SESAME-style table (it has ``prepared``)."""
+    return pair in PAIRS and getattr(eos, "prepared", None) is not None and hasattr(eos, "num_T")
+
+
+def _log_finite(values: FloatArray) -> FloatArray:
+    """ln of positive values; 0, inf and NaN (a look-up's floor or overflow) become finite stand-ins
+    far outside any table's range, so that the runs stay defined."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.nan_to_num(np.log(values), nan=-1e3, posinf=1e3, neginf=-1e3)
+
+
+def _samples(lo: float, hi: float) -> FloatArray:
+    return np.linspace(np.log(lo), np.log(hi), SAMPLES)
+
+
+def _rho_nodes(eos: Any) -> FloatArray:
+    return np.asarray(eos.prepared.rho, np.float64)
+
+
+def _u_samples(eos: Any) -> FloatArray:
+    return _samples(*eos.state_bounds()["u"])
+
+
+def _s_samples(eos: Any) -> FloatArray:
+    s = np.asarray(eos.prepared.s, np.float64)
+    s = s[np.isfinite(s) & (s > 0)]
+    return _samples(float(s.min()), float(s.max()))
+
+
+def _P_rho_u(eos: Any) -> FloatArray:
+    """ln P(rho_i, u_k) at the density nodes and the u samples (lines rho_i)."""
+    rho = _rho_nodes(eos)
+    u = np.exp(_u_samples(eos))
+    return _log_finite(eos.pressure(np.repeat(rho, u.size), np.tile(u, rho.size)).reshape(rho.size, u.size))
+
+
+def _P_rho_s(eos: Any) -> FloatArray:
+    """ln P(rho_i, u(rho_i, s_k)) at the density nodes and the s samples (lines rho_i)."""
+    rho = _rho_nodes(eos)
+    s = np.exp(_s_samples(eos))
+    rho_all = np.repeat(rho, s.size)
+    u = eos.internal_energy_from_entropy(rho_all, np.tile(s, rho.size))
+    return _log_finite(eos.pressure(rho_all, u).reshape(rho.size, s.size))
+
+
+def _make(eos: Any, name: str) -> NodeGrid:
+    prep = eos.prepared
+    log_rho = np.log(_rho_nodes(eos))
+    dtype = prep.log_P.dtype
+    if name == "P-T":
+        return NodeGrid.build(prep.log_P.T, log_rho, from_high=True, dtype=dtype)
+    # the look-ups on the grid cost about a second for a large table: kept in the table's store
+    key = f"inverse-grid-{'P-s' if name == 'P-s' else 'P-u'}-{eos.precision}-{SAMPLES}-v{GRID_LAYOUT}"
+    store = getattr(eos, "store", None)
+    kept = store.load(key) if store is not None else None
+    values = None if kept is None else kept.get("values")
+    if values is None or np.shape(values) != (prep.rho.size, SAMPLES):
+        values = (_P_rho_s(eos) if name == "P-s" else _P_rho_u(eos)).astype(dtype)
+        if store is not None:
+            store.save(key, {"values": values})
+    if name == "rho-P":
+        return NodeGrid.build(values, _u_samples(eos), dtype=dtype)
+    return NodeGrid.build(values.T, log_rho, from_high=True, dtype=dtype)  # P-u, P-s
+
+
+def grid_of(eos: Any, pair: tuple[str, str]) -> NodeGrid:
+    """The grid that solves ``pair`` of ``eos``, made the first time it is asked for."""
+    name = PAIRS[pair]
+    return grids(eos, name, lambda: _make(eos, name))
+
+
+def _uniform_cell(nodes: FloatArray, v: FloatArray) -> tuple[IntArray, FloatArray]:
+    """As :func:`_cell` for nodes spaced evenly, by arithmetic rather than a search."""
+    spacing = (nodes[-1] - nodes[0]) / (nodes.size - 1)
+    with np.errstate(invalid="ignore"):
+        place = (v - nodes[0]) / spacing
+        i = np.clip(np.nan_to_num(np.floor(place), nan=0.0), 0, nodes.size - 2).astype(np.intp)
+        return i, (v - nodes[i]) / (nodes[i + 1] - nodes[i])
+
+
+def _cell(nodes: FloatArray, v: FloatArray) -> tuple[IntArray, FloatArray]:
+    """The cell of ``nodes`` (increasing) each v lies in, and its weight (outside [0, 1] beyond the
+    ends; NaN for equal nodes)."""
+    i = np.clip(np.searchsorted(nodes, v, side="right") - 1, 0, nodes.size - 2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return i, (v - nodes[i]) / (nodes[i + 1] - nodes[i])
+
+
+def sesame_solve(
+    eos: Any,
+    pair: tuple[str, str],
+    known: FloatArray,
+    target: FloatArray,
+    f: Callable[[IntArray, FloatArray], FloatArray],
+    fallback: Callable[[IntArray], tuple[FloatArray, FloatArray]],
+    *,
+    float32: bool,
+) -> tuple[FloatArray, FloatArray]:
+    """The unknown of ``pair`` (u for (rho, P), else rho) where ``f`` meets ``target`` (P, Pa), with
+    Flag ints; ``known`` is the pair's other input (rho, u, s or T in SI)."""
+    grid = grid_of(eos, pair)
+    name = PAIRS[pair]
+    if float32:  # the look-up's own input
+        known = known.astype(np.float32).astype(np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        log_known = np.log(known)
+    if name == "rho-P" and hasattr(eos, "_rho_cell"):  # the look-up's own bucketed search: faster
+        with np.errstate(divide="ignore", invalid="ignore"):
+            line, w = eos._rho_cell(log(known.astype(eos.dtype)))
+        w = w.astype(np.float64)
+    elif name == "rho-P":
+        line, w = _cell(np.log(_rho_nodes(eos)), log_known)
+    elif name == "P-T":
+        line, w = _cell(np.asarray(eos.prepared.log_T, np.float64), log_known)
+    else:
+        line, w = _uniform_cell(_s_samples(eos) if name == "P-s" else _u_samples(eos), log_known)
+    usable = np.isfinite(w) & (known > 0) & (target > 0)
+    return solve_on_grid(grid, line, w, target, f, fallback, float32=float32, usable=usable)
