@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from eostool.eos.base import EoS, Flag
-from eostool.eos.trust import FLAG_OF, Kind, NodeTrust, classify, special
+from eostool.eos.trust import DESCRIPTIONS, FLAG_OF, Kind, NodeTrust, classify, special
 from eostool.eos.trust import Special as Special  # (the floor detection is the core's; figures use it here)
 from eostool.eos.trust import floor_value as floor_value
 from eostool.model import FloatArray, SesameTable
@@ -36,8 +36,7 @@ FLAG_GROUPS = (
     ("P falls with T", Flag.P_FALLS_WITH_T),
     ("tension, P < 0", Flag.TENSION),
     ("u below the cold curve", Flag.BELOW_COLD_CURVE),
-    ("across a phase edge", Flag.PHASE_EDGE),
-)
+)  # PHASE_EDGE is left out: the dome's outline (and the other transitions' lines) draw those cells
 
 
 def focus(axis: FloatArray, keep: BoolArray) -> tuple[float, float]:
@@ -131,7 +130,7 @@ def trust_masks(
     for kind, flag in FLAG_OF.items():
         mask = trust.mask(kind)
         if kind & kinds and mask.any():
-            out.append((labels[int(flag)], mask))
+            out.append((labels.get(int(flag), DESCRIPTIONS[kind][0]), mask))
     return out
 
 
