@@ -2,13 +2,38 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
+#: A whole-suite run (at least this many tests) compiles the numba kernels beside it.
+WARMUP_MIN_TESTS = 500
+_warmup: list[subprocess.Popen] = []
+
+
+def pytest_collection_finish(session):
+    """On a run of the whole suite, compile the numba kernels into their cache on the second core
+    (tests/kernel_warmup.py), so that the kernel tests find them compiled."""
+    if len(session.items) < WARMUP_MIN_TESTS or importlib.util.find_spec("numba") is None:
+        return
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    paths = os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    command = [sys.executable, str(Path(__file__).with_name("kernel_warmup.py"))]
+    env = {**os.environ, "PYTHONPATH": paths}
+    _warmup.append(subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+
+
+def pytest_sessionfinish(session, exitstatus):
+    for process in _warmup:
+        if process.poll() is None:
+            process.terminate()
+        process.wait(timeout=30)
 
 
 def real_tables_dir() -> Path | None:

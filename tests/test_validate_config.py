@@ -84,7 +84,8 @@ def test_show_config_names_each_setting_and_where_it_comes_from(project):
     assert lines["swift-version"].endswith("[command line]")
     assert lines["select"].endswith("[default]")
     assert "round-off=1e-10" in result.stdout
-    assert max(len(line) for line in result.stdout.splitlines()) <= 100
+    # lines fit 100 columns, but for the paths of this test's own temporary folder
+    assert max(len(line.replace(str(project), "PROJECT")) for line in result.stdout.splitlines()) <= 100
     isolated = run("--show-config", "--no-config")
     assert "(none found)" in isolated.stdout
 

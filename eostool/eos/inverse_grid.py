@@ -108,7 +108,7 @@ class NodeGrid:
         """Per point (between lines ``line`` and ``line + 1`` with weight ``w`` in [0, 1], target ln f
         ``y``): the grid's first root ln x from the search end, the slope d ln f / d ln x there, the node
         after it, and how many roots the grid has (0: NaN root; crossings of y, and 2 more where v is
-        within ``plateau`` (relative to max(1, |y|)) of y at a node beyond the root's segment: a plateau).
+        within ``plateau`` (relative to max(1, abs(y))) of y at a node beyond the root's segment: a plateau).
 
         The weighted line is v = (1 - w) V[j] + w V[j + 1]. From the first node's side of y, the first
         node m where v reaches y is found by bisection on the running extreme of the two lines (weighted

@@ -1,0 +1,57 @@
+"""Compile every numba kernel into numba's on-disk cache, on the second core, while the test suite
+runs on the first (tests/conftest.py starts it): a fresh checkout otherwise spends about two minutes
+of the suite compiling them in the tests that first call them. The same types as the tests use:
+both precisions, float64 and float32 inputs, fresh and given (float64, float32) outputs. Each kernel
+compiles only once either way: a test that gets there first compiles it itself."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+LOOK_UPS = ("pressure", "sound_speed", "temperature", "entropy")
+
+
+def _materials():
+    from eostool.eos.hm80 import HM80
+    from eostool.eos.ideal_gas import IdealGas
+    from eostool.eos.sesame import Sesame
+    from eostool.eos.tillotson import PARAMS, Tillotson
+    from eostool.formats import hm80, swift
+
+    sesame = swift.read(REPO / "tables" / "Til_iron_custom.txt")
+    rock = hm80.read(REPO / "tables" / "Til_water_hm80.txt")
+    for precision in ("float64", "float32"):
+        yield Sesame(sesame, precision=precision)
+        yield HM80(rock, "HM80_rock", precision=precision)
+        yield Tillotson(PARAMS["Til_iron"], precision=precision)
+        yield IdealGas(precision=precision)
+
+
+def main() -> None:
+    from eostool.errors import EosToolError
+
+    os.environ["EOSTOOL_KERNELS"] = "compiled"
+    os.environ["EOSTOOL_THREADS"] = "1"
+    for eos in _materials():
+        for dtype in (np.float64, np.float32):
+            rho, u = np.full(64, 5000.0, dtype), np.full(64, 1e6, dtype)
+            for name in LOOK_UPS:
+                look_up = getattr(eos, name, None)
+                if look_up is None:
+                    continue
+                try:
+                    look_up(rho, u)
+                    for out in (np.empty(64), np.empty(64, np.float32)):
+                        look_up(rho, u, out=out)
+                except (EosToolError, NotImplementedError):  # a look-up the family lacks
+                    continue
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(REPO))
+    main()
