@@ -174,3 +174,52 @@ def test_kept_prepared_values_are_the_computed_ones(cache_dir):
     numbers.unlink()  # a set of another layout: prepared again
     resolve._load_cached.cache_clear()
     assert eostool.material(BUNDLED).prepared.u_fixed == computed.u_fixed
+
+
+def _digest(path):
+    import hashlib
+
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def test_a_files_digest_is_noted_and_the_note_follows_the_file(tmp_path, cache_dir):
+    import os
+
+    table = tmp_path / "t.txt"
+    table.write_bytes(b"first version\n")
+    old = 1_600_000_000 * 10**9  # an mtime long past: not racy
+    os.utime(table, ns=(old, old))
+    cache._sha256_cached.cache_clear()
+    assert cache.sha256_of(table) == _digest(table)
+    (note,) = (cache_dir.parent / "digests").iterdir()
+    # the next process reads the note: a note saying another digest is believed while size and
+    # mtime match (which is how a note saves hashing the file again)...
+    stamp = note.read_text().rsplit("\n", 1)[0]
+    note.write_text(f"{stamp}\n{'0' * 64}")
+    cache._sha256_cached.cache_clear()
+    assert cache.sha256_of(table) == "0" * 64
+    # ...and forgotten as soon as the file changes
+    table.write_bytes(b"second version, longer\n")
+    os.utime(table, ns=(old + 1, old + 1))
+    cache._sha256_cached.cache_clear()
+    assert cache.sha256_of(table) == _digest(table)
+    # a damaged note is not believed either
+    note.write_text("garbage")
+    cache._sha256_cached.cache_clear()
+    assert cache.sha256_of(table) == _digest(table)
+
+
+def test_a_file_changed_just_now_gets_no_note(tmp_path, cache_dir):
+    table = tmp_path / "t.txt"
+    table.write_bytes(b"fresh\n")  # mtime now: it could change again within the same tick
+    cache._sha256_cached.cache_clear()
+    assert cache.sha256_of(table) == _digest(table)
+    assert not (cache_dir.parent / "digests").exists()
+
+
+def test_the_cache_off_notes_no_digest(tmp_path, monkeypatch):
+    monkeypatch.setenv("EOSTOOL_CACHE_DIR", "off")
+    table = tmp_path / "t.txt"
+    table.write_bytes(b"x\n")
+    cache._sha256_cached.cache_clear()
+    assert cache.sha256_of(table) == _digest(table)

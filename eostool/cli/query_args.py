@@ -47,8 +47,6 @@ def parse_values(text: str, name: str) -> np.ndarray:
     says otherwise (``convert``'s tables default to log spacing, a query's ranges to linear: the
     range is read as written). Raises ValueError with a message that names the option and the item.
     """
-    from eostool.convert.tabulate import GridError, parse_grid
-
     items = [item.strip() for item in text.split(",")]
     if not text.strip() or any(not item for item in items):
         msg = f"--{name} needs numbers or MIN:MAX:N ranges separated by commas, got {text!r}"
@@ -56,6 +54,8 @@ def parse_values(text: str, name: str) -> np.ndarray:
     values: list[float] = []
     for item in items:
         if ":" in item:
+            from eostool.convert.tabulate import GridError, parse_grid  # (a range only: 40 ms of imports)
+
             spacing, _, grid = (
                 item.partition(":") if item.split(":")[0] in ("log", "lin") else ("lin", "", item)
             )

@@ -9,6 +9,10 @@ memory-mapped when loaded: a set costs nothing until its pages are read. The key
 content, so an edited table gets a new folder and a renamed one keeps its own; a set's name carries
 the version of the layout that made it.
 
+A file's sha256 is noted in ``<user cache dir>/eostool/digests/`` with its size and mtime, so that
+the next process need not hash the file again while both are unchanged (a file changed within the
+last 2 s is not noted: its mtime could repeat).
+
 ``EOSTOOL_CACHE_DIR`` sets the directory; ``EOSTOOL_CACHE_DIR=off`` turns the cache off. A cache that
 cannot be read or written (read-only home, full disk, a damaged file) is skipped with a debug
 message, never an error.
@@ -23,6 +27,7 @@ import logging
 import os
 import stat
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -60,13 +65,53 @@ def _stat_key(path: str | Path) -> tuple[str, int, int]:
     return str(resolved), stat.st_size, stat.st_mtime_ns
 
 
+#: A file changed less than this long before its digest is noted may change again within the same
+#: mtime tick (git's "racy" case): its digest is not kept, and is computed again next time.
+_RACY_NS = 2_000_000_000
+
+
 @functools.lru_cache(maxsize=64)
 def _sha256_cached(path: str, size: int, mtime_ns: int) -> str:
+    """The digest of ``path`` as it is now (its size and mtime), noted in ``<cache dir>/digests/``
+    so that the next process reads 100 bytes instead of hashing the file again (ANEOS_iron's 15 MB:
+    about 25 ms)."""
+    note = _digest_note(path)
+    stamp = f"{path}\n{size}\n{mtime_ns}\n"
+    if note is not None:
+        try:
+            text = note.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            text = ""
+        known = text.removeprefix(stamp)
+        if text.startswith(stamp) and len(known) == 64 and all(c in "0123456789abcdef" for c in known):
+            return known
     digest = hashlib.sha256()
     with open(path, "rb") as f:
         while block := f.read(_HASH_BLOCK):
             digest.update(block)
-    return digest.hexdigest()
+    found = digest.hexdigest()
+    if note is not None and time.time_ns() - mtime_ns > _RACY_NS:
+        _keep_note(note, stamp + found)
+    return found
+
+
+def _digest_note(path: str) -> Path | None:
+    directory = cache_dir()
+    if directory is None:
+        return None
+    name = hashlib.sha256(path.encode("utf-8", "surrogateescape")).hexdigest()[:32]
+    return directory.parent / "digests" / name
+
+
+def _keep_note(note: Path, text: str) -> None:
+    """Write ``text`` to ``note`` through a temporary name (a cache that cannot be written is skipped)."""
+    try:
+        note.parent.mkdir(parents=True, exist_ok=True)
+        tmp = note.with_name(f".{note.name}.{os.getpid()}.{threading.get_ident()}")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, note)
+    except OSError as err:
+        logger.debug("eostool cache: digest note not kept (%s)", err)
 
 
 def read_table_cached(path: str | Path, format: str | None = None) -> Any:
