@@ -223,3 +223,17 @@ def test_the_cache_off_notes_no_digest(tmp_path, monkeypatch):
     table.write_bytes(b"x\n")
     cache._sha256_cached.cache_clear()
     assert cache.sha256_of(table) == _digest(table)
+
+
+def test_a_name_that_is_not_utf8_is_noted_too(tmp_path, cache_dir):
+    import os
+
+    table = tmp_path / os.fsdecode(b"bad\xff.txt")
+    table.write_bytes(b"x\n")
+    old = 1_600_000_000 * 10**9
+    os.utime(table, ns=(old, old))
+    cache._sha256_cached.cache_clear()
+    assert cache.sha256_of(table) == _digest(table)
+    assert len(list((cache_dir.parent / "digests").iterdir())) == 1
+    cache._sha256_cached.cache_clear()
+    assert cache.sha256_of(table) == _digest(table)  # read back from the note
