@@ -76,7 +76,7 @@ def _sha256_cached(path: str, size: int, mtime_ns: int) -> str:
     so that the next process reads 100 bytes instead of hashing the file again (ANEOS_iron's 15 MB:
     about 25 ms)."""
     note = _digest_note(path)
-    stamp = f"{ascii(path)}\n{size}\n{mtime_ns}\n"  # (ascii: a name that is not UTF-8 is noted too)
+    stamp = f"{path!a}\n{size}\n{mtime_ns}\n"  # (!a: a name that is not UTF-8 is noted too)
     if note is not None:
         try:
             text = note.read_text(encoding="utf-8")
