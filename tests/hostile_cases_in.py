@@ -15,6 +15,21 @@ from hostile_cases import (
 )
 from hostile_helpers import sesame_with_value
 
+
+def _table_with_planted_digest_fifo(path):
+    """The table, changed long ago (so its digest would be noted), and a FIFO where the note of its
+    digest goes (eostool.formats.cache._digest_note: <cache dir>/digests/<sha256 of the path>[:32])."""
+    import hashlib
+    import os
+
+    path.write_bytes(TABLE)
+    os.utime(path, ns=(1_600_000_000 * 10**9,) * 2)
+    name = hashlib.sha256(str(path.resolve()).encode("utf-8", "surrogateescape")).hexdigest()[:32]
+    notes = path.parent / "cache" / "digests"
+    notes.mkdir(parents=True)
+    os.mkfifo(notes / name)
+
+
 IN_CASES = [
     # --- warnings and plots ------------------------------------------------------------------------
     Case(
@@ -346,5 +361,16 @@ IN_CASES = [
         "not a table eostool recognises",
         "bad",
         {"bad\udcff.txt": b"nonsense\n"},
+    ),
+    # a FIFO planted where the cache notes the table's digest: skipped, not read (it would block)
+    Case(
+        "cache-digest-note-fifo",
+        ["query", "SESAME_iron", "--table", "{d}/t.txt", *QUERY_T],
+        0,
+        "P [Pa]",
+        None,
+        {"t.txt": _table_with_planted_digest_fifo},
+        env={"EOSTOOL_CACHE_DIR": "cache"},  # (relative: the run's folder)
+        stdout=True,
     ),
 ]

@@ -257,6 +257,10 @@ def hm80_pressure(rho: ArrayLike, u: ArrayLike, log_P: UniformGrid) -> FloatArra
     module = _compiled(rho, u)
     if module is not None:
         return module.evaluate(module.pressure, log_P, rho, u)
+    return _numpy_pressure(rho, u, log_P)
+
+
+def _numpy_pressure(rho: ArrayLike, u: ArrayLike, log_P: UniformGrid) -> FloatArray:
     return _evaluate(functools.partial(_pressure_block, log_P), rho, u, log_P.dtype)
 
 
@@ -275,6 +279,17 @@ def hm80_sound_speed(
     module = _compiled(rho, u)
     if module is not None:
         return module.evaluate(module.sound_speed, log_P, rho, u, bulk_modulus, P_min_for_c_min, gamma)
+    return _numpy_sound_speed(rho, u, log_P, bulk_modulus, P_min_for_c_min, gamma)
+
+
+def _numpy_sound_speed(
+    rho: ArrayLike,
+    u: ArrayLike,
+    log_P: UniformGrid,
+    bulk_modulus: float,
+    P_min_for_c_min: float,
+    gamma: float,
+) -> FloatArray:
     real = log_P.dtype
     K, P_min, gamma_real = real(bulk_modulus), real(P_min_for_c_min), real(gamma)
 
@@ -299,7 +314,10 @@ def hm80_temperature(rho: ArrayLike, u: ArrayLike, T: UniformGrid) -> FloatArray
     module = _compiled(rho, u)
     if module is not None:
         return module.evaluate(module.temperature, T, rho, u)
+    return _numpy_temperature(rho, u, T)
 
+
+def _numpy_temperature(rho: ArrayLike, u: ArrayLike, T: UniformGrid) -> FloatArray:
     def block(rho: FloatArray, u: FloatArray) -> FloatArray:
         values = _interpolate_block(T, rho, u)
         np.maximum(values, 0.0, out=values)
@@ -399,18 +417,18 @@ class HM80(EoS):
     @vectorised(kernel=("hm80", lambda self, m: self._kernel(m, "pressure")))
     def pressure(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Pressure P (Pa) from rho (kg/m^3) and u (J/kg), as SWIFT's HM80 look-up."""
-        return hm80_pressure(rho, u, self._log_P)
+        return _numpy_pressure(rho, u, self._log_P)  # (the decorator has offered the kernels)
 
     @vectorised(kernel=("hm80", lambda self, m: self._kernel(m, "sound_speed")))
     def sound_speed(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Sound speed c (m/s) from rho (kg/m^3) and u (J/kg), as SWIFT's HM80 rule."""
-        return hm80_sound_speed(rho, u, self._log_P, self.bulk_modulus, self.P_min_for_c_min, self.gamma)
+        return _numpy_sound_speed(rho, u, self._log_P, self.bulk_modulus, self.P_min_for_c_min, self.gamma)
 
     @vectorised(kernel=("hm80", lambda self, m: self._kernel(m, "temperature")))
     def temperature(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """Temperature T (K) from rho (kg/m^3) and u (J/kg) from the table's T block (eostool's
         rule: bilinear in T on SWIFT's cells, floored at 0 K; SWIFT provides no HM80 T)."""
-        return hm80_temperature(rho, u, self._T)
+        return _numpy_temperature(rho, u, self._T)
 
     def flags(self, rho: ArrayLike, u: ArrayLike) -> Any:
         """Bitwise :class:`Flag` values: RHO_BELOW/RHO_ABOVE and Y_BELOW/Y_ABOVE where ln rho or ln u

@@ -78,9 +78,9 @@ def _sha256_cached(path: str, size: int, mtime_ns: int) -> str:
     note = _digest_note(path)
     stamp = f"{path!a}\n{size}\n{mtime_ns}\n"  # (!a: a name that is not UTF-8 is noted too)
     if note is not None:
-        try:
-            text = note.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError):
+        try:  # a regular file only (a FIFO planted there would block), and short
+            text = _read_member(note, 4096).decode("utf-8")
+        except (OSError, ValueError):  # (UnicodeDecodeError is a ValueError)
             text = ""
         known = text.removeprefix(stamp)
         if text.startswith(stamp) and len(known) == 64 and all(c in "0123456789abcdef" for c in known):
