@@ -50,6 +50,10 @@ def main() -> None:
                         look_up(rho, u, out=out)
                 except (EosToolError, NotImplementedError):  # a look-up the family lacks
                     continue
+        if hasattr(eos, "partials") and hasattr(eos, "prepared"):  # SESAME-style: flags, derivatives
+            rho, u = np.full(64, 5000.0), np.full(64, 1e6)
+            eos.flags(rho, u)
+            eos.partials(rho, u, True)
 
 
 if __name__ == "__main__":

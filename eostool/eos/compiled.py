@@ -73,15 +73,16 @@ def numba_installed() -> bool:
     return _HAVE_NUMBA
 
 
-def kernels(family: str, size: int) -> ModuleType | None:
-    """The compiled kernels module of ``family`` (``eostool.eos.kernels.<family>``) when they should
-    evaluate an array of ``size`` points, else None (use the numpy path)."""
+def kernels(family: str, size: int, module: str | None = None) -> ModuleType | None:
+    """The compiled kernels module of ``family`` (``eostool.eos.kernels.<family>``, or the companion
+    module ``module`` of that family, loaded by the family's rule) when they should evaluate an array
+    of ``size`` points, else None (use the numpy path)."""
     chosen = mode()
     if chosen == "numpy":
         return None
     if chosen == "auto":
         if family in _LOADED:
-            return _LOADED[family] if size >= LOADED_MIN else None
+            return _load(module or family) if size >= LOADED_MIN else None
         asked = _ASKED.get(family, 0) + size  # a race between threads only delays the load a little
         _ASKED[family] = asked
         if asked < FIRST_LOAD_MIN.get(family, COMPILED_MIN) or not numba_installed():
@@ -89,7 +90,9 @@ def kernels(family: str, size: int) -> ModuleType | None:
     elif not numba_installed():
         msg = f"{KERNELS_ENV}=compiled needs numba: pip install 'eostool[fast]'"
         raise UnsupportedError(msg)
-    return _load(family)
+    if module is not None:
+        _load(family)
+    return _load(module or family)
 
 
 def _load(family: str) -> ModuleType:

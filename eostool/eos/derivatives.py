@@ -72,8 +72,16 @@ def partials(eos: EoS, rho: FloatArray, u: FloatArray, with_T: bool) -> dict[str
     return out
 
 
-def sesame_partials(eos: Any, rho: FloatArray, u: FloatArray, with_T: bool) -> dict[str, FloatArray]:
-    """The partials of a SESAME-style table's interpolant inside the look-up's own cell."""
+def sesame_partials(eos: Any, rho: FloatArray, u: FloatArray, with_T: bool) -> tuple[FloatArray, ...]:
+    """The partials of a SESAME-style table's interpolant inside the look-up's own cell, as
+    :func:`partials` names them, in that order (P, dP_dlnrho, dP_dlnu and, ``with_T``, T, dT_dlnrho,
+    dT_dlnu): the compiled kernel's (:mod:`eostool.eos.kernels.sesame_state`) where
+    :func:`~eostool.eos.compiled.kernels` chooses it, the same numbers."""
+    from eostool.eos.compiled import kernels
+
+    module = kernels("sesame", np.size(rho), "sesame_state")
+    if module is not None:
+        return module.partials_of(eos, rho, u, with_T)
 
     def compute(r: FloatArray, y: FloatArray) -> tuple[FloatArray, ...]:
         cells = eos._locate(r, y)
@@ -86,7 +94,7 @@ def sesame_partials(eos: Any, rho: FloatArray, u: FloatArray, with_T: bool) -> d
         u_2 = np.take(eos._log_u_pairs, cells.cell_2)
         a = cells.w_rho.astype(f64)
         d_log_rho = prep.log_rho[cells.i_rho + 1].astype(f64) - prep.log_rho[cells.i_rho].astype(f64)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             # d(weight)/d(ln u) in each row: 0 where SWIFT's duplicate rule or its fall-back fixes it
             span_1 = u_1.imag.astype(f64) - u_1.real.astype(f64)
             span_2 = u_2.imag.astype(f64) - u_2.real.astype(f64)
@@ -114,9 +122,7 @@ def sesame_partials(eos: Any, rho: FloatArray, u: FloatArray, with_T: bool) -> d
             values[cells.zero] = np.nan
         return tuple(result)
 
-    values = eos._on_points(rho, u, compute)
-    names = ["P", "dP_dlnrho", "dP_dlnu"] + (["T", "dT_dlnrho", "dT_dlnu"] if with_T else [])
-    return dict(zip(names, values, strict=True))
+    return eos._on_points(rho, u, compute)
 
 
 def derivatives(

@@ -456,12 +456,13 @@ class Sesame(EoS):
         low, high = cells.i_rho * n_T, (cells.i_rho + 1) * n_T
         w_1 = np.where(fire, 0.0, cells.w_u_1)
         w_2 = np.where(fire, 0.0, cells.w_u_2)
-        corners = [
-            (low + cells.i_u_1, (1 - a) * np.maximum(np.abs(1 - w_1), np.abs(1 - cells.w_u_1))),
-            (low + cells.i_u_1 + 1, (1 - a) * cells.w_u_1),
-            (high + cells.i_u_2, a * np.maximum(np.abs(1 - w_2), np.abs(1 - cells.w_u_2))),
-            (high + cells.i_u_2 + 1, a * cells.w_u_2),
-        ]
+        with np.errstate(invalid="ignore", over="ignore"):  # NaN or extrapolated weights
+            corners = [
+                (low + cells.i_u_1, (1 - a) * np.maximum(np.abs(1 - w_1), np.abs(1 - cells.w_u_1))),
+                (low + cells.i_u_1 + 1, (1 - a) * cells.w_u_1),
+                (high + cells.i_u_2, a * np.maximum(np.abs(1 - w_2), np.abs(1 - cells.w_u_2))),
+                (high + cells.i_u_2 + 1, a * cells.w_u_2),
+            ]
         flags[usable] |= self._corner_flags(corners)[usable]
         return flags
 
@@ -531,6 +532,9 @@ class Sesame(EoS):
     def flags(self, rho: ArrayLike, u: ArrayLike) -> Any:
         """Bitwise :class:`Flag` values of the (rho, u) look-ups (P's fall-back decides the
         LOWEST_T_FALLBACK flag; FLOOR marks u <= 0, where SWIFT returns 0)."""
+        module = kernels("sesame", rho.size, "sesame_state")
+        if module is not None:
+            return module.flags_of(self, rho, u)
         return self._on_points(rho, u, lambda r, y: self._flags(self._locate(r, y)))
 
     @vectorised
@@ -689,8 +693,12 @@ class Sesame(EoS):
     def partials(self, rho: FloatArray, u: FloatArray, with_T: bool) -> dict[str, FloatArray]:
         """The derivatives of the look-up's own interpolant in its cell (:mod:`eostool.eos.derivatives`)."""
         from eostool.eos.derivatives import sesame_partials
+        from eostool.eos.parallel import split_map
 
-        return sesame_partials(self, rho, u, with_T)
+        arrays, _ = as_float_arrays(rho, u)
+        names = ["P", "dP_dlnrho", "dP_dlnu"] + (["T", "dT_dlnrho", "dT_dlnu"] if with_T else [])
+        values = split_map(lambda r, y: sesame_partials(self, r, y, with_T), arrays)
+        return dict(zip(names, values, strict=True))
 
     # --- many quantities at once ------------------------------------------------------------------
     def evaluate(
