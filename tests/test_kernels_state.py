@@ -80,3 +80,17 @@ def test_compiled_derivatives_match_a_centred_difference_of_the_look_up(real_tab
     # all but the few differences that straddle a node of a row (a kink of the interpolant)
     assert (np.abs(slope_u / d["dPdu_rho"] - 1) < 1e-5).mean() > 0.95
     assert (np.abs(slope_rho / d["dPdrho_u"] - 1) < 1e-5).mean() > 0.95
+
+
+def test_a_pickled_table_keeps_its_compiled_flags(real_table, monkeypatch):
+    """A Dask worker's copy (pickled after the kernels ran) gives the same flags, from read-only
+    arrays again (the type the kernel was compiled for, not a second compilation)."""
+    import pickle
+
+    eos = Sesame(_read(real_table("swift/ANEOS_forsterite_S19.txt.gz")))
+    rho, u = _states(eos, 5000)
+    monkeypatch.setenv(KERNELS_ENV, "compiled")
+    expected = eos.flags(rho, u)
+    copy = pickle.loads(pickle.dumps(eos))
+    np.testing.assert_array_equal(copy.flags(rho, u), expected)
+    assert not copy.__dict__["_kernel_trust"].node_flags.flags.writeable

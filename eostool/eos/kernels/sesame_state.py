@@ -156,6 +156,8 @@ _LOCK = threading.Lock()
 def trust_of(eos: Any) -> Trust:
     """The kernels' trust flags of a :class:`~eostool.eos.sesame.Sesame`, built once and kept on it."""
     found = eos.__dict__.get("_kernel_trust")
+    if found is not None and found.node_flags.flags.writeable:  # unpickled (a Dask worker's copy)
+        found = eos.__dict__["_kernel_trust"] = Trust(frozen(found.node_flags, np.int32), found.any_flags)
     if found is None:
         with _LOCK:
             found = eos.__dict__.get("_kernel_trust")
