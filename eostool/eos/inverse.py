@@ -290,11 +290,16 @@ def _solve_pair(
     """:func:`solve` for one pair: on the table's grid where :mod:`eostool.eos.inverse_grid` applies
     (SESAME-style tables), the scan otherwise and for the points the grid leaves."""
     from eostool.eos import inverse_grid
+    from eostool.eos.compiled import kernels
     from eostool.eos.parallel import split_map
 
     if not inverse_grid.applies(eos, pair):
         return solve(f, target, *limits, highest=highest, float32=f32)
     inverse_grid.grid_of(eos, pair)  # made once, before any threads
+    module = kernels("sesame_inverse", target.size)
+    if module is not None:  # the same solve compiled (eostool.eos.kernels.sesame_inverse)
+        module.tables_of(eos)  # made once, before any threads
+        return split_map(lambda k, y: module.solve(eos, pair, k, y, limits, highest), [known, target])
 
     def part(index: Any) -> tuple[FloatArray, FloatArray]:  # the points ``index`` (contiguous)
         def f_part(i: Any, x: FloatArray) -> FloatArray:

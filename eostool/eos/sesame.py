@@ -541,7 +541,7 @@ class Sesame(EoS):
     def internal_energy_from_entropy(self, rho: ArrayLike, s: ArrayLike) -> Any:
         """Specific internal energy u (J/kg) from rho (kg/m^3) and s (J/K/kg): SWIFT's
         SESAME_internal_energy_from_entropy (u = 0 for s <= 0)."""
-        return self._on_points(rho, s, self._internal_energy_from_entropy)
+        return self._points("internal_energy_from_entropy", rho, s, self._internal_energy_from_entropy)
 
     def _internal_energy_from_entropy(self, rho: FloatArray, s: FloatArray) -> FloatArray:
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -598,20 +598,23 @@ class Sesame(EoS):
     @vectorised
     def pressure_from_temperature(self, rho: ArrayLike, T: ArrayLike) -> Any:
         """Pressure P (Pa) from rho (kg/m^3) and T (K): ln P bilinear in (ln rho, ln T)."""
-        return self._on_points(rho, T, lambda r, y: self._from_temperature(r, y, self._log_P_pairs))
+        compute = functools.partial(self._from_temperature, pairs=self._log_P_pairs)
+        return self._points("pressure_from_temperature", rho, T, compute)
 
     @vectorised
     def internal_energy_from_temperature(self, rho: ArrayLike, T: ArrayLike) -> Any:
         """Specific internal energy u (J/kg) from rho (kg/m^3) and T (K), from the prepared
         (monotonic) u table: ln u bilinear in (ln rho, ln T)."""
-        return self._on_points(rho, T, lambda r, y: self._from_temperature(r, y, self._log_u_pairs))
+        compute = functools.partial(self._from_temperature, pairs=self._log_u_pairs)
+        return self._points("internal_energy_from_temperature", rho, T, compute)
 
     @vectorised
     def entropy_from_temperature(self, rho: ArrayLike, T: ArrayLike) -> Any:
         """Specific entropy s (J/K/kg) from rho (kg/m^3) and T (K): ln s bilinear in (ln rho, ln T)."""
         if not self.has_entropy:
             raise self._unsupported("s(rho, T): the table holds no positive entropy")
-        return self._on_points(rho, T, lambda r, y: self._from_temperature(r, y, self._log_s_pairs))
+        compute = functools.partial(self._from_temperature, pairs=self._log_s_pairs)
+        return self._points("entropy_from_temperature", rho, T, compute)
 
     @vectorised
     def flags_rho_T(self, rho: ArrayLike, T: ArrayLike) -> Any:

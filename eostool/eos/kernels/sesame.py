@@ -1,5 +1,6 @@
-"""Compiled (numba) (rho, u) look-ups of SESAME-style tables: P, c, T and s in one pass over the
-points (read rho and u, write the result), a block of 64 points at a time.
+"""Compiled (numba) look-ups of SESAME-style tables: P, c, T and s from (rho, u), u from (rho, s)
+and P, u, s from (rho, T), in one pass over the points (read the two inputs, write the result), a
+block of 64 points at a time.
 
 They repeat the numpy path of :class:`eostool.eos.sesame.Sesame` operation for operation (SWIFT's
 ``sesame.h`` rules as it implements them: cells, weights, the lowest-T fall-back, non-positive
@@ -50,6 +51,12 @@ class Tables(NamedTuple):
     u_top: Any
     u_start: Any
     log_T: Any  # (num_T,)
+    T_grid: Any  # (1, num_T): the temperature grid as a one-row table, and its index
+    T_monotone: Any
+    T_low: Any
+    T_scale: Any
+    T_top: Any
+    T_start: Any
     log_P: Any  # (num_rho, num_T)
     P_falls: Any  # (num_rho, num_T - 1): P[i, j] > P[i, j + 1]
     P_nonpositive: Any  # (num_rho, num_T), or (1, 1) zeros when none is left
@@ -59,6 +66,11 @@ class Tables(NamedTuple):
     any_c_nonpositive: bool
     c_tiny: Any
     log_s: Any
+    s_monotone: Any  # the index of the ln s rows (u from (rho, s))
+    s_low: Any
+    s_scale: Any
+    s_top: Any
+    s_start: Any
 
 
 def tables(prepared: Any, log_c: np.ndarray) -> Tables:
@@ -67,6 +79,8 @@ def tables(prepared: Any, log_c: np.ndarray) -> Tables:
     real = prepared.log_u.dtype.type
     rho = RowIndex(prepared.log_rho[None, :], buckets=GRID_BUCKETS)
     u = RowIndex(prepared.log_u)
+    T = RowIndex(prepared.log_T[None, :], buckets=GRID_BUCKETS)
+    s = RowIndex(prepared.log_s)
     P, c = prepared.P, prepared.c
     P_nonpositive, c_nonpositive = frozen(P <= 0, np.uint8), frozen(c <= 0, np.uint8)
     none = frozen(np.zeros((1, 1)), np.uint8)
@@ -74,6 +88,7 @@ def tables(prepared: Any, log_c: np.ndarray) -> Tables:
         *rho.arrays(),
         *u.arrays(),
         frozen(prepared.log_T),
+        *T.arrays(),
         frozen(prepared.log_P),
         frozen(P[:, :-1] > P[:, 1:], np.uint8),
         P_nonpositive if P_nonpositive.any() else none,
@@ -82,7 +97,7 @@ def tables(prepared: Any, log_c: np.ndarray) -> Tables:
         c_nonpositive if c_nonpositive.any() else none,
         bool(c_nonpositive.any()),
         real(prepared.c_tiny),
-        frozen(prepared.log_s),
+        *s.arrays(),
     )
 
 
@@ -151,10 +166,18 @@ def _scratch(real):
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _locate(t, rho, u, start, count, c):
-    """Cells and weights of the points start .. start + count into ``c``. Each stage runs over the
-    whole block, so that its table reads, independent from point to point, are in flight together.
-    (The tables are taken out of ``t`` and ``c`` before the loops: passing a tuple of arrays to a
-    function inside a loop costs a reference count per array and per point.)"""
+    """Cells and weights of the (rho, u) points start .. start + count into ``c``."""
+    _locate_in(t, t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start, rho, u, start, count, c, True)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _locate_in(t, log_u, monotone, low, scale, top, u_start, rho, u, start, count, c, density):
+    """Cells and weights of the points start .. start + count into ``c``, in the rows ``log_u``
+    (ln u, or ln s for u(rho, s)) with their index; the density's cell too with ``density``, else
+    the one ``c`` holds (the same rho looked up again). Each stage runs over the whole block, so that
+    its table reads, independent from point to point, are in flight together. (The tables are taken
+    out of ``t`` and ``c`` before the loops: passing a tuple of arrays to a function inside a loop
+    costs a reference count per array and per point.)"""
     real = t.log_u.dtype.type
     grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
         t.log_rho,
@@ -164,20 +187,21 @@ def _locate(t, rho, u, start, count, c):
         t.rho_top,
         t.rho_start,
     )
-    log_u, monotone, low, scale, top, u_start = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
     u_of, log_rho_of, log_u_of, i_rho, w_rho = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho
     i_1_of, w_1_of, i_2_of, w_2_of = c.i_1, c.w_1, c.i_2, c.w_2
     first_1, stop_1, first_2, stop_2 = c.first_1, c.stop_1, c.first_2, c.stop_2
     for k in range(count):  # the logs (a loop the compiler vectorises in float32: exact32)
         e = real(u[start + k])
         u_of[k] = e
-        log_rho_of[k] = _log(real(rho[start + k]))
         log_u_of[k] = _log(e)
-    for k in range(count):  # the density cell (a small grid, in cache)
-        log_rho = log_rho_of[k]
-        i = find_cell(grid, 0, log_rho, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
-        i_rho[k] = i
-        w_rho[k] = _weight(log_rho, grid[0, i], grid[0, i + 1])
+    if density:
+        for k in range(count):
+            log_rho_of[k] = _log(real(rho[start + k]))
+        for k in range(count):  # the density cell (a small grid, in cache)
+            log_rho = log_rho_of[k]
+            i = find_cell(grid, 0, log_rho, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
+            i_rho[k] = i
+            w_rho[k] = _weight(log_rho, grid[0, i], grid[0, i + 1])
     for k in range(count):  # the u buckets of both rows
         i = i_rho[k]
         x = log_u_of[k]
@@ -335,7 +359,118 @@ def temperature(t, rho, u, out):
         _T_block(t, c, start, count, out)
 
 
-KERNELS = {"pressure": pressure, "sound_speed": sound_speed, "temperature": temperature, "entropy": entropy}
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _u_of_s_block(t, rho, s, start, count, c, out):
+    """u(rho, s) of the points start .. start + count: SWIFT's SESAME_internal_energy_from_entropy
+    as Sesame._internal_energy_from_entropy computes it (the ln s cells of both rows, the lowest-T
+    fall-back decided on the ln u values, ln u bilinear, exp'd; 0 for s <= 0)."""
+    _locate_in(t, t.log_s, t.s_monotone, t.s_low, t.s_scale, t.s_top, t.s_start, rho, s, start, count, c, True)
+    real = t.log_u.dtype.type
+    zero = real(0.0)
+    one = real(1.0)
+    L = t.log_u
+    s_of, i_rho, w_rho, i_1_of, w_1_of, i_2_of, w_2_of = c.u, c.i_rho, c.w_rho, c.i_1, c.w_1, c.i_2, c.w_2
+    value, fix = c.value, c.fix
+    for k in range(count):
+        i, i_1, i_2 = i_rho[k], i_1_of[k], i_2_of[k]
+        w_1, w_2 = w_1_of[k], w_2_of[k]
+        u_1, u_2 = L[i, i_1], L[i, i_1 + 1]
+        u_3, u_4 = L[i + 1, i_2], L[i + 1, i_2 + 1]
+        if i > 0 and (w_1 < 0 or w_2 < 0 or u_1 > u_2 or u_3 > u_4):
+            w_1 = zero
+            w_2 = zero
+        value[k] = _bilinear(one, w_rho[k], w_1, w_2, u_1, u_2, u_3, u_4)
+        fix[k] = FIX_ZERO if s_of[k] <= zero else FIX_NONE
+    _finish(c, zero, zero, start, count, out)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def internal_energy_from_entropy(t, rho, s, out):
+    """u(rho, s) (J/kg) of every point into ``out``."""
+    c = _scratch(t.c_tiny)
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _u_of_s_block(t, rho, s, start, count, c, out)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _from_T_block(t, L, rho, T, start, count, c, out):
+    """ln of a (rho, T) quantity ``L`` (ln P, ln u or ln s of the prepared table) bilinear in (ln rho,
+    ln T) at the points start .. start + count, exp'd, as Sesame._from_temperature computes it (no
+    fall-back; 0 for T <= 0)."""
+    real = t.log_u.dtype.type
+    zero = real(0.0)
+    one = real(1.0)
+    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
+        t.log_rho,
+        t.rho_monotone,
+        t.rho_low,
+        t.rho_scale,
+        t.rho_top,
+        t.rho_start,
+    )
+    T_grid, T_monotone, T_low, T_scale, T_top, T_start = (
+        t.T_grid,
+        t.T_monotone,
+        t.T_low,
+        t.T_scale,
+        t.T_top,
+        t.T_start,
+    )
+    T_of, log_rho_of, log_T_of, i_rho, w_rho, i_T_of, w_T_of = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho, c.i_1, c.w_1
+    value, fix = c.value, c.fix
+    for k in range(count):
+        e = real(T[start + k])
+        T_of[k] = e
+        log_rho_of[k] = _log(real(rho[start + k]))
+        log_T_of[k] = _log(e)
+    for k in range(count):
+        log_rho = log_rho_of[k]
+        i = find_cell(grid, 0, log_rho, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
+        i_rho[k] = i
+        w_rho[k] = _weight(log_rho, grid[0, i], grid[0, i + 1])
+        log_T = log_T_of[k]
+        j = find_cell(T_grid, 0, log_T, T_monotone, T_low, T_scale, T_top, T_start)
+        i_T_of[k] = j
+        w_T_of[k] = _weight(log_T, T_grid[0, j], T_grid[0, j + 1])
+    for k in range(count):
+        i, j, w = i_rho[k], i_T_of[k], w_T_of[k]
+        value[k] = _bilinear(one, w_rho[k], w, w, L[i, j], L[i, j + 1], L[i + 1, j], L[i + 1, j + 1])
+        fix[k] = FIX_ZERO if T_of[k] <= zero else FIX_NONE
+    _finish(c, zero, zero, start, count, out)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def from_temperature(t, L, rho, T, out):
+    """The (rho, T) look-up of ``L`` (t.log_P, t.log_u or t.log_s) of every point into ``out``."""
+    c = _scratch(t.c_tiny)
+    for start in range(0, rho.size, BLOCK):
+        count = min(BLOCK, rho.size - start)
+        _from_T_block(t, L, rho, T, start, count, c, out)
+
+
+def _pressure_from_temperature(t: Tables, rho: np.ndarray, T: np.ndarray, out: np.ndarray) -> None:
+    from_temperature(t, t.log_P, rho, T, out)
+
+
+def _internal_energy_from_temperature(t: Tables, rho: np.ndarray, T: np.ndarray, out: np.ndarray) -> None:
+    from_temperature(t, t.log_u, rho, T, out)
+
+
+def _entropy_from_temperature(t: Tables, rho: np.ndarray, T: np.ndarray, out: np.ndarray) -> None:
+    from_temperature(t, t.log_s, rho, T, out)
+
+
+KERNELS = {
+    "pressure": pressure,
+    "sound_speed": sound_speed,
+    "temperature": temperature,
+    "entropy": entropy,
+    "internal_energy_from_entropy": internal_energy_from_entropy,
+    "pressure_from_temperature": _pressure_from_temperature,
+    "internal_energy_from_temperature": _internal_energy_from_temperature,
+    "entropy_from_temperature": _entropy_from_temperature,
+}
 _LOCK = threading.Lock()
 
 
@@ -363,9 +498,9 @@ def tables_of(eos: Any) -> Tables:
 def evaluate(
     eos: Any, name: str, rho: np.ndarray, u: np.ndarray, out: np.ndarray | None = None
 ) -> np.ndarray:
-    """The look-up ``name`` (``pressure``, ``sound_speed``, ``temperature`` or ``entropy``) of a
-    :class:`~eostool.eos.sesame.Sesame` at float64 (rho, u) arrays of one shape: a float64 array,
-    written into ``out`` (contiguous float64 of that size) when given."""
+    """The look-up ``name`` (a key of :data:`KERNELS`) of a :class:`~eostool.eos.sesame.Sesame` at
+    float64 arrays of one shape (rho and u, s or T): a float64 array, written into ``out``
+    (contiguous float64 of that size) when given."""
     shape = np.shape(rho)
     rho_flat = frozen(np.reshape(rho, -1), np.float64)
     u_flat = frozen(np.reshape(u, -1), np.float64)

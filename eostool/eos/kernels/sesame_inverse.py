@@ -1,0 +1,758 @@
+"""Compiled (numba) inverse look-ups of SESAME-style tables: u from (rho, P), rho from (P, u), (P, T)
+and (P, s), solved as the numpy path solves them, a block of 64 points at a time.
+
+:func:`settle` runs, per point, what :func:`eostool.eos.inverse_grid.solve_on_grid` does: the cell of
+the known input, the grid's root (:meth:`~eostool.eos.inverse_grid.NodeGrid.roots`: bisection on the
+running extremes, the node-by-node checks and counts, the plateau rule), the polish by secant steps
+on the forward look-up with its acceptance rules, and the next crossings tried where the first one
+is a jump (``next_root``). :func:`scan` does what :func:`eostool.eos.inverse.solve` does for the
+points the grid leaves: the 24-value scan, the brackets in order of preference, the Illinois steps,
+the residual and continuity checks. Every step is the numpy path's, operation for operation, and the
+forward look-up is the compiled one of :mod:`eostool.eos.kernels.sesame` (the same bits as the
+numpy look-up): P(rho, u) for (rho, P) and (P, u), P(rho, T) for (P, T), P(rho, u(rho, s)) for
+(P, s). Only float64 ``log`` and ``exp`` are libm's rather than numpy's, which agree to the bit on
+almost every value.
+
+The forward look-ups of a stage run over the block's points still looking, gathered into scratch
+arrays (as the numpy path looks up the points still active), so that their table reads overlap;
+the bisections on the grid run stage by stage over the block for the same reason. The kernels let
+go of the GIL: :mod:`eostool.eos.parallel`'s threads run them on every core.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import weakref
+from typing import Any, NamedTuple
+
+import numba
+import numpy as np
+
+from eostool.eos.kernels.exact32 import log as _log
+from eostool.eos.kernels.search import find_cell, frozen
+from eostool.eos.kernels.sesame import (
+    BLOCK,
+    _from_T_block,
+    _locate,
+    _locate_in,
+    _P_block,
+    _scratch,
+    _u_of_s_block,
+    _weight,
+    tables_of,
+)
+
+#: The forward look-up each pair inverts (and the cell of its known input).
+RHO_P, P_U, P_T, P_S = 0, 1, 2, 3
+KINDS = {("rho", "P"): RHO_P, ("P", "u"): P_U, ("P", "T"): P_T, ("P", "s"): P_S}
+#: Points that go through the grid before the polish (see :func:`settle`).
+SUPER = 4096
+#: The compact copy of the grid's running extremes keeps every COARSE-th node (one cache line).
+COARSE = 16
+#: The states of a point in the grid's search for its first root.
+LOOKING, FOUND, MAYBE, NONE = -1, -2, -3, -4
+#: The Flag bits (eostool.eos.base.Flag; tests/test_kernels_inverse.py checks they agree).
+NO_ROOT = 64
+MULTIPLE_ROOTS = 8192
+
+
+class Rules(NamedTuple):
+    """The numpy path's constants, passed to the kernels as arguments (numba's cache keys on this
+    file only: a constant imported from elsewhere would stay compiled in after it changed)."""
+
+    plateau: float  # inverse_grid.PLATEAU_ULPS in the precision's ulps
+    rel: float  # the polish's and the Illinois steps' relative step to stop at
+    unit: float  # the ulp of ln f (2^-23 or 2^-52)
+    max_polish: int
+    noise_ulps: float
+    steeper: float
+    accept: float  # inverse_grid.ACCEPT
+    grid_brackets: int  # inverse_grid.MAX_BRACKETS
+    max_steps: int  # inverse.MAX_STEPS
+    scan_brackets: int  # inverse.MAX_BRACKETS
+    scan_accept: float  # inverse.ACCEPT
+
+
+def rules(float32: bool) -> Rules:
+    """The rules of the numpy path for a model computing in float32 or float64."""
+    from eostool.eos import inverse, inverse_grid
+
+    unit = 2.0**-23 if float32 else 2.0**-52
+    return Rules(
+        inverse_grid.PLATEAU_ULPS * unit,
+        2.0**-22 if float32 else 4 * 2.0**-52,
+        unit,
+        inverse_grid.MAX_POLISH,
+        float(inverse_grid.NOISE_ULPS),
+        float(inverse_grid.STEEPER),
+        inverse_grid.ACCEPT,
+        inverse_grid.MAX_BRACKETS,
+        inverse.MAX_STEPS,
+        inverse.MAX_BRACKETS,
+        inverse.ACCEPT,
+    )
+
+
+class Scratch(NamedTuple):
+    """The forward look-up's inputs and output for a block (BLOCK points each)."""
+
+    x: Any  # the unknown
+    known: Any  # the pair's other input
+    u: Any  # u(rho, s) for (P, s)
+    f: Any  # the look-up
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _scratch_f():
+    return Scratch(np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK))
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _forward(t, kind, c, w, count):
+    """The pair's forward look-up at the ``count`` points (w.x, w.known) into w.f: P(known, x) for
+    (rho, P), P(x, known) for (P, u), P(rho=x, T=known) for (P, T), P(x, u(x, known)) for (P, s).
+    (Not inlined: both kernels call it, and it is compiled once.)"""
+    if kind == P_T:
+        _from_T_block(t, t.log_P, w.x, w.known, 0, count, c, w.f)
+        return
+    if kind == RHO_P:
+        rho, u = w.known, w.x
+    elif kind == P_U:
+        rho, u = w.x, w.known
+    else:  # u(rho, s), then P at the same density: its cell is the one u's look-up found
+        _u_of_s_block(t, w.x, w.known, 0, count, c, w.u)
+        _locate_in(t, t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start, w.x, w.u, 0, count, c, False)
+        _P_block(t, t.log_P, True, c, 0, count, w.f)
+        return
+    _locate(t, rho, u, 0, count, c)
+    _P_block(t, t.log_P, True, c, 0, count, w.f)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _cell(kind, grid, monotone, low, scale, top, first, nodes, known):
+    """The line and weight of the grid the known input lies on, as inverse_grid.sesame_solve finds
+    them (``known`` already rounded to the precision): the look-up's own density cell for (rho, P)
+    (``grid`` .. ``first``: the density grid and its index), numpy's searchsorted cell of ln T for
+    (P, T), the uniform cell of ln u or ln s otherwise (in ``nodes``)."""
+    if kind == RHO_P:
+        x = _log(grid.dtype.type(known))
+        i = find_cell(grid, 0, x, monotone, low, scale, top, first)
+        return i, np.float64(_weight(x, grid[0, i], grid[0, i + 1]))
+    v = math.log(known)
+    n = nodes.size
+    if kind == P_T:  # searchsorted(nodes, v, "right") - 1, clipped (NaN sorts last)
+        lo, hi = 0, n
+        if v != v:
+            lo = n
+        else:
+            while lo < hi:
+                mid = (lo + hi) >> 1
+                if nodes[mid] <= v:
+                    lo = mid + 1
+                else:
+                    hi = mid
+        i = min(max(lo - 1, 0), n - 2)
+    else:  # floor((v - nodes[0]) / spacing), NaN -> 0, clipped
+        spacing = (nodes[n - 1] - nodes[0]) / (n - 1)
+        place = math.floor((v - nodes[0]) / spacing)
+        if place != place:
+            place = 0.0
+        place = min(max(place, 0.0), n - 2.0)
+        i = int(place)
+    return i, (v - nodes[i]) / (nodes[i + 1] - nodes[i])
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _mix(table, j, m, one, w):
+    """The weighted line (1 - w) V[j] + w V[j + 1] at node m, in float64 as numpy promotes it."""
+    return one * table[j, m] + w * table[j + 1, m]
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _mix_of(table, side, j, m, one, w):
+    """:func:`_mix` of a stacked pair of bounds (``side`` 0 or 1 of the running extremes)."""
+    return one * table[side, j, m] + w * table[side, j + 1, m]
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _clip01(v):
+    """np.clip(v, 0, 1) (NaN stays NaN)."""
+    if v < 0.0:
+        return 0.0
+    if v > 1.0:
+        return 1.0
+    return v
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope, node, count, work):
+    """NodeGrid.roots for the points ``use[:n_use]``: root ln x, slope, node past it and the number
+    of roots (root NaN and node 0 where none). The bisection runs step by step over all the points,
+    without branches, so that their grid reads are in flight together; its steps of COARSE nodes or
+    more read the same values from the compact copy of the running extremes at every COARSE-th node
+    (in cache), the last steps a single cache line of each line."""
+    signed_y, one, base, base_coarse = work
+    values, before, after, nodes, coarse = g
+    lines, stride = values.shape
+    width = coarse.shape[2]
+    flat, flat_coarse = before.ravel(), coarse.ravel()
+    for q in range(n_use):  # the start's side of y: its running extremes are the bounds
+        k = use[q]
+        w, j = weight[k], line[k]
+        side[k] = 1 if _mix(values, j, 0, 1.0 - w, w) > y[k] else 0
+        signed_y[q] = (1.0 - 2.0 * side[k]) * y[k]
+        base[q] = (side[k] * lines + j) * stride  # where the point's bounds start in ``flat``
+        base_coarse[q] = (side[k] * lines + j) * width
+        one[q] = 1.0 - w
+        last[k] = 0
+    # the last node before the bound reaches y: steps of 2^n, over all the points at each step
+    step = top
+    while step >= COARSE:
+        for q in range(n_use):
+            k = use[q]
+            candidate = last[k] + step
+            at = base_coarse[q] + min(candidate, stride - 1) // COARSE
+            b = one[q] * flat_coarse[at] + weight[k] * flat_coarse[at + width]
+            last[k] += step * ((b < signed_y[q]) & (candidate < stride))
+        step >>= 1
+    while step:
+        for q in range(n_use):
+            k = use[q]
+            candidate = last[k] + step
+            at = base[q] + min(candidate, stride - 1)
+            b = one[q] * flat[at] + weight[k] * flat[at + stride]
+            last[k] += step * ((b < signed_y[q]) & (candidate < stride))
+        step >>= 1
+    # the first node where the line reaches y, among the next STEPS: each check over all points
+    for q in range(n_use):
+        k = use[q]
+        node[k] = last[k] + 1
+        count[k] = LOOKING if node[k] < stride else NONE
+    for _ in range(3):  # inverse_grid.STEPS
+        for q in range(n_use):
+            k = use[q]
+            if count[k] == LOOKING:
+                w, sign = weight[k], 1.0 - 2.0 * side[k]
+                if sign * _mix(values, line[k], node[k], 1.0 - w, w) >= sign * y[k]:
+                    count[k] = FOUND
+                else:
+                    node[k] += 1
+                    if node[k] >= stride:
+                        count[k] = NONE
+    # another root: the line back across y after it, ruled out where the extremes after it say so
+    for q in range(n_use):
+        k = use[q]
+        if count[k] == FOUND:
+            w, sign = weight[k], 1.0 - 2.0 * side[k]
+            m = min(node[k], stride - 1)
+            if not _mix_of(after, side[k], line[k], m, 1.0 - w, w) >= sign * y[k]:
+                count[k] = MAYBE
+    for q in range(n_use):
+        k = use[q]
+        j, w, yk = line[k], weight[k], y[k]
+        one = 1.0 - w
+        sign = 1.0 - 2.0 * side[k]
+        signed_y = sign * yk
+        m = node[k]
+        settled = count[k] == FOUND or count[k] == MAYBE
+        uncertain = count[k] == LOOKING
+        crossings = 0
+        if settled:
+            crossings = 1
+            b = side[k]
+            if count[k] == MAYBE:  # the last node where the extremes do not rule it out
+                at = m
+                step = top
+                while step:
+                    candidate = at + step
+                    if candidate < stride and _mix_of(after, b, j, candidate, one, w) < signed_y:
+                        at = candidate
+                    step >>= 1
+                if sign * _mix(values, j, at, one, w) < signed_y:
+                    crossings = 2
+                else:
+                    uncertain = True
+        if uncertain:  # counted node by node
+            crossings = 0
+            first = 0
+            was_above = _mix(values, j, 0, one, w) > yk
+            for a in range(1, stride):
+                now = _mix(values, j, a, one, w) > yk
+                if now != was_above:
+                    if crossings == 0:
+                        first = a
+                    crossings += 1
+                was_above = now
+            m = first
+            settled = crossings > 0
+        if not settled:
+            root[k] = np.nan
+            slope[k] = np.nan
+            node[k] = 0
+            count[k] = 0
+            continue
+        va = _mix(values, j, m - 1, one, w)
+        vb = _mix(values, j, m, one, w)
+        tol = plateau * max(1.0, abs(yk))
+        for beyond in (m - 2, m + 1):
+            if beyond >= 0 and beyond < stride and abs(_mix(values, j, beyond, one, w) - yk) <= tol:
+                crossings += 2
+        xa, xb = nodes[m - 1], nodes[m]
+        root[k] = xa + _clip01((yk - va) / (vb - va)) * (xb - xa)
+        slope[k] = (vb - va) / (xb - xa)
+        node[k] = m
+        count[k] = crossings
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _next_root(g, j, w, y, start):
+    """NodeGrid.next_root for one point: the root, slope and node past it of the first crossing of
+    y after the one that ends at node ``start`` (NaN, NaN, 0 where none)."""
+    values, nodes = g[0], g[3]
+    stride = values.shape[1]
+    one = 1.0 - w
+    va = _mix(values, j, start, one, w)
+    for m in range(start + 1, stride):
+        vb = _mix(values, j, m, one, w)
+        if (vb > y) != (va > y):
+            xa, xb = nodes[m - 1], nodes[m]
+            return xa + _clip01((y - va) / (vb - va)) * (xb - xa), (vb - va) / (xb - xa), m
+        va = vb
+    return np.nan, np.nan, 0
+
+
+class Polish(NamedTuple):
+    """What each point of a block carries through the polish (BLOCK values each, by the point's
+    place in the list of those still looking)."""
+
+    point: Any  # which point (int64)
+    t: Any  # ln x to look up next
+    s: Any  # the secant's slope
+    s0: Any  # the grid's slope
+    t_prev: Any
+    g_prev: Any
+    below: Any  # the last ln x looked up with f under y, and over it
+    above: Any
+    lo: Any  # the range of ln x the steps may reach
+    hi: Any
+    near: Any
+    noise: Any
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _polish_scratch():
+    f = np.float64
+    return Polish(
+        np.empty(SUPER, np.int64),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+        np.empty(SUPER, f),
+    )
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _polish(t, kind, c, w, p, r, float32, nodes, todo, n_todo, known, y, root, slope, node, x_out, ok):
+    """inverse_grid.polish for the points ``todo[:n_todo]`` (at most SUPER) from their grid root,
+    slope and node: x_out and ok where a point converged (ok False elsewhere). Each step looks up
+    the points still looking a block at a time (full blocks: the reads of a block overlap)."""
+    stride = nodes.size
+    rel = r.rel
+    # the arrays out of the tuples before the loops (a tuple's arrays are counted each time it is used)
+    point, t_of, s_of, s0_of, t_prev, g_prev, below_of, above_of, lo, hi, near, noise = p
+    xs, ks, fs = w.x, w.known, w.f
+    n = 0
+    for i in range(n_todo):
+        k = todo[i]
+        ok[k] = False
+        t0, s0 = root[k], slope[k]
+        if not (math.isfinite(t0) and math.isfinite(s0) and s0 != 0):
+            continue
+        m = node[k]
+        end_1, end_2 = nodes[max(m - 5, 0)], nodes[min(m + 4, stride - 1)]
+        lo[n], hi[n] = min(end_1, end_2), max(end_1, end_2)
+        ulp = r.unit * max(1.0, abs(y[k]))
+        near[n] = 3 * ulp
+        noise[n] = r.noise_ulps * ulp
+        point[n], t_of[n], s_of[n], s0_of[n] = k, t0, s0, s0
+        below_of[n] = np.nan
+        above_of[n] = np.nan
+        n += 1
+    for it in range(r.max_polish):
+        if n == 0:
+            break
+        kept = 0
+        for start in range(0, n, BLOCK):
+            size = min(BLOCK, n - start)
+            for b in range(size):
+                i = start + b
+                x = math.exp(t_of[i])
+                if float32:  # the look-up rounds its inputs to float32: step on those values only
+                    x = np.float64(np.float32(x))
+                    t_of[i] = math.log(x)
+                xs[b] = x
+                ks[b] = known[point[i]]
+            _forward(t, kind, c, w, size)
+            for b in range(size):
+                i = start + b
+                k = point[i]
+                tk, s, s0, below, above = t_of[i], s_of[i], s0_of[i], below_of[i], above_of[i]
+                near_k, noise_k, lo_k, hi_k = near[i], noise[i], lo[i], hi[i]
+                g = math.log(fs[b]) - y[k]
+                if it > 0:
+                    secant = (g - g_prev[i]) / (tk - t_prev[i])
+                    if math.isfinite(secant) and secant != 0:
+                        s = secant
+                step = g / s
+                if g < 0:
+                    below = tk
+                if g > 0:
+                    above = tk
+                t_next = tk - step
+                size_g = abs(g)
+                done = size_g <= near_k or abs(step) <= rel
+                if it == 0:  # no step yet to see a jump across: the grid's slope only
+                    close = size_g <= noise_k or size_g <= 4 * rel * abs(s)
+                else:
+                    width = abs(above - below)  # NaN until both sides are seen
+                    if not ((t_next - below) * (t_next - above) < 0) and width >= 0:
+                        t_next = 0.5 * (below + above)
+                    done = done or width <= rel
+                    # a jump of the look-up: f changed across the last step by more than the grid's
+                    # slope and f's noise allow
+                    change = abs(g - g_prev[i])
+                    jump = change > r.steeper * abs(s0 * (tk - t_prev[i])) and change > noise_k
+                    close = size_g <= noise_k or (size_g <= 4 * rel * abs(s) and not jump)
+                if done and close and size_g <= r.accept:
+                    x_out[k] = xs[b]
+                    ok[k] = True
+                if not done and math.isfinite(t_next) and t_next >= lo_k and t_next <= hi_k:
+                    point[kept], t_of[kept], s_of[kept], s0_of[kept] = k, t_next, s, s0
+                    t_prev[kept], g_prev[kept], below_of[kept], above_of[kept] = tk, g, below, above
+                    near[kept], noise[kept], lo[kept], hi[kept] = near_k, noise_k, lo_k, hi_k
+                    kept += 1
+        n = kept
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, settled_out):
+    """The points the grid settles (inverse_grid.solve_on_grid): x (u for (rho, P), else rho) with
+    the pair's forward look-up at (x, known) equal to ``target`` (P, Pa), MULTIPLE_ROOTS in
+    ``flags_out``, and 1 in ``settled_out``; elsewhere x NaN, flags 0 and settled 0 (those points
+    are left to :func:`scan`). The points go SUPER at a time through the grid, then through the
+    polish a block at a time: the grid and the tables then take turns in the cache."""
+    values, nodes = g[0], g[3]
+    stride = values.shape[1]
+    top = 1
+    while 2 * top <= stride - 1:
+        top *= 2
+    c = _scratch(t.c_tiny)
+    w = _scratch_f()
+    p = _polish_scratch()
+    use, line, last = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
+    side, node, count = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
+    todo = np.empty(SUPER, np.int64)
+    weight, y, known_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
+    root, slope, x_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
+    ok = np.zeros(SUPER, np.bool_)
+    work = (np.empty(SUPER), np.empty(SUPER), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64))
+    # the tables out of ``t`` before the loops (a tuple's arrays are counted each time it is used)
+    grid, monotone, low, scale, grid_top, first = (
+        t.log_rho,
+        t.rho_monotone,
+        t.rho_low,
+        t.rho_scale,
+        t.rho_top,
+        t.rho_start,
+    )
+    for start in range(0, target.size, SUPER):
+        size = min(SUPER, target.size - start)
+        n_use = 0
+        for k in range(size):
+            at = start + k
+            x_out[at] = np.nan
+            flags_out[at] = 0
+            settled_out[at] = 0
+            given = known[at]
+            rounded = np.float64(np.float32(given)) if float32 else given
+            goal = target[at]
+            j, wk = _cell(kind, grid, monotone, low, scale, grid_top, first, cell_nodes, rounded)
+            yk = math.log(goal) if goal > 0 else np.nan
+            if math.isfinite(wk) and rounded > 0 and goal > 0 and math.isfinite(yk) and wk >= 0 and wk <= 1:
+                use[n_use] = k
+                n_use += 1
+                line[k], weight[k], y[k], known_b[k] = j, wk, yk, given
+            ok[k] = False
+        _roots(g, top, use, n_use, line, weight, y, r.plateau, last, side, root, slope, node, count, work)
+        _polish(t, kind, c, w, p, r, float32, nodes, use, n_use, known_b, y, root, slope, node, x_b, ok)
+        for _ in range(r.grid_brackets - 1):  # a jump of the look-up: the next crossings in turn
+            n_todo = 0
+            for q in range(n_use):
+                k = use[q]
+                if not ok[k] and count[k] > 1 and math.isfinite(root[k]):
+                    root[k], slope[k], node[k] = _next_root(g, line[k], weight[k], y[k], node[k])
+                    todo[n_todo] = k
+                    n_todo += 1
+            if n_todo == 0:
+                break
+            _polish(t, kind, c, w, p, r, float32, nodes, todo, n_todo, known_b, y, root, slope, node, x_b, ok)
+        for q in range(n_use):
+            k = use[q]
+            if ok[k]:
+                x_out[start + k] = x_b[k]
+                settled_out[start + k] = 1
+                flags_out[start + k] = MULTIPLE_ROOTS if count[k] > 1 else 0
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _sign(v):
+    """np.sign: -1, 0 or 1, NaN for NaN."""
+    if v > 0:
+        return 1.0
+    if v < 0:
+        return -1.0
+    if v == 0:
+        return 0.0
+    return np.nan
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _look_up(t, kind, c, w, known, order, n, x):
+    """The forward look-up at x[order[i]] for the points order[:n] of the block (into w.f[i])."""
+    xs, ks = w.x, w.known
+    for i in range(n):
+        k = order[i]
+        xs[i] = x[k]
+        ks[i] = known[k]
+    _forward(t, kind, c, w, n)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def scan(t, kind, known, target, grid, hi, highest, float32, r, x_out, flags_out):
+    """inverse.solve for the pair's forward look-up: x in the range of ``grid`` (the scan's values of
+    the unknown, ``hi`` its upper end) with the look-up at (x, known) equal to ``target`` (lowest
+    root, or highest with ``highest``), and the Flag ints (NO_ROOT, MULTIPLE_ROOTS)."""
+    num = grid.size
+    c = _scratch(t.c_tiny)
+    w = _scratch_f()
+    samples = np.empty((BLOCK, num))
+    tries = np.empty((BLOCK, r.scan_brackets), np.int64)
+    n_tries = np.empty(BLOCK, np.int64)
+    resolved = np.zeros(BLOCK, np.bool_)
+    order, active = np.empty(BLOCK, np.int64), np.empty(BLOCK, np.int64)
+    known_b, goal, x = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
+    la, lb, fa, fb = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
+    side = np.empty(BLOCK, np.int64)
+    residual, at, spread = np.empty(BLOCK), np.empty(BLOCK), np.empty((4, BLOCK))
+    shifted = np.empty(BLOCK)
+    attempts = min(r.scan_brackets, num - 1)
+    rel = r.rel
+    fs = w.f
+    for start in range(0, target.size, BLOCK):
+        size = min(BLOCK, target.size - start)
+        for k in range(size):
+            known_b[k] = known[start + k]
+            goal[k] = target[start + k]
+            order[k] = k
+        for gi in range(num):  # the scan: every point at each value of the grid
+            for k in range(size):
+                x[k] = grid[gi]
+            _look_up(t, kind, c, w, known_b, order, size, x)
+            for k in range(size):
+                samples[k, gi] = fs[k] - goal[k]
+        for k in range(size):
+            flags = 0
+            changes = 0
+            n_tries[k] = 0
+            for b in range(num - 1):
+                e = b if not highest else num - 2 - b  # the brackets in order of preference
+                v, v_next = samples[k, e], samples[k, e + 1]
+                if _sign(v) * _sign(v_next) < 0 or v == 0:
+                    changes += 1
+                    if n_tries[k] < attempts:
+                        tries[k, n_tries[k]] = e
+                        n_tries[k] += 1
+            end_exact = samples[k, num - 1] == 0
+            crossings = changes + (1 if end_exact else 0)
+            if crossings > 1:
+                flags |= MULTIPLE_ROOTS
+            if crossings == 0:
+                flags |= NO_ROOT
+            x_out[start + k] = hi if changes == 0 and end_exact else np.nan
+            flags_out[start + k] = flags
+            resolved[k] = n_tries[k] == 0
+        for attempt in range(attempts):
+            n = 0
+            for k in range(size):
+                if not resolved[k] and attempt < n_tries[k]:
+                    order[n] = k
+                    n += 1
+            if n == 0:
+                break
+            # Illinois steps in ln x on each point's bracket (eostool.eos.inverse._illinois)
+            n_active = 0
+            for i in range(n):
+                k = order[i]
+                e = tries[k, attempt]
+                a, b = grid[e], grid[e + 1]
+                fa[k], fb[k] = samples[k, e], samples[k, e + 1]
+                x[k] = a if fa[k] == 0 else b
+                la[k], lb[k] = math.log(a), math.log(b)
+                side[k] = 0
+                if fa[k] != 0 and fb[k] != 0:
+                    active[n_active] = k
+                    n_active += 1
+            for _ in range(r.max_steps):
+                if n_active == 0:
+                    break
+                for i in range(n_active):
+                    k = active[i]
+                    ya, yb, ga, gb = la[k], lb[k], fa[k], fb[k]
+                    yv = (ya * gb - yb * ga) / (gb - ga)
+                    if not math.isfinite(yv) or yv <= min(ya, yb) or yv >= max(ya, yb):
+                        yv = 0.5 * (ya + yb)
+                    xv = math.exp(yv)
+                    if float32:  # the look-up rounds its inputs to float32: step on those values only
+                        xv = np.float64(np.float32(xv))
+                        yv = math.log(xv)
+                    x[k] = xv
+                    shifted[k] = yv
+                _look_up(t, kind, c, w, known_b, active, n_active, x)
+                kept = 0
+                for i in range(n_active):
+                    k = active[i]
+                    yv, xv = shifted[k], x[k]
+                    fy = fs[i] - goal[k]
+                    ya, yb, ga, gb = la[k], lb[k], fa[k], fb[k]
+                    left = _sign(fy) == _sign(ga)  # the root is in [y, b]
+                    kept_side = side[k]
+                    if left:
+                        la[k] = yv
+                        fa[k] = fy
+                        fb[k] = 0.5 * gb if kept_side == 1 else gb
+                        side[k] = 1
+                    else:
+                        lb[k] = yv
+                        fa[k] = 0.5 * ga if kept_side == -1 else ga
+                        fb[k] = fy
+                        side[k] = -1
+                    width = abs(math.exp(lb[k]) - math.exp(la[k]))
+                    if not (fy == 0 or not math.isfinite(fy) or width <= rel * abs(xv)):
+                        active[kept] = k
+                        kept += 1
+                n_active = kept
+            # a root where the look-up is near the target, or continuous there (not a jump)
+            _look_up(t, kind, c, w, known_b, order, n, x)
+            n_steep = 0
+            for i in range(n):
+                k = order[i]
+                at[k] = fs[i]
+                residual[k] = abs(fs[i] - goal[k]) / abs(goal[k])
+                if residual[k] <= r.scan_accept:
+                    resolved[k] = True
+                    x_out[start + k] = x[k]
+                elif math.isfinite(x[k]):
+                    active[n_steep] = k
+                    n_steep += 1
+            if n_steep == 0:
+                continue
+            for side_i in range(4):  # x (1 + e d) for d in 1e-5, 1e-4 and e in 1, -1
+                d = 1e-5 if side_i < 2 else 1e-4
+                e = 1.0 if side_i % 2 == 0 else -1.0
+                for i in range(n_steep):
+                    k = active[i]
+                    shifted[k] = x[k] * (1 + e * d)
+                _look_up(t, kind, c, w, known_b, active, n_steep, shifted)
+                for i in range(n_steep):
+                    k = active[i]
+                    spread[side_i, k] = abs(fs[i] - at[k])
+            for i in range(n_steep):
+                k = active[i]
+                noise = 1e-6 * abs(at[k])
+                up = spread[0, k] <= spread[2, k] / 3 + noise
+                down = spread[1, k] <= spread[3, k] / 3 + noise
+                widest = spread[0, k] if spread[0, k] >= spread[1, k] else spread[1, k]
+                if spread[0, k] != spread[0, k] or spread[1, k] != spread[1, k]:
+                    widest = np.nan
+                if up and down and residual[k] * abs(goal[k]) <= widest:
+                    resolved[k] = True
+                    x_out[start + k] = x[k]
+        for k in range(size):
+            if not resolved[k]:  # every sign change tried was a jump
+                flags_out[start + k] = (flags_out[start + k] | NO_ROOT) & ~MULTIPLE_ROOTS
+
+
+_COARSE_LOCK = threading.Lock()
+_KERNEL_GRIDS: weakref.WeakKeyDictionary[Any, tuple] = weakref.WeakKeyDictionary()
+
+
+def grid_arrays(grid: Any) -> tuple:
+    """The kernels' view of an :class:`~eostool.eos.inverse_grid.NodeGrid`: (values, before, after,
+    x, the running extremes at every COARSE-th node), made once per grid."""
+    found = _KERNEL_GRIDS.get(grid)
+    if found is None:
+        with _COARSE_LOCK:
+            found = _KERNEL_GRIDS.get(grid)
+            if found is None:
+                coarse = grid.before[:, :, ::COARSE]
+                found = (*(frozen(a) for a in (grid.values, grid.before, grid.after)), frozen(grid.x, np.float64))
+                found = _KERNEL_GRIDS[grid] = (*found, frozen(coarse))
+    return found
+
+
+def _cell_nodes(eos: Any, pair: tuple[str, str]) -> np.ndarray:
+    """The nodes the known input's cell is found in (unused for (rho, P): the look-up's own)."""
+    from eostool.eos import inverse_grid
+
+    if pair == ("P", "T"):
+        return frozen(eos.prepared.log_T, np.float64)
+    if pair == ("P", "s"):
+        return frozen(inverse_grid._s_samples(eos))
+    if pair == ("P", "u"):
+        return frozen(inverse_grid._u_samples(eos))
+    return frozen(np.zeros(2))
+
+
+def solve(
+    eos: Any,
+    pair: tuple[str, str],
+    known: np.ndarray,
+    target: np.ndarray,
+    limits: tuple[float, float],
+    highest: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """x (u for (rho, P), else rho; float64) with the pair's forward look-up at (x, ``known``) equal
+    to ``target`` (P, Pa), and the Flag ints, for a :class:`~eostool.eos.sesame.Sesame`: the grid of
+    :mod:`eostool.eos.inverse_grid`, then the scan of :func:`eostool.eos.inverse.solve` for the
+    points it leaves, as the numpy path solves them."""
+    from eostool.eos import inverse, inverse_grid
+
+    grid = inverse_grid.grid_of(eos, pair)
+    float32 = eos.precision == "float32"
+    kind = KINDS[pair]
+    t = tables_of(eos)
+    r = rules(float32)
+    known = frozen(np.reshape(known, -1), np.float64)
+    target = frozen(np.reshape(target, -1), np.float64)
+    arrays = grid_arrays(grid)
+    x = np.empty(target.size)
+    flags = np.empty(target.size, np.int64)
+    settled = np.empty(target.size, np.uint8)
+    settle(t, arrays, kind, _cell_nodes(eos, pair), known, target, r, float32, x, flags, settled)
+    rest = np.flatnonzero(settled == 0)
+    if rest.size:
+        lo, hi = limits
+        scan_grid = frozen(np.exp(np.linspace(np.log(lo), np.log(hi), inverse.SCAN_POINTS)))
+        x_rest = np.empty(rest.size)
+        flags_rest = np.empty(rest.size, np.int64)
+        scan(t, kind, frozen(known[rest]), frozen(target[rest]), scan_grid, hi, highest, float32, r, x_rest, flags_rest)
+        x[rest], flags[rest] = x_rest, flags_rest
+    return x, flags
