@@ -2,7 +2,9 @@
 runs on the first (tests/conftest.py starts it): a fresh checkout otherwise spends about two minutes
 of the suite compiling them in the tests that first call them. The same types as the tests use:
 both precisions, float64 and float32 inputs, fresh and given (float64, float32) outputs. Each kernel
-compiles only once either way: a test that gets there first compiles it itself."""
+compiles only once either way: a test that gets there first compiles it itself. The inverse
+solves of SESAME-style tables (eostool.eos.kernels.sesame_inverse) take the longest, about 45 s
+per precision."""
 
 from __future__ import annotations
 
@@ -33,6 +35,7 @@ def _materials():
 
 
 def main() -> None:
+    from eostool.eos.sesame import Sesame
     from eostool.errors import EosToolError
 
     os.environ["EOSTOOL_KERNELS"] = "compiled"
@@ -50,10 +53,23 @@ def main() -> None:
                         look_up(rho, u, out=out)
                 except (EosToolError, NotImplementedError):  # a look-up the family lacks
                     continue
-        if hasattr(eos, "partials") and hasattr(eos, "prepared"):  # SESAME-style: flags, derivatives
-            rho, u = np.full(64, 5000.0), np.full(64, 1e6)
-            eos.flags(rho, u)
-            eos.partials(rho, u, True)
+        if isinstance(eos, Sesame):
+            _sesame_extras(eos)
+
+
+def _sesame_extras(eos) -> None:
+    """The SESAME-style flags and derivatives, the look-ups from (rho, s) and (rho, T), and the
+    inverse solves (the grid's settle and the scan: one kernel each for every pair; P = 1e30 Pa has
+    no root, so it is scanned)."""
+    from eostool.eos.inverse import state
+
+    rho, u = np.full(64, 5000.0), np.full(64, 1e6)
+    eos.flags(rho, u)
+    eos.partials(rho, u, True)
+    y = np.full(64, 1e3)
+    eos.internal_energy_from_entropy(rho, y)
+    eos.pressure_from_temperature(rho, y)
+    state(eos, {"rho": rho, "P": np.concatenate([np.full(63, 1e9), [1e30]])})
 
 
 if __name__ == "__main__":

@@ -45,10 +45,16 @@ KERNELS_ENV = "EOSTOOL_KERNELS"
 COMPILED_MIN = 1 << 23
 #: Once a family's kernels are loaded, arrays of at least this many points use them.
 LOADED_MIN = 1 << 12
-#: Families whose first load needs larger arrays than :data:`COMPILED_MIN` to pay for it: the ideal
-#: gas saves 2-6 ns per point (numpy is already near the memory bandwidth), so the half second of
-#: loading numba pays only from about 1e8 points (2^26 is 6.7e7).
-FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 26}
+#: Families whose first load needs other array sizes than :data:`COMPILED_MIN` to pay for it: the
+#: ideal gas saves 2-6 ns per point (numpy is already near the memory bandwidth), so the half second
+#: of loading numba pays only from about 1e8 points (2^26 is 6.7e7); the inverse look-ups of SESAME-
+#: style tables (state from (rho, P), (P, u), (P, T), (P, s)) save 0.5-1.5 us per point (numpy
+#: solves them in 0.7-2.5 us, the kernels in 0.25-0.6 us), so their load pays from about 5e5 points
+#: in one call or several (2^19 is 5.2e5).
+FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 26, "sesame_inverse": 1 << 19}
+#: Families that load another's kernels with theirs (their kernels call its): that family is then
+#: loaded too, and its arrays of :data:`LOADED_MIN` points or more use the kernels.
+LOADS_WITH: dict[str, tuple[str, ...]] = {"sesame_inverse": ("sesame",)}
 _MODES = ("auto", "numpy", "compiled")
 _LOADED: dict[str, ModuleType] = {}
 _LOCK = threading.Lock()
@@ -100,6 +106,8 @@ def _load(family: str) -> ModuleType:
         module = _LOADED.get(family)
         if module is None:
             module = _LOADED[family] = importlib.import_module(f"eostool.eos.kernels.{family}")
+            for other in LOADS_WITH.get(family, ()):
+                _LOADED.setdefault(other, importlib.import_module(f"eostool.eos.kernels.{other}"))
         return module
 
 

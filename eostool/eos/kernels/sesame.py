@@ -167,7 +167,9 @@ def _scratch(real):
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _locate(t, rho, u, start, count, c):
     """Cells and weights of the (rho, u) points start .. start + count into ``c``."""
-    _locate_in(t, t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start, rho, u, start, count, c, True)
+    _locate_in(
+        t, t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start, rho, u, start, count, c, True
+    )
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
@@ -364,7 +366,9 @@ def _u_of_s_block(t, rho, s, start, count, c, out):
     """u(rho, s) of the points start .. start + count: SWIFT's SESAME_internal_energy_from_entropy
     as Sesame._internal_energy_from_entropy computes it (the ln s cells of both rows, the lowest-T
     fall-back decided on the ln u values, ln u bilinear, exp'd; 0 for s <= 0)."""
-    _locate_in(t, t.log_s, t.s_monotone, t.s_low, t.s_scale, t.s_top, t.s_start, rho, s, start, count, c, True)
+    _locate_in(
+        t, t.log_s, t.s_monotone, t.s_low, t.s_scale, t.s_top, t.s_start, rho, s, start, count, c, True
+    )
     real = t.log_u.dtype.type
     zero = real(0.0)
     one = real(1.0)
@@ -417,7 +421,15 @@ def _from_T_block(t, L, rho, T, start, count, c, out):
         t.T_top,
         t.T_start,
     )
-    T_of, log_rho_of, log_T_of, i_rho, w_rho, i_T_of, w_T_of = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho, c.i_1, c.w_1
+    T_of, log_rho_of, log_T_of, i_rho, w_rho, i_T_of, w_T_of = (
+        c.u,
+        c.log_rho,
+        c.log_u,
+        c.i_rho,
+        c.w_rho,
+        c.i_1,
+        c.w_1,
+    )
     value, fix = c.value, c.fix
     for k in range(count):
         e = real(T[start + k])

@@ -1,0 +1,273 @@
+"""Compiled (numba) pieces of the inverse look-ups of SESAME-style tables shared by the grid's solve
+(:mod:`eostool.eos.kernels.sesame_inverse`): the forward look-up each pair inverts, evaluated on a
+block's scratch arrays by the block functions of :mod:`eostool.eos.kernels.sesame` (the same bits
+as the numpy look-up), the numpy path's rules, and :func:`scan`: :func:`eostool.eos.inverse.solve`
+for the points the grid leaves (the 24-value scan, the brackets in order of preference, the Illinois
+steps in ln x, the residual and continuity checks), operation for operation.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numba
+import numpy as np
+
+from eostool.eos.kernels.sesame import BLOCK, _from_T_block, _locate_in, _P_block, _scratch, _u_of_s_block
+
+#: The forward look-up each pair inverts (and the cell of its known input).
+RHO_P, P_U, P_T, P_S = 0, 1, 2, 3
+KINDS = {("rho", "P"): RHO_P, ("P", "u"): P_U, ("P", "T"): P_T, ("P", "s"): P_S}
+#: The Flag bits (eostool.eos.base.Flag; tests/test_kernels_inverse.py checks they agree).
+NO_ROOT = 64
+MULTIPLE_ROOTS = 8192
+
+
+class Rules(NamedTuple):
+    """The numpy path's constants, passed to the kernels as arguments (numba's cache keys on this
+    file only: a constant imported from elsewhere would stay compiled in after it changed)."""
+
+    plateau: float  # inverse_grid.PLATEAU_ULPS in the precision's ulps
+    rel: float  # the polish's and the Illinois steps' relative step to stop at
+    unit: float  # the ulp of ln f (2^-23 or 2^-52)
+    max_polish: int
+    noise_ulps: float
+    steeper: float
+    accept: float  # inverse_grid.ACCEPT
+    grid_brackets: int  # inverse_grid.MAX_BRACKETS
+    max_steps: int  # inverse.MAX_STEPS
+    scan_brackets: int  # inverse.MAX_BRACKETS
+    scan_accept: float  # inverse.ACCEPT
+
+
+def rules(float32: bool) -> Rules:
+    """The rules of the numpy path for a model computing in float32 or float64."""
+    from eostool.eos import inverse, inverse_grid
+
+    unit = 2.0**-23 if float32 else 2.0**-52
+    return Rules(
+        inverse_grid.PLATEAU_ULPS * unit,
+        2.0**-22 if float32 else 4 * 2.0**-52,
+        unit,
+        inverse_grid.MAX_POLISH,
+        float(inverse_grid.NOISE_ULPS),
+        float(inverse_grid.STEEPER),
+        inverse_grid.ACCEPT,
+        inverse_grid.MAX_BRACKETS,
+        inverse.MAX_STEPS,
+        inverse.MAX_BRACKETS,
+        inverse.ACCEPT,
+    )
+
+
+class Scratch(NamedTuple):
+    """The forward look-up's inputs and output for a block (BLOCK points each)."""
+
+    x: Any  # the unknown
+    known: Any  # the pair's other input
+    u: Any  # u(rho, s) for (P, s)
+    f: Any  # the look-up
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _scratch_f():
+    return Scratch(np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK))
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _forward(t, kind, c, w, count):
+    """The pair's forward look-up at the ``count`` points (w.x, w.known) into w.f: P(known, x) for
+    (rho, P), P(x, known) for (P, u), P(rho=x, T=known) for (P, T), P(x, u(x, known)) for (P, s).
+    (Not inlined: both kernels call it, and it is compiled once.)"""
+    if kind == P_T:
+        _from_T_block(t, t.log_P, w.x, w.known, 0, count, c, w.f)
+        return
+    if kind == P_S:  # u(rho, s), then P at the same density: its cell is the one u's look-up found
+        _u_of_s_block(t, w.x, w.known, 0, count, c, w.u)
+        rho, u = w.x, w.u
+    elif kind == RHO_P:
+        rho, u = w.known, w.x
+    else:
+        rho, u = w.x, w.known
+    monotone, low, scale, top, first = t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
+    _locate_in(t, t.log_u, monotone, low, scale, top, first, rho, u, 0, count, c, kind != P_S)
+    _P_block(t, t.log_P, True, c, 0, count, w.f)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _sign(v):
+    """np.sign: -1, 0 or 1, NaN for NaN."""
+    if v > 0:
+        return 1.0
+    if v < 0:
+        return -1.0
+    if v == 0:
+        return 0.0
+    return np.nan
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _look_up(t, kind, c, w, known, order, n, x):
+    """The forward look-up at x[order[i]] for the points order[:n] of the block (into w.f[i])."""
+    xs, ks = w.x, w.known
+    for i in range(n):
+        k = order[i]
+        xs[i] = x[k]
+        ks[i] = known[k]
+    _forward(t, kind, c, w, n)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def scan(t, kind, known, target, grid, hi, highest, float32, r, x_out, flags_out):
+    """inverse.solve for the pair's forward look-up: x in the range of ``grid`` (the scan's values of
+    the unknown, ``hi`` its upper end) with the look-up at (x, known) equal to ``target`` (lowest
+    root, or highest with ``highest``), and the Flag ints (NO_ROOT, MULTIPLE_ROOTS)."""
+    num = grid.size
+    c = _scratch(t.c_tiny)
+    w = _scratch_f()
+    samples = np.empty((BLOCK, num))
+    tries = np.empty((BLOCK, r.scan_brackets), np.int64)
+    n_tries = np.empty(BLOCK, np.int64)
+    resolved = np.zeros(BLOCK, np.bool_)
+    order, active = np.empty(BLOCK, np.int64), np.empty(BLOCK, np.int64)
+    known_b, goal, x = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
+    la, lb, fa, fb = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
+    side = np.empty(BLOCK, np.int64)
+    residual, at, spread = np.empty(BLOCK), np.empty(BLOCK), np.empty((4, BLOCK))
+    shifted = np.empty(BLOCK)
+    attempts = min(r.scan_brackets, num - 1)
+    rel = r.rel
+    fs = w.f
+    for start in range(0, target.size, BLOCK):
+        size = min(BLOCK, target.size - start)
+        for k in range(size):
+            known_b[k] = known[start + k]
+            goal[k] = target[start + k]
+            order[k] = k
+        for gi in range(num):  # the scan: every point at each value of the grid
+            for k in range(size):
+                x[k] = grid[gi]
+            _look_up(t, kind, c, w, known_b, order, size, x)
+            for k in range(size):
+                samples[k, gi] = fs[k] - goal[k]
+        for k in range(size):
+            flags = 0
+            changes = 0
+            n_tries[k] = 0
+            for b in range(num - 1):
+                e = b if not highest else num - 2 - b  # the brackets in order of preference
+                v, v_next = samples[k, e], samples[k, e + 1]
+                if _sign(v) * _sign(v_next) < 0 or v == 0:
+                    changes += 1
+                    if n_tries[k] < attempts:
+                        tries[k, n_tries[k]] = e
+                        n_tries[k] += 1
+            end_exact = samples[k, num - 1] == 0
+            crossings = changes + (1 if end_exact else 0)
+            if crossings > 1:
+                flags |= MULTIPLE_ROOTS
+            if crossings == 0:
+                flags |= NO_ROOT
+            x_out[start + k] = hi if changes == 0 and end_exact else np.nan
+            flags_out[start + k] = flags
+            resolved[k] = n_tries[k] == 0
+        for attempt in range(attempts):
+            n = 0
+            for k in range(size):
+                if not resolved[k] and attempt < n_tries[k]:
+                    order[n] = k
+                    n += 1
+            if n == 0:
+                break
+            # Illinois steps in ln x on each point's bracket (eostool.eos.inverse._illinois)
+            n_active = 0
+            for i in range(n):
+                k = order[i]
+                e = tries[k, attempt]
+                a, b = grid[e], grid[e + 1]
+                fa[k], fb[k] = samples[k, e], samples[k, e + 1]
+                x[k] = a if fa[k] == 0 else b
+                la[k], lb[k] = math.log(a), math.log(b)
+                side[k] = 0
+                if fa[k] != 0 and fb[k] != 0:
+                    active[n_active] = k
+                    n_active += 1
+            for _ in range(r.max_steps):
+                if n_active == 0:
+                    break
+                for i in range(n_active):
+                    k = active[i]
+                    ya, yb, ga, gb = la[k], lb[k], fa[k], fb[k]
+                    yv = (ya * gb - yb * ga) / (gb - ga)
+                    if not math.isfinite(yv) or yv <= min(ya, yb) or yv >= max(ya, yb):
+                        yv = 0.5 * (ya + yb)
+                    xv = math.exp(yv)
+                    if float32:  # the look-up rounds its inputs to float32: step on those values only
+                        xv = np.float64(np.float32(xv))
+                        yv = math.log(xv)
+                    x[k] = xv
+                    shifted[k] = yv
+                _look_up(t, kind, c, w, known_b, active, n_active, x)
+                kept = 0
+                for i in range(n_active):
+                    k = active[i]
+                    yv, xv = shifted[k], x[k]
+                    fy = fs[i] - goal[k]
+                    ya, yb, ga, gb = la[k], lb[k], fa[k], fb[k]
+                    left = _sign(fy) == _sign(ga)  # the root is in [y, b]
+                    kept_side = side[k]
+                    if left:
+                        la[k] = yv
+                        fa[k] = fy
+                        fb[k] = 0.5 * gb if kept_side == 1 else gb
+                        side[k] = 1
+                    else:
+                        lb[k] = yv
+                        fa[k] = 0.5 * ga if kept_side == -1 else ga
+                        fb[k] = fy
+                        side[k] = -1
+                    width = abs(math.exp(lb[k]) - math.exp(la[k]))
+                    if not (fy == 0 or not math.isfinite(fy) or width <= rel * abs(xv)):
+                        active[kept] = k
+                        kept += 1
+                n_active = kept
+            # a root where the look-up is near the target, or continuous there (not a jump)
+            _look_up(t, kind, c, w, known_b, order, n, x)
+            n_steep = 0
+            for i in range(n):
+                k = order[i]
+                at[k] = fs[i]
+                residual[k] = abs(fs[i] - goal[k]) / abs(goal[k])
+                if residual[k] <= r.scan_accept:
+                    resolved[k] = True
+                    x_out[start + k] = x[k]
+                elif math.isfinite(x[k]):
+                    active[n_steep] = k
+                    n_steep += 1
+            if n_steep == 0:
+                continue
+            for side_i in range(4):  # x (1 + e d) for d in 1e-5, 1e-4 and e in 1, -1
+                d = 1e-5 if side_i < 2 else 1e-4
+                e = 1.0 if side_i % 2 == 0 else -1.0
+                for i in range(n_steep):
+                    k = active[i]
+                    shifted[k] = x[k] * (1 + e * d)
+                _look_up(t, kind, c, w, known_b, active, n_steep, shifted)
+                for i in range(n_steep):
+                    k = active[i]
+                    spread[side_i, k] = abs(fs[i] - at[k])
+            for i in range(n_steep):
+                k = active[i]
+                noise = 1e-6 * abs(at[k])
+                up = spread[0, k] <= spread[2, k] / 3 + noise
+                down = spread[1, k] <= spread[3, k] / 3 + noise
+                widest = spread[0, k] if spread[0, k] >= spread[1, k] else spread[1, k]
+                if spread[0, k] != spread[0, k] or spread[1, k] != spread[1, k]:
+                    widest = np.nan
+                if up and down and residual[k] * abs(goal[k]) <= widest:
+                    resolved[k] = True
+                    x_out[start + k] = x[k]
+        for k in range(size):
+            if not resolved[k]:  # every sign change tried was a jump
+                flags_out[start + k] = (flags_out[start + k] | NO_ROOT) & ~MULTIPLE_ROOTS
