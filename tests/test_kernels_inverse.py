@@ -115,12 +115,16 @@ def test_compiled_inverse_gives_the_closed_forms_and_the_documented_roots(monkey
     u, P, s = cv * temp, rho * temp, temp / np.sqrt(rho)
     rtol = 1e-12 if precision == "float64" else 4e-6
     given = {"rho": rho, "u": u, "P": P, "T": temp, "s": s}
-    for pair, want_rho in [(("rho", "P"), rho), (("P", "u"), cv * P / u), (("P", "T"), P / temp)]:
+    for pair, want_rho, want_u in [
+        (("rho", "P"), rho, cv * P / rho),
+        (("P", "u"), cv * P / u, u),
+        (("P", "T"), P / temp, cv * temp),
+        (("P", "s"), (P / s) ** (2 / 3), cv * s * np.sqrt((P / s) ** (2 / 3))),
+    ]:
         got_rho, got_u, flags = state(gas, {k: given[k] for k in pair})
         np.testing.assert_allclose(got_rho, want_rho, rtol=rtol, err_msg=str(pair))
+        np.testing.assert_allclose(got_u, want_u, rtol=rtol, err_msg=str(pair))
         assert not (flags & (Flag.MULTIPLE_ROOTS | Flag.NO_ROOT)).any(), pair
-    np.testing.assert_allclose(state(gas, {"rho": rho, "P": P})[1], cv * P / rho, rtol=rtol)
-    np.testing.assert_allclose(state(gas, {"P": P, "s": s})[0], (P / s) ** (2 / 3), rtol=rtol)
     # several roots: the highest density for (P, T), the lowest u for (rho, P), flagged
     loops = Sesame(loop_table(), precision=precision)
     rho, _, flags = state(loops, {"P": [300.0], "T": [100.0]})
