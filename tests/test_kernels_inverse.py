@@ -186,9 +186,9 @@ def test_compiled_u_of_s_and_rho_T_look_ups_equal_the_numpy_path(real_table, mon
     assert "_kernel_tables" in eos.__dict__  # the compiled path did run
 
 
-def test_the_inverse_kernels_load_from_a_few_hundred_thousand_points(monkeypatch):
-    """auto mode: the inverse family loads once 2^19 of its points are asked for (its solves save
-    about a microsecond per point), and brings the forward look-ups it calls with it."""
+def test_the_inverse_kernels_load_from_a_million_points(monkeypatch):
+    """auto mode: the inverse family loads once 2^20 of its points are asked for (in one call or
+    several: its solves save 0.2-1.8 us per point), and brings the forward look-ups it calls with it."""
     monkeypatch.setenv(KERNELS_ENV, "auto")
     monkeypatch.setattr(compiled, "_LOADED", {})
     monkeypatch.setattr(compiled, "_ASKED", {})

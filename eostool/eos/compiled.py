@@ -47,11 +47,12 @@ COMPILED_MIN = 1 << 23
 LOADED_MIN = 1 << 12
 #: Families whose first load needs other array sizes than :data:`COMPILED_MIN` to pay for it: the
 #: ideal gas saves 2-6 ns per point (numpy is already near the memory bandwidth), so the half second
-#: of loading numba pays only from about 1e8 points (2^26 is 6.7e7); the inverse look-ups of SESAME-
-#: style tables (state from (rho, P), (P, u), (P, T), (P, s)) save 0.5-1.5 us per point (numpy
-#: solves them in 0.7-2.5 us, the kernels in 0.25-0.6 us), so their load pays from about 5e5 points
-#: in one call or several (2^19 is 5.2e5).
-FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 26, "sesame_inverse": 1 << 19}
+#: of loading numba pays only from about 1e8 points (2^26 is 6.7e7). The inverse look-ups of SESAME-
+#: style tables (the state from (rho, P), (P, u), (P, T), (P, s)) need fewer: on 2 cores their kernels
+#: save 0.2-0.5 us per point of (rho, P), (P, u), (P, T) (numpy's 0.5-0.8 us against 0.3) and 1.3-1.8
+#: us of (P, s) (2-2.5 us against 0.7), so the 0.45 s of loading numba and them pays from 3e5 (P, s)
+#: to 1.5e6 points; 2^20 (1.05e6) lies between.
+FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 26, "sesame_inverse": 1 << 20}
 #: Families that load another's kernels with theirs (their kernels call its): that family is then
 #: loaded too, and its arrays of :data:`LOADED_MIN` points or more use the kernels.
 LOADS_WITH: dict[str, tuple[str, ...]] = {"sesame_inverse": ("sesame",)}
