@@ -240,13 +240,13 @@ def state(eos: EoS, inputs: dict[str, Any]) -> tuple[FloatArray, FloatArray, Flo
         u, flags = solve(lambda i, x: _call(T_of, first[i], x), second, *rng["u"], highest=False, float32=f32)
         return first, u, flags
     if pair == ("rho", "P"):
-        u, flags = _solve_pair(
+        u, flags, _ = _solve_pair(
             eos, pair, first, second, lambda i, x: _call(eos.pressure, first[i], x), rng["u"], False, f32
         )
         return first, u, flags
     P = first
     if pair == ("P", "u"):
-        rho, flags = _solve_pair(
+        rho, flags, _ = _solve_pair(
             eos, pair, second, P, lambda i, x: _call(eos.pressure, x, second[i]), rng["rho"], True, f32
         )
         return rho, second, flags
@@ -261,7 +261,9 @@ def state(eos: EoS, inputs: dict[str, Any]) -> tuple[FloatArray, FloatArray, Flo
             last_rho[i], last_u[i] = x, u
             return _call(eos.pressure, x, u)
 
-        rho, flags = _solve_pair(eos, pair, second, P, p_of_s, rng["rho"], True, f32)
+        rho, flags, u = _solve_pair(eos, pair, second, P, p_of_s, rng["rho"], True, f32)
+        if u is not None:  # the compiled solve's u(rho, s) at the answer
+            return rho, u, flags
         again = np.flatnonzero(last_rho != rho)
         with np.errstate(invalid="ignore"):
             last_u[again] = _call(u_of, rho[again], second[again])
@@ -269,9 +271,11 @@ def state(eos: EoS, inputs: dict[str, Any]) -> tuple[FloatArray, FloatArray, Flo
     # (P, T)
     P_of_T = _need(eos, "pressure_from_temperature", "P(rho, T)")
     u_of_T = _need(eos, "internal_energy_from_temperature", "u(rho, T)")
-    rho, flags = _solve_pair(
+    rho, flags, u = _solve_pair(
         eos, pair, second, P, lambda i, x: _call(P_of_T, x, second[i]), rng["rho"], True, f32
     )
+    if u is not None:  # the compiled solve's u(rho, T) at the answer
+        return rho, u, flags
     with np.errstate(invalid="ignore"):
         u = np.where(np.isfinite(rho), _call(u_of_T, np.where(np.isfinite(rho), rho, 1.0), second), np.nan)
     return rho, u, flags
@@ -286,15 +290,16 @@ def _solve_pair(
     limits: tuple[float, float],
     highest: bool,
     f32: bool,
-) -> tuple[FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray | None]:
     """:func:`solve` for one pair: on the table's grid where :mod:`eostool.eos.inverse_grid` applies
-    (SESAME-style tables), the scan otherwise and for the points the grid leaves."""
+    (SESAME-style tables), the scan otherwise and for the points the grid leaves; the unknown, the
+    flags, and the state's u where the compiled solve gives it (None: the caller looks it up)."""
     from eostool.eos import inverse_grid
     from eostool.eos.compiled import kernels
     from eostool.eos.parallel import split_map
 
     if not inverse_grid.applies(eos, pair):
-        return solve(f, target, *limits, highest=highest, float32=f32)
+        return (*solve(f, target, *limits, highest=highest, float32=f32), None)
     inverse_grid.grid_of(eos, pair)  # made once, before any threads
     module = kernels("sesame_inverse", target.size)
     if module is not None:  # the same solve compiled (eostool.eos.kernels.sesame_inverse)
@@ -314,7 +319,7 @@ def _solve_pair(
             eos, pair, known[index], target[index], f_part, fallback, float32=f32
         )
 
-    return split_map(part, [np.arange(target.size)])
+    return (*split_map(part, [np.arange(target.size)]), None)
 
 
 def _has(eos: EoS, method: str) -> bool:

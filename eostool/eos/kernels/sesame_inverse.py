@@ -31,11 +31,20 @@ import numpy as np
 
 from eostool.eos.kernels.exact32 import log as _log
 from eostool.eos.kernels.search import find_cell, frozen
-from eostool.eos.kernels.sesame import BLOCK, _scratch, _weight, tables_of
+from eostool.eos.kernels.sesame import (
+    BLOCK,
+    _scratch,
+    _weight,
+    from_temperature,
+    internal_energy_from_entropy,
+    tables_of,
+)
 from eostool.eos.kernels.sesame_scan import (
     KINDS,
     MULTIPLE_ROOTS,
+    P_S,
     P_T,
+    P_U,
     RHO_P,
     _forward,
     _scratch_f,
@@ -483,11 +492,12 @@ def solve(
     target: np.ndarray,
     limits: tuple[float, float],
     highest: bool,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """x (u for (rho, P), else rho; float64) with the pair's forward look-up at (x, ``known``) equal
-    to ``target`` (P, Pa), and the Flag ints, for a :class:`~eostool.eos.sesame.Sesame`: the grid of
-    :mod:`eostool.eos.inverse_grid`, then the scan of :func:`eostool.eos.inverse.solve` for the
-    points it leaves, as the numpy path solves them."""
+    to ``target`` (P, Pa), the Flag ints, and the state's u (J/kg) as eostool.eos.inverse.state
+    gives it (u(rho, s) at the answer for (P, s), u(rho, T) for (P, T), NaN where no answer), for a
+    :class:`~eostool.eos.sesame.Sesame`: the grid of :mod:`eostool.eos.inverse_grid`, then the scan
+    of :func:`eostool.eos.inverse.solve` for the points it leaves, as the numpy path solves them."""
     from eostool.eos import inverse, inverse_grid
 
     grid = inverse_grid.grid_of(eos, pair)
@@ -522,4 +532,15 @@ def solve(
             flags_rest,
         )
         x[rest], flags[rest] = x_rest, flags_rest
-    return x, flags
+    if kind == RHO_P:
+        return x, flags, x
+    if kind == P_U:
+        return x, flags, known
+    u = np.empty(target.size)
+    if kind == P_S:
+        internal_energy_from_entropy(t, frozen(x), known, u)
+        return x, flags, u
+    solved = np.isfinite(x)
+    from_temperature(t, t.log_u, frozen(np.where(solved, x, 1.0)), known, u)
+    u[~solved] = np.nan
+    return x, flags, u
