@@ -291,7 +291,9 @@ def _polish_scratch():
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def _polish(t, kind, c, w, p, r, float32, nodes, todo, n_todo, known, y, root, slope, node, x_out, ok):
+def _polish(
+    t, kind, c, w, p, r, float32, nodes, todo, n_todo, known, line, weight, y, root, slope, node, x_out, ok
+):
     """inverse_grid.polish for the points ``todo[:n_todo]`` (at most SUPER) from their grid root,
     slope and node: x_out and ok where a point converged (ok False elsewhere). Each step looks up
     the points still looking a block at a time (full blocks: the reads of a block overlap)."""
@@ -299,7 +301,7 @@ def _polish(t, kind, c, w, p, r, float32, nodes, todo, n_todo, known, y, root, s
     rel = r.rel
     # the arrays out of the tuples before the loops (a tuple's arrays are counted each time it is used)
     point, t_of, s_of, s0_of, t_prev, g_prev, below_of, above_of, lo, hi, near, noise = p
-    xs, ks, fs = w.x, w.known, w.f
+    xs, ks, fs, lines, weights = w.x, w.known, w.f, w.line, w.weight
     n = 0
     for i in range(n_todo):
         k = todo[i]
@@ -330,8 +332,11 @@ def _polish(t, kind, c, w, p, r, float32, nodes, todo, n_todo, known, y, root, s
                     x = np.float64(np.float32(x))
                     t_of[i] = math.log(x)
                 xs[b] = x
-                ks[b] = known[point[i]]
-            _forward(t, kind, c, w, size)
+                k = point[i]
+                ks[b] = known[k]
+                lines[b] = line[k]
+                weights[b] = weight[k]
+            _forward(t, kind, c, w, size, True)
             for b in range(size):
                 i = start + b
                 k = point[i]
@@ -423,7 +428,27 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
                 line[k], weight[k], y[k], known_b[k] = j, wk, yk, given
             ok[k] = False
         _roots(g, top, use, n_use, line, weight, y, r.plateau, last, side, root, slope, node, count, work)
-        _polish(t, kind, c, w, p, r, float32, nodes, use, n_use, known_b, y, root, slope, node, x_b, ok)
+        _polish(
+            t,
+            kind,
+            c,
+            w,
+            p,
+            r,
+            float32,
+            nodes,
+            use,
+            n_use,
+            known_b,
+            line,
+            weight,
+            y,
+            root,
+            slope,
+            node,
+            x_b,
+            ok,
+        )
         for _ in range(r.grid_brackets - 1):  # a jump of the look-up: the next crossings in turn
             n_todo = 0
             for q in range(n_use):
@@ -434,7 +459,27 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
                     n_todo += 1
             if n_todo == 0:
                 break
-            _polish(t, kind, c, w, p, r, float32, nodes, todo, n_todo, known_b, y, root, slope, node, x_b, ok)
+            _polish(
+                t,
+                kind,
+                c,
+                w,
+                p,
+                r,
+                float32,
+                nodes,
+                todo,
+                n_todo,
+                known_b,
+                line,
+                weight,
+                y,
+                root,
+                slope,
+                node,
+                x_b,
+                ok,
+            )
         for q in range(n_use):
             k = use[q]
             if ok[k]:

@@ -68,18 +68,29 @@ class Scratch(NamedTuple):
     known: Any  # the pair's other input
     u: Any  # u(rho, s) for (P, s)
     f: Any  # the look-up
+    line: Any  # for (rho, P): the known density's cell and weight, when the caller found them
+    weight: Any
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def _scratch_f():
-    return Scratch(np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK))
+    return Scratch(
+        np.empty(BLOCK),
+        np.empty(BLOCK),
+        np.empty(BLOCK),
+        np.empty(BLOCK),
+        np.empty(BLOCK, np.int64),
+        np.empty(BLOCK),
+    )
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def _forward(t, kind, c, w, count):
+def _forward(t, kind, c, w, count, cells_known):
     """The pair's forward look-up at the ``count`` points (w.x, w.known) into w.f: P(known, x) for
     (rho, P), P(x, known) for (P, u), P(rho=x, T=known) for (P, T), P(x, u(x, known)) for (P, s).
-    (Not inlined: both kernels call it, and it is compiled once.)"""
+    For (rho, P) with ``cells_known`` the density cells are w.line and w.weight (the grid's lines:
+    the same cells as the look-up's own search). (Not inlined: both kernels call it, and it is
+    compiled once.)"""
     if kind == P_T:
         _from_T_block(t, t.log_P, w.x, w.known, 0, count, c, w.f)
         return
@@ -90,8 +101,16 @@ def _forward(t, kind, c, w, count):
         rho, u = w.known, w.x
     else:
         rho, u = w.x, w.known
+    density = kind != P_S
+    if kind == RHO_P and cells_known:
+        real = t.log_u.dtype.type
+        i_rho, w_rho, line, weight = c.i_rho, c.w_rho, w.line, w.weight
+        for k in range(count):
+            i_rho[k] = line[k]
+            w_rho[k] = real(weight[k])
+        density = False
     monotone, low, scale, top, first = t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
-    _locate_in(t, t.log_u, monotone, low, scale, top, first, rho, u, 0, count, c, kind != P_S)
+    _locate_in(t, t.log_u, monotone, low, scale, top, first, rho, u, 0, count, c, density)
     _P_block(t, t.log_P, True, c, 0, count, w.f)
 
 
@@ -115,7 +134,7 @@ def _look_up(t, kind, c, w, known, order, n, x):
         k = order[i]
         xs[i] = x[k]
         ks[i] = known[k]
-    _forward(t, kind, c, w, n)
+    _forward(t, kind, c, w, n, False)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
