@@ -14,6 +14,21 @@ REPO = Path(__file__).resolve().parent.parent
 #: A whole-suite run (at least this many tests) compiles the numba kernels beside it.
 WARMUP_MIN_TESTS = 500
 _warmup: list[subprocess.Popen] = []
+#: Test modules that call the compiled kernels: on a whole-suite run they go last and wait for the
+#: warm-up, so that they find the kernels compiled instead of compiling them a second time on the
+#: first core (the inverse solves take about a minute per precision to compile).
+KERNEL_MODULES = ("test_kernels_", "test_out_arrays")
+#: Seconds a kernel test waits for the warm-up at most (then it compiles what it needs itself).
+WARMUP_WAIT = 600
+
+
+def _uses_kernels(item: pytest.Item) -> bool:
+    return item.path.name.startswith(KERNEL_MODULES)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    if len(items) >= WARMUP_MIN_TESTS:
+        items.sort(key=_uses_kernels)  # stable: the order within each group is kept
 
 
 def pytest_collection_finish(session):
@@ -27,6 +42,14 @@ def pytest_collection_finish(session):
     command = [sys.executable, str(Path(__file__).with_name("kernel_warmup.py"))]
     env = {**os.environ, "PYTHONPATH": paths}
     _warmup.append(subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+
+
+def pytest_runtest_setup(item):
+    if _warmup and _warmup[0].poll() is None and _uses_kernels(item):
+        try:
+            _warmup[0].wait(timeout=WARMUP_WAIT)
+        except subprocess.TimeoutExpired:
+            _warmup[0].terminate()
 
 
 def pytest_sessionfinish(session, exitstatus):
