@@ -85,3 +85,28 @@ def test_the_thread_count_comes_from_the_environment(monkeypatch):
     assert parallel.threads() == parallel.usable_cores()
     monkeypatch.delenv(parallel.THREADS_ENV)
     assert parallel.threads() == parallel.usable_cores()
+
+
+def test_the_ideal_gas_products_stay_in_the_calling_thread(monkeypatch):
+    """P = (gamma - 1) u rho and T = u / c_v are bound by memory bandwidth: on the numpy path
+    threads only add copies (2 threads measured 0.8x one), so they are not split; s (powf) is."""
+    from eostool.eos.compiled import KERNELS_ENV
+    from eostool.eos.ideal_gas import IdealGas
+
+    monkeypatch.setenv(KERNELS_ENV, "numpy")
+    monkeypatch.setenv(parallel.THREADS_ENV, "2")
+    gas = IdealGas(c_v=700.0)
+    rho, u = _states()
+    seen = []
+    real_split_map = parallel.split_map
+
+    def spy(func, arrays):
+        seen.append(arrays[0].size)
+        return real_split_map(func, arrays)
+
+    monkeypatch.setattr(parallel, "split_map", spy)
+    np.testing.assert_array_equal(gas.pressure(rho, u), (gas.gamma - 1.0) * u * rho)
+    np.testing.assert_array_equal(gas.temperature(rho, u), u / 700.0)
+    assert seen == []
+    gas.entropy(rho, u)
+    assert seen == [N]

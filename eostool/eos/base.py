@@ -89,7 +89,10 @@ def on_arrays(func: Callable[..., Any], values: tuple[ArrayLike, ...], *extra: A
 
 
 def vectorised(
-    func: Callable[..., Any] | None = None, *, kernel: tuple[str, Callable[..., Any]] | None = None
+    func: Callable[..., Any] | None = None,
+    *,
+    kernel: tuple[str, Callable[..., Any]] | None = None,
+    split: bool = True,
 ) -> Any:
     """Decorate a method ``f(self, a, b, ...)`` that works on broadcast float64 arrays.
 
@@ -99,10 +102,12 @@ def vectorised(
     Every such method also takes ``out=``: a C-contiguous float64 or float32 array of the broadcast
     shape that the results are written into (and returned), as SWIFT's C writes into its particles'
     arrays (float32 rounds the float64 results). The compiled kernels write into it directly, so a
-    repeated look-up allocates nothing; the numpy path copies its result in.
+    repeated look-up allocates nothing; the numpy path copies its result in. ``split=False`` keeps
+    the numpy path in the calling thread: for an expression bound by memory bandwidth (a product),
+    whose threads only add copies.
     """
     if func is None:
-        return lambda f: vectorised(f, kernel=kernel)
+        return lambda f: vectorised(f, kernel=kernel, split=split)
 
     def wrapper(self: Any, *args: ArrayLike, **kwargs: Any) -> Any:
         if any(hasattr(a, "__dask_graph__") for a in args):  # dask arrays: the same, block by block
@@ -120,7 +125,12 @@ def vectorised(
                 return result
         from eostool.eos.parallel import split_map
 
-        result = on_arrays(lambda *arrays: split_map(lambda *a: func(self, *a, **kwargs), list(arrays)), args)
+        if split:
+            result = on_arrays(
+                lambda *arrays: split_map(lambda *a: func(self, *a, **kwargs), list(arrays)), args
+            )
+        else:
+            result = on_arrays(lambda *arrays: func(self, *arrays, **kwargs), args)
         if out is None:
             return result
         if not isinstance(result, np.ndarray | float):

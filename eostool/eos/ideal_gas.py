@@ -170,7 +170,8 @@ class IdealGas(EoS):
         """The compiled kernel ``name`` (``name32`` in float32) and its parameter."""
         return getattr(module, name + ("32" if self.precision == "float32" else "")), (parameter,)
 
-    @vectorised(kernel=("ideal_gas", lambda self, m: self._kernel(m, "pressure", self.gamma)))
+    # P and T are one or two multiplies per 24 bytes: threads would only add copies to the numpy path
+    @vectorised(kernel=("ideal_gas", lambda self, m: self._kernel(m, "pressure", self.gamma)), split=False)
     def pressure(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """P = (gamma - 1) u rho (Pa) from rho (kg/m^3) and u (J/kg)."""
         if self.precision == "float32":
@@ -216,7 +217,9 @@ class IdealGas(EoS):
         """c = sqrt(gamma P / rho) (m/s) from rho (kg/m^3) and P (Pa)."""
         return ideal_gas_sound_speed_from_pressure(rho, P, self.gamma)
 
-    @vectorised(kernel=("ideal_gas", lambda self, m: self._kernel(m, "temperature", self._need_c_v("T"))))
+    @vectorised(
+        kernel=("ideal_gas", lambda self, m: self._kernel(m, "temperature", self._need_c_v("T"))), split=False
+    )
     def temperature(self, rho: FloatArray, u: FloatArray) -> FloatArray:
         """T = u / c_v (K) from u (J/kg); needs ``c_v``."""
         if self.precision == "float32":
