@@ -3,8 +3,8 @@ runs on the first (tests/conftest.py starts it): a fresh checkout otherwise spen
 of the suite compiling them in the tests that first call them. The same types as the tests use:
 both precisions, float64 and float32 inputs, fresh and given (float64, float32) outputs. Each kernel
 compiles only once either way: a test that gets there first compiles it itself. The inverse
-solves of SESAME-style tables (eostool.eos.kernels.sesame_inverse) take the longest, about 45 s
-per precision."""
+solves of SESAME-style tables (eostool.eos.kernels.sesame_inverse) take the longest, about a
+minute per precision."""
 
 from __future__ import annotations
 
