@@ -4,9 +4,13 @@ They repeat :mod:`eostool.eos.hm80`'s numpy path operation for operation (SWIFT'
 clamped uniform cell, the position in it, the bilinear weights, P = 0 for u <= 0, NaN for rho <= 0,
 the bulk-modulus or ideal-gas sound speed with its P_min floor, and eostool's T), in the grid's
 precision: float32 grids compute in float32 with SWIFT's float32 steps, every constant of the
-grid's type, log and exp the float64 functions rounded to float32 as :mod:`eostool.eos.bracket`
-does (:mod:`eostool.eos.kernels.exact32`: the same bits without a libm call). The kernels take
-float64 inputs and write float64 outputs; they let go of the GIL.
+grid's type. The one difference: float32 grids take ln rho, ln u and e^(ln P) from the C library's
+``logf`` and ``expf``, as SWIFT's C does, where the numpy path rounds the float64 functions; glibc's
+differ from those in a last bit at about 7 points in 1e4, and there the kernels give SWIFT's value
+(HM80_rock P: 99.98 % of random states bit-identical to SWIFT's C, against 99.87 %; and faster than
+:mod:`eostool.eos.kernels.exact32`'s inline functions here). float64 grids call ``log`` and ``exp``,
+the numpy path's bits. The kernels take float64 inputs and write float64 outputs; they let go of
+the GIL.
 """
 
 from __future__ import annotations
@@ -17,11 +21,9 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
-from eostool.eos.kernels.exact32 import exp as _exp
-from eostool.eos.kernels.exact32 import log as _log
 from eostool.eos.kernels.search import frozen
 
-#: Points evaluated at a time: the logs and exps of a block run in loops of their own (vectorised).
+#: Points evaluated at a time: the logs and exps of a block run in loops of their own.
 BLOCK = 64
 
 
@@ -93,8 +95,8 @@ def _interpolant(g, rho, u, start, count, value, scratch, cell):
     top_u = real(num_u - 2)
     log_u, a_of, b_of = scratch[0], scratch[1], scratch[2]
     for k in range(count):
-        value[k] = _log(real(rho[start + k]))
-        log_u[k] = _log(real(u[start + k]))
+        value[k] = math.log(real(rho[start + k]))  # float32: logf, as SWIFT's C
+        log_u[k] = math.log(real(u[start + k]))
     for k in range(count):
         i_rho, a = _cell(value[k], lo_rho, inv_rho, step_rho, swift, top_rho)
         i_u, b = _cell(log_u[k], lo_u, inv_u, step_u, swift, top_u)
@@ -119,7 +121,7 @@ def _pressure_block(g, rho, u, start, count, value, scratch, cell):
     applied)."""
     _interpolant(g, rho, u, start, count, value, scratch, cell)
     for k in range(count):
-        value[k] = _exp(value[k])
+        value[k] = math.exp(value[k])  # float32: expf, as SWIFT's C
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
