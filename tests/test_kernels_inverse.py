@@ -31,8 +31,10 @@ from eostool.model import SesameTable
 BUNDLED = Path(__file__).resolve().parent.parent / "tables" / "Til_iron_custom.txt"
 REAL = ["swift/ANEOS_iron_S20.txt.gz", "swift/ANEOS_forsterite_S19.txt.gz", "swift/SESAME_iron_2140.txt"]
 PAIRS = [("rho", "P"), ("P", "u"), ("P", "T"), ("P", "s")]
-#: Shares of the states that must agree (solved or not, MULTIPLE_ROOTS, the answer).
-AGREE = 0.999
+#: Shares of the states that must agree (solved or not, all flags, the answer to the bit): the
+#: compiled solve takes the numpy path's steps, so all of them have agreed (at most a few points in
+#: 1e5 are allowed, where numba's libm log or exp could round a last bit otherwise).
+AGREE = 0.99995
 _READ: dict[str, SesameTable] = {}
 
 
@@ -69,6 +71,11 @@ def _both(eos: Sesame, inputs: dict, monkeypatch) -> tuple[tuple, tuple]:
     return expected, state(eos, inputs)
 
 
+def _same_bits(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Equal to the bit, or both NaN (whatever their sign or payload)."""
+    return (a.view(np.int64) == b.view(np.int64)) | (np.isnan(a) & np.isnan(b))
+
+
 def _assert_same_bits(expected: np.ndarray, got: np.ndarray, what: str) -> None:
     differ = expected.view(np.int64) != got.view(np.int64)
     assert not differ.any(), f"{what}: {differ.sum()} of {differ.size} differ"
@@ -76,7 +83,9 @@ def _assert_same_bits(expected: np.ndarray, got: np.ndarray, what: str) -> None:
 
 @pytest.mark.parametrize(
     ("name", "precision"),
-    [("bundled", "float64"), ("bundled", "float32")] + [(name, "float32") for name in REAL],
+    [("bundled", "float64"), ("bundled", "float32")]
+    + [(name, "float32") for name in REAL]
+    + [("swift/ANEOS_iron_S20.txt.gz", "float64")],
 )
 def test_compiled_inverse_agrees_with_the_numpy_path(real_table, monkeypatch, name, precision):
     eos = Sesame(_table(name, real_table), precision=precision)
@@ -89,9 +98,11 @@ def test_compiled_inverse_agrees_with_the_numpy_path(real_table, monkeypatch, na
         assert solved_n.mean() > 0.9, what  # mostly real answers, not a comparison of NaNs
         assert (solved_n == solved_c).mean() >= AGREE, what
         multiple_n, multiple_c = (flags_n & Flag.MULTIPLE_ROOTS) != 0, (flags_c & Flag.MULTIPLE_ROOTS) != 0
+        assert multiple_n.any() or pair == ("P", "s") or name == "bundled", what  # flags are compared
         assert (multiple_n == multiple_c).mean() >= AGREE, what
+        assert (flags_n == flags_c).mean() >= AGREE, what
         both = solved_n & solved_c
-        same = np.isclose(rho_c, rho_n, rtol=1e-6, atol=0) & np.isclose(u_c, u_n, rtol=1e-6, atol=0)
+        same = _same_bits(rho_c, rho_n) & _same_bits(u_c, u_n)
         assert same[both].mean() >= AGREE, what
         # the round trip: the look-up at each compiled answer meets the target within the polish's
         # ACCEPT (of ln P), or as closely as the numpy answer there (the scan accepts a steep,

@@ -50,8 +50,10 @@ LOADED_MIN = 1 << 12
 #: of loading numba pays only from about 1e8 points (2^26 is 6.7e7). The inverse look-ups of SESAME-
 #: style tables (the state from (rho, P), (P, u), (P, T), (P, s)) need fewer: on 2 cores their kernels
 #: save 0.2-0.5 us per point of (rho, P), (P, u), (P, T) (numpy's 0.5-0.8 us against 0.3) and 1.3-1.8
-#: us of (P, s) (2-2.5 us against 0.7), so the 0.45 s of loading numba and them pays from 3e5 (P, s)
-#: to 1.5e6 points; 2^20 (1.05e6) lies between.
+#: us of (P, s) (2-2.5 us against 0.7), so the 0.45 s of loading numba and them pays from 2.5e5 (P, s)
+#: to 2.3e6 points ((rho, P) at 0.2 us); 2^20 (1.05e6) lies between. (Their first compilation on a
+#: new install takes about a minute per precision, which no threshold pays for; numba then keeps
+#: them on disk.)
 FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 26, "sesame_inverse": 1 << 20}
 #: Families that load another's kernels with theirs (their kernels call its): that family is then
 #: loaded too, and its arrays of :data:`LOADED_MIN` points or more use the kernels.
