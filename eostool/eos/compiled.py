@@ -19,7 +19,9 @@ points. A one-off look-up of a million points stays on numpy, which takes tens o
 numba compiles each kernel once (a few seconds) and keeps the machine code on disk: in
 ``__pycache__`` beside the kernel's source when that directory is writable, else (a read-only
 install) in ``~/.cache/numba`` (``$XDG_CACHE_HOME/numba``), or where ``NUMBA_CACHE_DIR`` says.
-``PYTHONDONTWRITEBYTECODE`` does not stop it.
+``PYTHONDONTWRITEBYTECODE`` does not stop it. The cache is stamped with all of
+``eostool/eos/kernels/``'s sources (:mod:`eostool.eos.kernels`), not each kernel's own file only, so
+an edit to any of them compiles the kernels afresh.
 """
 
 from __future__ import annotations

@@ -4,8 +4,9 @@ Each kernel reads 1-D ``rho`` and ``u`` of any float type and writes ``out`` (fl
 float64 kernels repeat :mod:`eostool.eos.ideal_gas`'s expressions in the same order, so give the
 same bits; the ``*32`` kernels compute in float32 as SWIFT v2026.04 ``ideal_gas.h`` does
 (``idg_pressure_from_internal_energy``, ``idg_soundspeed_from_internal_energy``,
-``idg_entropy_from_internal_energy``; gamma the float32 ``hydro_gamma``), calling the C library's
-``powf`` as SWIFT does (and as numpy's float32 power does).
+``idg_entropy_from_internal_energy``; gamma the float32 ``hydro_gamma``), with the C library's
+``powf`` bits as SWIFT (and numpy's float32 power): :func:`~eostool.eos.kernels.powf.power32`
+where it is sure of them, ``powf`` itself at the few points where it is not.
 """
 
 from __future__ import annotations
@@ -15,8 +16,12 @@ import math
 import numba
 import numpy as np
 
+from eostool.eos.kernels.powf import exp_rounded, y_ln
+
 _JIT = {"nogil": True, "cache": True, "error_model": "numpy"}
 F4 = np.float32
+#: points per block of the float32 entropy (its scratch: 8 kB, in the L1 cache)
+BLOCK = 1024
 
 
 @numba.njit(**_JIT)
@@ -74,8 +79,18 @@ def entropy32(rho, u, gamma, out):  # pragma: no cover - compiled
     g = F4(gamma)
     gm1 = g - F4(1.0)
     power = F4(1.0) - g
-    for i in range(out.size):
-        out[i] = gm1 * F4(u[i]) * math.pow(F4(rho[i]), power)  # float32: the C library's powf
+    scratch = np.empty(BLOCK)
+    for start in range(0, out.size, BLOCK):
+        x, y, a = rho[start : start + BLOCK], u[start : start + BLOCK], out[start : start + BLOCK]
+        # two vectorised loops over a block in cache (two short chains of dependent operations
+        # overlap better than one long one): powf's bits where power32 is sure of them, else NaN
+        for i in range(a.size):
+            scratch[i] = y_ln(F4(x[i]), power)
+        for i in range(a.size):
+            a[i] = gm1 * F4(y[i]) * exp_rounded(scratch[i])
+        for i in range(a.size):  # the rest (NaN results again too): the C library's powf
+            if a[i] != a[i]:
+                a[i] = gm1 * F4(y[i]) * math.pow(F4(x[i]), power)
 
 
 @numba.njit(**_JIT)
