@@ -101,18 +101,21 @@ def test_search_buckets_are_kept_and_the_second_run_uses_them(cache_dir):
     assert not u_first.restored
     sets = sorted(p.name for p in cache_dir.glob("*/*"))
     assert sets == [
+        "P-cells-float32-v1",
         "log_s-float32-rowsearch1",
         "log_u-float32-rowsearch1",
         "prepared-float32-v1",
         "table-auto",
     ]
+    rho, u = np.geomspace(10, 3e4, 5000), np.geomspace(1e3, 1e9, 5000)
+    made = {q: getattr(first, q)(rho, u) for q in ("pressure", "temperature", "sound_speed")}
+    assert "c-cells-float32-v1" in {p.name for p in cache_dir.glob("*/*")}
     resolve._load_cached.cache_clear()
     second, u_second, s_second = _searches(BUNDLED)
     assert u_second.restored
     assert s_second.restored
-    rho, u = np.geomspace(10, 3e4, 5000), np.geomspace(1e3, 1e9, 5000)
-    for quantity in ("pressure", "temperature", "sound_speed"):
-        assert np.array_equal(getattr(first, quantity)(rho, u), getattr(second, quantity)(rho, u))
+    for quantity, values in made.items():  # P, c and s from the kept cells: the same to the bit
+        assert np.array_equal(getattr(second, quantity)(rho, u), values, equal_nan=True)
 
 
 def test_kept_entropy_buckets_give_the_same_u_from_s(real_table, cache_dir):
@@ -121,10 +124,13 @@ def test_kept_entropy_buckets_give_the_same_u_from_s(real_table, cache_dir):
     rho = np.geomspace(10, 3e4, 5000)
     s = first.entropy_from_temperature(rho, np.geomspace(10, 1e5, 5000))
     u = first.internal_energy_from_entropy(rho, s)
+    s_of_u = first.entropy(rho, u)  # from its cells' ln s pairs, then kept
+    assert "s-cells-float32-v1" in {p.name for p in cache_dir.glob("*/*")}
     resolve._load_cached.cache_clear()
     second, _, s_search = _searches(path)
     assert s_search.restored
     assert np.array_equal(second.internal_energy_from_entropy(rho, s), u)
+    assert np.array_equal(second.entropy(rho, u), s_of_u, equal_nan=True)
 
 
 def test_buckets_of_other_values_or_a_damaged_set_are_rebuilt(cache_dir):

@@ -95,6 +95,8 @@ ComplexArray = NDArray[np.complexfloating[Any, Any]]
 GRID_BUCKETS = 1 << 15
 #: Buckets per node of the ln u and ln s row searches (see :class:`RowSearch`).
 U_BUCKETS_PER_NODE = 1.0
+#: The layout of the per-cell arrays a store keeps (see :meth:`Sesame._kept`).
+CELLS_LAYOUT = 1
 #: Points evaluated at a time: small enough for the temporaries to stay in cache.
 BLOCK = 1 << 15
 
@@ -152,13 +154,34 @@ class Sesame(EoS):
         # the grids get finer buckets: they are small, and their spacing can vary a lot
         self._rho_cells = RowSearch(prep.log_rho[None, :], GRID_BUCKETS // self.num_rho + 2)
         self._T_cells = RowSearch(prep.log_T[None, :], GRID_BUCKETS // self.num_T + 2)
-        self._log_P_pairs = _pairs_along_T(prep.log_P)
-        self._P_falls = (prep.P[:, :-1] > prep.P[:, 1:]).ravel()
-        nonpositive = prep.P <= 0  # only left where P_tiny is 0; SWIFT then returns P = 0
-        self._P_nonpositive = _pairs_along_T(nonpositive) if nonpositive.any() else None
+        P_cells = self._kept("P-cells", self._make_P_cells)
+        self._log_P_pairs, self._P_falls = P_cells["log_P"], P_cells["falls"]
+        self._P_nonpositive = P_cells.get("nonpositive")  # None unless P_tiny is 0 (SWIFT returns 0)
         self.has_entropy = prep.has_entropy
         self.quantities_rho_u = ("P", "c", "T", "s") if self.has_entropy else ("P", "c", "T")
         self.quantities_rho_T = ("P", "u", "s") if self.has_entropy else ("P", "u")
+
+    def _make_P_cells(self) -> dict[str, np.ndarray]:
+        prep = self.prepared
+        cells = {"log_P": _pairs_along_T(prep.log_P), "falls": (prep.P[:, :-1] > prep.P[:, 1:]).ravel()}
+        nonpositive = prep.P <= 0  # only left where P_tiny is 0; SWIFT then returns P = 0
+        if nonpositive.any():
+            cells["nonpositive"] = _pairs_along_T(nonpositive)
+        return cells
+
+    def _kept(self, name: str, make: Any) -> dict[str, np.ndarray]:
+        """The per-cell arrays ``make()`` derives from the prepared table, from the store where it
+        kept them (float32 tables only, as :meth:`_prepare`): a one-point query then maps them in
+        a few milliseconds rather than making them in 15 (ANEOS_iron)."""
+        key = f"{name}-{self.precision}-v{CELLS_LAYOUT}"
+        cells = self.num_rho * (self.num_T - 1)
+        kept = self.store.load(key) if self.store is not None else None
+        if kept is not None and all(a.shape == (cells,) for a in kept.values()):
+            return kept
+        made = make()
+        if self.store is not None and self.dtype == np.float32:
+            self.store.save(key, made)
+        return made
 
     def _prepare(self, table: SesameTable) -> PreparedTable:
         """:func:`prepare_table`, or the prepared values the store kept from a run before."""
@@ -205,7 +228,7 @@ class Sesame(EoS):
 
     @functools.cached_property
     def _log_s_pairs(self) -> ComplexArray:
-        return _pairs_along_T(self.prepared.log_s)
+        return self._kept("s-cells", lambda: {"log_s": _pairs_along_T(self.prepared.log_s)})["log_s"]
 
     @functools.cached_property
     def _s_cells(self) -> RowSearch:
@@ -228,11 +251,19 @@ class Sesame(EoS):
     @functools.cached_property
     def _c_tables(self) -> tuple[ComplexArray, ComplexArray]:
         """ln c with c_tiny for non-positive values, and the non-positive flags, as T pairs."""
-        c = self.prepared.c
-        nonpositive = c <= 0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            log_c = log(np.where(nonpositive, c.dtype.type(self.prepared.c_tiny), c))
-        return _pairs_along_T(log_c), _pairs_along_T(nonpositive.astype(c.dtype))
+
+        def make() -> dict[str, np.ndarray]:
+            c = self.prepared.c
+            nonpositive = c <= 0
+            with np.errstate(divide="ignore", invalid="ignore"):
+                log_c = log(np.where(nonpositive, c.dtype.type(self.prepared.c_tiny), c))
+            return {
+                "log_c": _pairs_along_T(log_c),
+                "nonpositive": _pairs_along_T(nonpositive.astype(c.dtype)),
+            }
+
+        kept = self._kept("c-cells", make)
+        return kept["log_c"], kept["nonpositive"]
 
     @functools.cached_property
     def trust(self) -> NodeTrust:

@@ -1,7 +1,8 @@
 """Where eostool keeps downloaded tables, and how every subcommand finds a material's table there.
 
 The data directory is, in order: an explicit ``directory`` argument (``--dir``), the environment
-variable ``EOSTOOL_DATA_DIR``, or the user's data directory for eostool (platformdirs).
+variable ``EOSTOOL_DATA_DIR``, or the user's data directory for eostool
+(:func:`eostool.userdirs.user_data_dir`).
 """
 
 from __future__ import annotations
@@ -21,9 +22,9 @@ def data_dir(directory: str | Path | None = None) -> Path:
     env = os.environ.get(ENV_DATA_DIR)
     if env:
         return Path(env).expanduser()
-    import platformdirs
+    from eostool.userdirs import user_data_dir
 
-    return Path(platformdirs.user_data_dir("eostool", appauthor=False))
+    return user_data_dir()
 
 
 def find_file(file_name: str, directory: str | Path | None = None) -> Path | None:

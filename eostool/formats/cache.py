@@ -49,9 +49,9 @@ def cache_dir() -> Path | None:
         return None
     if configured:
         return Path(configured).expanduser() / "tables"
-    import platformdirs
+    from eostool.userdirs import user_cache_dir
 
-    return Path(platformdirs.user_cache_dir("eostool")) / "tables"
+    return user_cache_dir() / "tables"
 
 
 def sha256_of(path: str | Path) -> str:
