@@ -87,7 +87,7 @@ def entropy32(rho, u, gamma, out):  # pragma: no cover - compiled
         for i in range(a.size):
             scratch[i] = y_ln(F4(x[i]), power)
         for i in range(a.size):
-            a[i] = gm1 * F4(y[i]) * exp_rounded(scratch[i])
+            a[i] = gm1 * F4(y[i]) * exp_rounded(scratch[i], power)
         for i in range(a.size):  # the rest (NaN results again too): the C library's powf
             if a[i] != a[i]:
                 a[i] = gm1 * F4(y[i]) * math.pow(F4(x[i]), power)

@@ -7,7 +7,7 @@ once to float32. Its comments bound that float64 result's relative error by
 ln 2 |y log2 x| relerr_log2 + relerr_exp2 = |y ln x| 1.83 2^-33 + 1.69 2^-34.
 
 :func:`power32` computes x^y in float64 as exp(y ln x) with polynomials that vectorise (no table,
-no call; relative error below 2^-38), and rounds it to float32. Where no float32 rounding boundary
+no call; relative error below 2^-40 (1 + |y|)), and rounds it to float32. Where no float32 rounding boundary
 lies within both errors of its float64 result, libm's rounding and this one give the same float32,
 whatever either's exact error. Where one may (about 2 % of densities between 1e-3 and 1e4 kg/m^3
 with gamma = 5/3, more for very large |ln x|), and for every x outside the positive normal
@@ -34,10 +34,12 @@ from eostool.eos.kernels.exact32 import _from_bits as _float_of
 LN2 = math.log(2.0)
 INV_LN2 = 1.0 / LN2
 TWO_52_BITS = 0x433 << 52
-#: glibc's bounds on its float64 result (relerr_log2, relerr_exp2), plus ours (2^-38: the series
-#: below stop at 4e-13 of ln x and 2.2e-13 of e^r, each operation adds about 1e-16)
+#: glibc's bounds on its float64 result (relerr_log2, relerr_exp2)
 RELERR_LOG = 1.83 * 2.0**-33
-RELERR_EXP = 1.69 * 2.0**-34 + 2.0**-38
+RELERR_EXP = 1.69 * 2.0**-34
+#: ours, relative, as OWN + OWN_PER_Y |y|: the series below stop 2.2e-13 short of e^r and 4.4e-13
+#: (absolute) short of ln m, which y multiplies; each operation adds about 1e-16
+OWN, OWN_PER_Y = 2.0**-40, 2.0**-40
 #: the float32 rounding of a float64 v looks at the low 29 of v's 52 mantissa bits; the boundary
 #: lies at 2^28 of them, and |v| is below 2^53 of v's float64 ulps
 LOW_BITS = (1 << 29) - 1
@@ -64,7 +66,7 @@ def _muladd(typingctx, a, b, c):
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def y_ln(x, y):
-    """y ln x in float64 for float32 x and y (error below 1e-12 of |y| + |t|), NaN unless x is a
+    """y ln x in float64 for float32 x and y (error below 4.4e-13 |y| + 1e-16 |t|), NaN unless x is a
     positive normal float32 and |y ln x| < 83 (a normal float32 x^y). Selects only: it vectorises."""
     d = np.float64(x)
     bits = _bits_of(d)
@@ -87,8 +89,9 @@ def y_ln(x, y):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def exp_rounded(t):
-    """e^t rounded to float32 where that is surely ``powf``'s x^y (t = :func:`y_ln`), else NaN."""
+def exp_rounded(t, y):
+    """e^t rounded to float32 where that is surely ``powf``'s x^y (t = :func:`y_ln` of x and y),
+    else NaN."""
     # e^t = 2^k e^r, |r| <= ln2 / 2; k from the low bits of t / ln 2 + 1.5 2^52
     shifted = _muladd(t, INV_LN2, ROUND_BITS_OFFSET)
     k = shifted - ROUND_BITS_OFFSET
@@ -102,7 +105,8 @@ def exp_rounded(t):
     v = e_r * _float_of((_bits_of(shifted) - ROUND_BITS + 1023) << 52)
     # v's distance from the float32 rounding boundary, in v's float64 ulps, against both errors
     low = _float_of((_bits_of(v) & LOW_BITS) | TWO_52_BITS) - (TWO_52 + HALF)
-    v = v if abs(low) > _muladd(abs(t), RELERR_LOG * ULPS, RELERR_EXP * ULPS) else np.nan
+    slack = _muladd(abs(np.float64(y)), OWN_PER_Y * ULPS, (RELERR_EXP + OWN) * ULPS)  # loop-invariant
+    v = v if abs(low) > _muladd(abs(t), RELERR_LOG * ULPS, slack) else np.nan
     return np.float32(v)
 
 
@@ -111,4 +115,4 @@ def power32(x, y):
     """x^y for float32 x and y as the C library's ``powf``, or NaN where that is not sure: then
     call ``powf``. (A loop of it vectorises; a loop of :func:`y_ln` then one of
     :func:`exp_rounded`, over a block in cache, runs faster still.)"""
-    return exp_rounded(y_ln(x, y))
+    return exp_rounded(y_ln(x, y), y)
