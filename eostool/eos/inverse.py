@@ -303,7 +303,7 @@ def _solve_pair(
     inverse_grid.grid_of(eos, pair)  # made once, before any threads
     module = kernels("sesame_inverse", target.size)
     if module is not None:  # the same solve compiled (eostool.eos.kernels.sesame_inverse)
-        module.prepare(eos, pair)  # made once, before any threads
+        module.prepare(eos, pair, limits)  # made once, before any threads
         return split_map(lambda k, y: module.solve(eos, pair, k, y, limits, highest), [known, target])
 
     def part(index: Any) -> tuple[FloatArray, FloatArray]:  # the points ``index`` (contiguous)

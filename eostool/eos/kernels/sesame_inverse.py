@@ -29,10 +29,12 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
+from eostool.eos.kernels.exact32 import exp as _exp
 from eostool.eos.kernels.exact32 import log as _log
 from eostool.eos.kernels.search import find_cell, frozen
 from eostool.eos.kernels.sesame import (
     BLOCK,
+    _bilinear,
     _scratch,
     _weight,
     from_temperature,
@@ -46,6 +48,7 @@ from eostool.eos.kernels.sesame_scan import (
     P_T,
     P_U,
     RHO_P,
+    Rules,
     _forward,
     _scratch_f,
     rules,
@@ -253,6 +256,20 @@ def _next_root(g, j, w, y, start):
     return np.nan, np.nan, 0
 
 
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _u_of_T_at(t, c, b):
+    """u(rho, T) (float64) at point b of a block whose P(rho, T) ``c`` holds the cells of: the look-up
+    of :func:`eostool.eos.kernels.sesame.from_temperature` on ln u, with the same cells and weights."""
+    real = t.log_u.dtype.type
+    L = t.log_u
+    i, j, w = c.i_rho[b], c.i_1[b], c.w_1[b]
+    one = real(1.0)
+    v = _exp(_bilinear(one, c.w_rho[b], w, w, L[i, j], L[i, j + 1], L[i + 1, j], L[i + 1, j + 1]))
+    if c.u[b] <= real(0.0):
+        v = real(0.0)
+    return np.float64(v)
+
+
 class Polish(NamedTuple):
     """What each point of a block carries through the polish (BLOCK values each, by the point's
     place in the list of those still looking)."""
@@ -292,16 +309,36 @@ def _polish_scratch():
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def _polish(
-    t, kind, c, w, p, r, float32, nodes, todo, n_todo, known, line, weight, y, root, slope, node, x_out, ok
+    t,
+    kind,
+    c,
+    w,
+    p,
+    r,
+    float32,
+    nodes,
+    todo,
+    n_todo,
+    known,
+    line,
+    weight,
+    y,
+    root,
+    slope,
+    node,
+    x_out,
+    u_out,
+    ok,
 ):
     """inverse_grid.polish for the points ``todo[:n_todo]`` (at most SUPER) from their grid root,
-    slope and node: x_out and ok where a point converged (ok False elsewhere). Each step looks up
-    the points still looking a block at a time (full blocks: the reads of a block overlap)."""
+    slope and node: x_out (and u_out, the state's u of (P, s) and (P, T) at x) and ok where a point
+    converged (ok False elsewhere). Each step looks up the points still looking a block at a time
+    (full blocks: the reads of a block overlap)."""
     stride = nodes.size
     rel = r.rel
     # the arrays out of the tuples before the loops (a tuple's arrays are counted each time it is used)
     point, t_of, s_of, s0_of, t_prev, g_prev, below_of, above_of, lo, hi, near, noise = p
-    xs, ks, fs, lines, weights = w.x, w.known, w.f, w.line, w.weight
+    xs, ks, fs, lines, weights, us = w.x, w.known, w.f, w.line, w.weight, w.u
     n = 0
     for i in range(n_todo):
         k = todo[i]
@@ -370,6 +407,10 @@ def _polish(
                 if done and close and size_g <= r.accept:
                     x_out[k] = xs[b]
                     ok[k] = True
+                    if kind == P_S:  # the state's u: u(rho, s) of this look-up
+                        u_out[k] = us[b]
+                    elif kind == P_T:
+                        u_out[k] = _u_of_T_at(t, c, b)
                 if not done and math.isfinite(t_next) and t_next >= lo_k and t_next <= hi_k:
                     point[kept], t_of[kept], s_of[kept], s0_of[kept] = k, t_next, s, s0
                     t_prev[kept], g_prev[kept], below_of[kept], above_of[kept] = tk, g, below, above
@@ -379,7 +420,7 @@ def _polish(
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, settled_out):
+def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flags_out, settled_out):
     """The points the grid settles (inverse_grid.solve_on_grid): x (u for (rho, P), else rho) with
     the pair's forward look-up at (x, known) equal to ``target`` (P, Pa), MULTIPLE_ROOTS in
     ``flags_out``, and 1 in ``settled_out``; elsewhere x NaN, flags 0 and settled 0 (those points
@@ -397,7 +438,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
     side, node, count = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
     todo = np.empty(SUPER, np.int64)
     weight, y, known_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
-    root, slope, x_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
+    root, slope, x_b, u_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
     ok = np.zeros(SUPER, np.bool_)
     work = (np.empty(SUPER), np.empty(SUPER), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64))
     # the tables out of ``t`` before the loops (a tuple's arrays are counted each time it is used)
@@ -415,6 +456,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
         for k in range(size):
             at = start + k
             x_out[at] = np.nan
+            u_out[at] = np.nan
             flags_out[at] = 0
             settled_out[at] = 0
             given = known[at]
@@ -447,6 +489,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
             slope,
             node,
             x_b,
+            u_b,
             ok,
         )
         for _ in range(r.grid_brackets - 1):  # a jump of the look-up: the next crossings in turn
@@ -478,12 +521,14 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
                 slope,
                 node,
                 x_b,
+                u_b,
                 ok,
             )
         for q in range(n_use):
             k = use[q]
             if ok[k]:
                 x_out[start + k] = x_b[k]
+                u_out[start + k] = u_b[k]
                 settled_out[start + k] = 1
                 flags_out[start + k] = MULTIPLE_ROOTS if count[k] > 1 else 0
 
@@ -509,12 +554,45 @@ def grid_arrays(grid: Any) -> tuple:
     return found
 
 
-def prepare(eos: Any, pair: tuple[str, str]) -> None:
-    """Make what :func:`solve` reads for ``pair`` of ``eos`` (the tables, the grid), before threads."""
-    from eostool.eos import inverse_grid
+class Prepared(NamedTuple):
+    """What :func:`solve` reads for one pair of one table, made once (:func:`prepare`)."""
 
-    tables_of(eos)
-    grid_arrays(inverse_grid.grid_of(eos, pair))
+    grid: tuple  # grid_arrays of the pair's NodeGrid
+    cell_nodes: np.ndarray  # the nodes the known input's cell is found in
+    scan_grid: np.ndarray  # the scan's values of the unknown (inverse.SCAN_POINTS over the limits)
+    limits: tuple[float, float]
+    rules: Rules
+
+
+_PREPARED: weakref.WeakKeyDictionary[Any, dict] = weakref.WeakKeyDictionary()
+_PREPARED_LOCK = threading.Lock()
+
+
+def prepare(eos: Any, pair: tuple[str, str], limits: tuple[float, float] | None = None) -> Prepared:
+    """What :func:`solve` reads for ``pair`` of ``eos`` (the tables, the grid, the known input's
+    nodes, the scan's values of the unknown over ``limits``, the rules), made once per table and
+    pair: called before threads start, the threads then only read it."""
+    from eostool.eos import inverse, inverse_grid
+
+    if limits is None:
+        limits = inverse.bounds(eos)["u" if pair == ("rho", "P") else "rho"]
+    limits = (float(limits[0]), float(limits[1]))
+    kept = _PREPARED.get(eos)
+    found = None if kept is None else kept.get((pair, limits))
+    if found is not None:
+        return found
+    with _PREPARED_LOCK:
+        tables_of(eos)
+        lo, hi = limits
+        found = Prepared(
+            grid_arrays(inverse_grid.grid_of(eos, pair)),
+            _cell_nodes(eos, pair),
+            frozen(np.exp(np.linspace(np.log(lo), np.log(hi), inverse.SCAN_POINTS))),
+            limits,
+            rules(eos.precision == "float32"),
+        )
+        _PREPARED.setdefault(eos, {})[(pair, limits)] = found
+    return found
 
 
 def _cell_nodes(eos: Any, pair: tuple[str, str]) -> np.ndarray:
@@ -542,33 +620,33 @@ def solve(
     to ``target`` (P, Pa), the Flag ints, and the state's u (J/kg) as eostool.eos.inverse.state
     gives it (u(rho, s) at the answer for (P, s), u(rho, T) for (P, T), NaN where no answer), for a
     :class:`~eostool.eos.sesame.Sesame`: the grid of :mod:`eostool.eos.inverse_grid`, then the scan
-    of :func:`eostool.eos.inverse.solve` for the points it leaves, as the numpy path solves them."""
-    from eostool.eos import inverse, inverse_grid
-
-    grid = inverse_grid.grid_of(eos, pair)
+    of :func:`eostool.eos.inverse.solve` for the points it leaves, as the numpy path solves them.
+    The grid's polish gives the state's u of the points it settles (the u(rho, s) or u(rho, T) of
+    its last look-up); the points left to the scan are looked up after it."""
+    prepared = prepare(eos, pair, limits)
     float32 = eos.precision == "float32"
     kind = KINDS[pair]
     t = tables_of(eos)
-    r = rules(float32)
+    r = prepared.rules
     known = frozen(np.reshape(known, -1), np.float64)
     target = frozen(np.reshape(target, -1), np.float64)
-    arrays = grid_arrays(grid)
     x = np.empty(target.size)
+    u = np.empty(target.size)
     flags = np.empty(target.size, np.int64)
     settled = np.empty(target.size, np.uint8)
-    settle(t, arrays, kind, _cell_nodes(eos, pair), known, target, r, float32, x, flags, settled)
+    settle(t, prepared.grid, kind, prepared.cell_nodes, known, target, r, float32, x, u, flags, settled)
     rest = np.flatnonzero(settled == 0)
     if rest.size:
-        lo, hi = limits
-        scan_grid = frozen(np.exp(np.linspace(np.log(lo), np.log(hi), inverse.SCAN_POINTS)))
         x_rest = np.empty(rest.size)
         flags_rest = np.empty(rest.size, np.int64)
+        known_rest = frozen(known[rest])
+        hi = prepared.limits[1]
         scan(
             t,
             kind,
-            frozen(known[rest]),
+            known_rest,
             frozen(target[rest]),
-            scan_grid,
+            prepared.scan_grid,
             hi,
             highest,
             float32,
@@ -577,15 +655,17 @@ def solve(
             flags_rest,
         )
         x[rest], flags[rest] = x_rest, flags_rest
+        if kind in (P_S, P_T):
+            u_rest = np.empty(rest.size)
+            if kind == P_S:
+                internal_energy_from_entropy(t, frozen(x_rest), known_rest, u_rest)
+            else:
+                solved = np.isfinite(x_rest)
+                from_temperature(t, t.log_u, frozen(np.where(solved, x_rest, 1.0)), known_rest, u_rest)
+                u_rest[~solved] = np.nan
+            u[rest] = u_rest
     if kind == RHO_P:
         return x, flags, x
     if kind == P_U:
         return x, flags, known
-    u = np.empty(target.size)
-    if kind == P_S:
-        internal_energy_from_entropy(t, frozen(x), known, u)
-        return x, flags, u
-    solved = np.isfinite(x)
-    from_temperature(t, t.log_u, frozen(np.where(solved, x, 1.0)), known, u)
-    u[~solved] = np.nan
     return x, flags, u
