@@ -31,10 +31,14 @@ import numpy as np
 
 from eostool.eos.kernels.exact32 import exp as _exp
 from eostool.eos.kernels.exact32 import log as _log
-from eostool.eos.kernels.search import find_cell, frozen
+from eostool.eos.kernels.search import bucket_nodes, cell_in, find_cell, frozen
 from eostool.eos.kernels.sesame import (
     BLOCK,
+    FIX_NONE,
+    FIX_ZERO,
     _bilinear,
+    _finish,
+    _P_block,
     _scratch,
     _weight,
     from_temperature,
@@ -270,9 +274,18 @@ def _u_of_T_at(t, c, b):
     return np.float64(v)
 
 
-class Polish(NamedTuple):
-    """What each point of a block carries through the polish (BLOCK values each, by the point's
-    place in the list of those still looking)."""
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _holds(table, r, x, j, n):
+    """Whether cell j (any int) is the clamped SWIFT cell of x in row r of ``table`` (a row that is
+    non-decreasing and holds no NaN, n nodes): every node up to j is <= x (or j is 0) and every node
+    after it is > x (or j is the last cell). Without branches (both nodes are read at j clipped)."""
+    at = min(max(j, 0), n - 2)
+    return (j == at) & ((at == 0) | (table[r, at] <= x)) & ((at == n - 2) | (x < table[r, at + 1]))
+
+
+class Window(NamedTuple):
+    """What each point in the polish's window carries (BLOCK slots: a point keeps its slot, moved
+    down as the points before it leave, until it leaves itself)."""
 
     point: Any  # which point (int64)
     t: Any  # ln x to look up next
@@ -286,25 +299,188 @@ class Polish(NamedTuple):
     hi: Any
     near: Any
     noise: Any
+    steps: Any  # the look-ups made (int64)
+    # (P, s): what the point's previous look-up found, kept while its density cell stays
+    i_rho: Any  # its density cell (-1: none), and the ln s cells in its two rows (-1: none)
+    i_1: Any
+    i_2: Any
+    w_1: Any  # the ln s weights of u's bilinear (0 where the lowest-T fall-back applies)
+    w_2: Any
+    u_1: Any  # the ln u corners
+    u_2: Any
+    u_3: Any
+    u_4: Any
+    j_1: Any  # the ln u cells of P's look-up in the two rows (-1: none)
+    j_2: Any
+    s_value: Any  # s in the table's precision, and its ln
+    log_s: Any
+    todo: Any  # scratch: the slots whose cells are searched afresh (int64)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def _polish_scratch():
+def _window(real):
+    """An empty :class:`Window` (ln s values in the float type of ``real``)."""
     f = np.float64
-    return Polish(
-        np.empty(SUPER, np.int64),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
+    i = np.int64
+    r = type(real)
+    return Window(
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, i),
     )
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _forward_s(t, c, w, n, q):
+    """sesame_scan._forward of (P, s) at the window's n slots (w.x, w.known) into w.f, u(rho, s) into
+    w.u: the same operations on the same values, hence the same bits, with what does not change
+    between a point's look-ups kept in its slot ``q``: ln s, and u's cells, weights and ln u corners
+    while the density cell stays (they depend on that cell and s only); and P's ln u cells checked
+    first where the previous look-up (or u's ln s cells, at the first) found them (in a row that
+    never decreases the cell is a function of ln u, whichever search finds it)."""
+    real = t.log_u.dtype.type
+    zero = real(0.0)
+    one = real(1.0)
+    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
+        t.log_rho,
+        t.rho_monotone,
+        t.rho_low,
+        t.rho_scale,
+        t.rho_top,
+        t.rho_start,
+    )
+    log_s, s_mono, s_low, s_scale, s_top, s_first = (
+        t.log_s,
+        t.s_monotone,
+        t.s_low,
+        t.s_scale,
+        t.s_top,
+        t.s_start,
+    )
+    L, u_mono, u_low, u_scale, u_top, u_first = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
+    u_of, log_rho_of, log_u_of, i_rho, w_rho = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho
+    i_1_of, w_1_of, i_2_of, w_2_of = c.i_1, c.w_1, c.i_2, c.w_2
+    first_1, stop_1, first_2, stop_2, value, fix = c.first_1, c.stop_1, c.first_2, c.stop_2, c.value, c.fix
+    q_rho, q_i1, q_i2, q_w1, q_w2 = q.i_rho, q.i_1, q.i_2, q.w_1, q.w_2
+    q_u1, q_u2, q_u3, q_u4, q_j1, q_j2 = q.u_1, q.u_2, q.u_3, q.u_4, q.j_1, q.j_2
+    s_value, s_log, fresh = q.s_value, q.log_s, q.todo
+    xs, us = w.x, w.u
+    n_rho = grid.shape[1]
+    n_T = L.shape[1]
+    rho_sorted = rho_monotone[0] != 0
+    for k in range(n):
+        log_rho_of[k] = _log(real(xs[k]))
+    # the density cell: the previous one where it still holds, else searched (sesame._locate_in)
+    n_fresh = 0
+    for k in range(n):
+        x = log_rho_of[k]
+        i = q_rho[k]
+        held = rho_sorted and _holds(grid, 0, x, i, n_rho)
+        if not held:
+            i = find_cell(grid, 0, x, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
+            q_rho[k] = i
+        if not held or q_i1[k] < 0:
+            fresh[n_fresh] = k
+            n_fresh += 1
+        i_rho[k] = i
+        w_rho[k] = _weight(x, grid[0, i], grid[0, i + 1])
+    # a new density cell: u's ln s cells, weights and ln u corners (sesame._u_of_s_block), in stages
+    for f in range(n_fresh):
+        k = fresh[f]
+        i = i_rho[k]
+        x = s_log[k]
+        first_1[f], stop_1[f] = bucket_nodes(i, x, s_mono, s_low, s_scale, s_top, s_first)
+        first_2[f], stop_2[f] = bucket_nodes(i + 1, x, s_mono, s_low, s_scale, s_top, s_first)
+    for f in range(n_fresh):
+        k = fresh[f]
+        i = i_rho[k]
+        x = s_log[k]
+        i_1 = cell_in(log_s, i, x, first_1[f], stop_1[f])
+        i_2 = cell_in(log_s, i + 1, x, first_2[f], stop_2[f])
+        q_i1[k] = i_1
+        q_i2[k] = i_2
+        w_1 = _weight(x, log_s[i, i_1], log_s[i, i_1 + 1])
+        w_2 = _weight(x, log_s[i + 1, i_2], log_s[i + 1, i_2 + 1])
+        u_1, u_2 = L[i, i_1], L[i, i_1 + 1]
+        u_3, u_4 = L[i + 1, i_2], L[i + 1, i_2 + 1]
+        if i > 0 and (w_1 < 0 or w_2 < 0 or u_1 > u_2 or u_3 > u_4):
+            w_1 = zero
+            w_2 = zero
+        q_w1[k], q_w2[k] = w_1, w_2
+        q_u1[k], q_u2[k], q_u3[k], q_u4[k] = u_1, u_2, u_3, u_4
+        if q_j1[k] < 0:  # a first look-up: P's ln u cells are near u's ln s cells
+            q_j1[k] = i_1
+            q_j2[k] = i_2
+    # u(rho, s)
+    for k in range(n):
+        value[k] = _bilinear(one, w_rho[k], q_w1[k], q_w2[k], q_u1[k], q_u2[k], q_u3[k], q_u4[k])
+        fix[k] = FIX_ZERO if s_value[k] <= zero else FIX_NONE
+    _finish(c, zero, zero, 0, n, us)
+    # P at (rho, u): u's cells in the two rows, the previous ones where they still hold
+    for k in range(n):
+        e = real(us[k])
+        u_of[k] = e
+        log_u_of[k] = _log(e)
+    n_fresh = 0
+    for k in range(n):
+        i = i_rho[k]
+        x = log_u_of[k]
+        j_1, j_2 = q_j1[k], q_j2[k]
+        held = (u_mono[i] != 0) & (u_mono[i + 1] != 0)
+        held = held & _holds(L, i, x, j_1, n_T) & _holds(L, i + 1, x, j_2, n_T)
+        if held:
+            i_1_of[k] = j_1
+            i_2_of[k] = j_2
+        else:
+            fresh[n_fresh] = k
+            n_fresh += 1
+    for f in range(n_fresh):
+        k = fresh[f]
+        i = i_rho[k]
+        x = log_u_of[k]
+        first_1[f], stop_1[f] = bucket_nodes(i, x, u_mono, u_low, u_scale, u_top, u_first)
+        first_2[f], stop_2[f] = bucket_nodes(i + 1, x, u_mono, u_low, u_scale, u_top, u_first)
+    for f in range(n_fresh):
+        k = fresh[f]
+        i = i_rho[k]
+        x = log_u_of[k]
+        j_1 = cell_in(L, i, x, first_1[f], stop_1[f])
+        j_2 = cell_in(L, i + 1, x, first_2[f], stop_2[f])
+        i_1_of[k] = j_1
+        i_2_of[k] = j_2
+        q_j1[k] = j_1
+        q_j2[k] = j_2
+    for k in range(n):
+        i = i_rho[k]
+        x = log_u_of[k]
+        i_1, i_2 = i_1_of[k], i_2_of[k]
+        w_1_of[k] = _weight(x, L[i, i_1], L[i, i_1 + 1])
+        w_2_of[k] = _weight(x, L[i + 1, i_2], L[i + 1, i_2 + 1])
+    _P_block(t, t.log_P, True, c, 0, n, w.f)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -330,92 +506,130 @@ def _polish(
     u_out,
     ok,
 ):
-    """inverse_grid.polish for the points ``todo[:n_todo]`` (at most SUPER) from their grid root,
-    slope and node: x_out (and u_out, the state's u of (P, s) and (P, T) at x) and ok where a point
-    converged (ok False elsewhere). Each step looks up the points still looking a block at a time
-    (full blocks: the reads of a block overlap)."""
+    """inverse_grid.polish for the points ``todo[:n_todo]`` from their grid root, slope and node:
+    x_out (and u_out, the state's u of (P, s) and (P, T) at x) and ok where a point converged (ok
+    False elsewhere). Each point's steps are the numpy path's; the points go through a window of
+    BLOCK slots looked up together (their table reads overlap), a point taking the slot of each
+    one that leaves, so that a point's look-ups follow each other closely (its table lines are
+    still in cache) and (P, s) keeps in the slot what its next look-up needs again."""
     stride = nodes.size
     rel = r.rel
+    max_polish = r.max_polish
+    real = t.log_u.dtype.type
     # the arrays out of the tuples before the loops (a tuple's arrays are counted each time it is used)
-    point, t_of, s_of, s0_of, t_prev, g_prev, below_of, above_of, lo, hi, near, noise = p
+    point, t_of, s_of, s0_of, t_prev, g_prev, below_of, above_of, lo, hi, near, noise, steps = (
+        p.point,
+        p.t,
+        p.s,
+        p.s0,
+        p.t_prev,
+        p.g_prev,
+        p.below,
+        p.above,
+        p.lo,
+        p.hi,
+        p.near,
+        p.noise,
+        p.steps,
+    )
+    q_rho, q_i1, q_i2, q_w1, q_w2, q_j1, q_j2 = p.i_rho, p.i_1, p.i_2, p.w_1, p.w_2, p.j_1, p.j_2
+    q_u1, q_u2, q_u3, q_u4, s_value, s_log = p.u_1, p.u_2, p.u_3, p.u_4, p.s_value, p.log_s
     xs, ks, fs, lines, weights, us = w.x, w.known, w.f, w.line, w.weight, w.u
-    n = 0
-    for i in range(n_todo):
-        k = todo[i]
-        ok[k] = False
-        t0, s0 = root[k], slope[k]
-        if not (math.isfinite(t0) and math.isfinite(s0) and s0 != 0):
-            continue
-        m = node[k]
-        end_1, end_2 = nodes[max(m - 5, 0)], nodes[min(m + 4, stride - 1)]
-        lo[n], hi[n] = min(end_1, end_2), max(end_1, end_2)
-        ulp = r.unit * max(1.0, abs(y[k]))
-        near[n] = 3 * ulp
-        noise[n] = r.noise_ulps * ulp
-        point[n], t_of[n], s_of[n], s0_of[n] = k, t0, s0, s0
-        below_of[n] = np.nan
-        above_of[n] = np.nan
-        n += 1
-    for it in range(r.max_polish):
+    n = 0  # the slots in use
+    q = 0  # the next point of ``todo`` to take in
+    while True:
+        while n < BLOCK and q < n_todo:
+            k = todo[q]
+            q += 1
+            ok[k] = False
+            t0, s0 = root[k], slope[k]
+            if not (math.isfinite(t0) and math.isfinite(s0) and s0 != 0 and max_polish > 0):
+                continue
+            m = node[k]
+            end_1, end_2 = nodes[max(m - 5, 0)], nodes[min(m + 4, stride - 1)]
+            lo[n], hi[n] = min(end_1, end_2), max(end_1, end_2)
+            ulp = r.unit * max(1.0, abs(y[k]))
+            near[n] = 3 * ulp
+            noise[n] = r.noise_ulps * ulp
+            point[n], t_of[n], s_of[n], s0_of[n] = k, t0, s0, s0
+            below_of[n] = np.nan
+            above_of[n] = np.nan
+            steps[n] = 0
+            if kind == P_S:  # nothing kept yet but s; the density cell of the grid's segment (its
+                # nodes are the table's densities from the highest) is checked first
+                q_rho[n] = stride - 1 - m
+                q_i1[n], q_i2[n], q_j1[n], q_j2[n] = -1, -1, -1, -1
+                e = real(known[k])
+                s_value[n] = e
+                s_log[n] = _log(e)
+            n += 1
         if n == 0:
             break
+        for b in range(n):
+            x = math.exp(t_of[b])
+            if float32:  # the look-up rounds its inputs to float32: step on those values only
+                x = np.float64(np.float32(x))
+                t_of[b] = math.log(x)
+            xs[b] = x
+            k = point[b]
+            ks[b] = known[k]
+            lines[b] = line[k]
+            weights[b] = weight[k]
+        if kind == P_S:
+            _forward_s(t, c, w, n, p)
+        else:
+            _forward(t, kind, c, w, n, True)
         kept = 0
-        for start in range(0, n, BLOCK):
-            size = min(BLOCK, n - start)
-            for b in range(size):
-                i = start + b
-                x = math.exp(t_of[i])
-                if float32:  # the look-up rounds its inputs to float32: step on those values only
-                    x = np.float64(np.float32(x))
-                    t_of[i] = math.log(x)
-                xs[b] = x
-                k = point[i]
-                ks[b] = known[k]
-                lines[b] = line[k]
-                weights[b] = weight[k]
-            _forward(t, kind, c, w, size, True)
-            for b in range(size):
-                i = start + b
-                k = point[i]
-                tk, s, s0, below, above = t_of[i], s_of[i], s0_of[i], below_of[i], above_of[i]
-                near_k, noise_k, lo_k, hi_k = near[i], noise[i], lo[i], hi[i]
-                g = math.log(fs[b]) - y[k]
-                if it > 0:
-                    secant = (g - g_prev[i]) / (tk - t_prev[i])
-                    if math.isfinite(secant) and secant != 0:
-                        s = secant
-                step = g / s
-                if g < 0:
-                    below = tk
-                if g > 0:
-                    above = tk
-                t_next = tk - step
-                size_g = abs(g)
-                done = size_g <= near_k or abs(step) <= rel
-                if it == 0:  # no step yet to see a jump across: the grid's slope only
-                    close = size_g <= noise_k or size_g <= 4 * rel * abs(s)
-                else:
-                    width = abs(above - below)  # NaN until both sides are seen
-                    if not ((t_next - below) * (t_next - above) < 0) and width >= 0:
-                        t_next = 0.5 * (below + above)
-                    done = done or width <= rel
-                    # a jump of the look-up: f changed across the last step by more than the grid's
-                    # slope and f's noise allow
-                    change = abs(g - g_prev[i])
-                    jump = change > r.steeper * abs(s0 * (tk - t_prev[i])) and change > noise_k
-                    close = size_g <= noise_k or (size_g <= 4 * rel * abs(s) and not jump)
-                if done and close and size_g <= r.accept:
-                    x_out[k] = xs[b]
-                    ok[k] = True
-                    if kind == P_S:  # the state's u: u(rho, s) of this look-up
-                        u_out[k] = us[b]
-                    elif kind == P_T:
-                        u_out[k] = _u_of_T_at(t, c, b)
-                if not done and math.isfinite(t_next) and t_next >= lo_k and t_next <= hi_k:
-                    point[kept], t_of[kept], s_of[kept], s0_of[kept] = k, t_next, s, s0
-                    t_prev[kept], g_prev[kept], below_of[kept], above_of[kept] = tk, g, below, above
-                    near[kept], noise[kept], lo[kept], hi[kept] = near_k, noise_k, lo_k, hi_k
-                    kept += 1
+        for b in range(n):
+            k = point[b]
+            it = steps[b]
+            tk, s, s0, below, above = t_of[b], s_of[b], s0_of[b], below_of[b], above_of[b]
+            near_k, noise_k, lo_k, hi_k = near[b], noise[b], lo[b], hi[b]
+            g = math.log(fs[b]) - y[k]
+            if it > 0:
+                secant = (g - g_prev[b]) / (tk - t_prev[b])
+                if math.isfinite(secant) and secant != 0:
+                    s = secant
+            step = g / s
+            if g < 0:
+                below = tk
+            if g > 0:
+                above = tk
+            t_next = tk - step
+            size_g = abs(g)
+            done = size_g <= near_k or abs(step) <= rel
+            if it == 0:  # no step yet to see a jump across: the grid's slope only
+                close = size_g <= noise_k or size_g <= 4 * rel * abs(s)
+            else:
+                width = abs(above - below)  # NaN until both sides are seen
+                if not ((t_next - below) * (t_next - above) < 0) and width >= 0:
+                    t_next = 0.5 * (below + above)
+                done = done or width <= rel
+                # a jump of the look-up: f changed across the last step by more than the grid's
+                # slope and f's noise allow
+                change = abs(g - g_prev[b])
+                jump = change > r.steeper * abs(s0 * (tk - t_prev[b])) and change > noise_k
+                close = size_g <= noise_k or (size_g <= 4 * rel * abs(s) and not jump)
+            if done and close and size_g <= r.accept:
+                x_out[k] = xs[b]
+                ok[k] = True
+                if kind == P_S:  # the state's u: u(rho, s) of this look-up
+                    u_out[k] = us[b]
+                elif kind == P_T:
+                    u_out[k] = _u_of_T_at(t, c, b)
+            more = it + 1 < max_polish
+            if more and not done and math.isfinite(t_next) and t_next >= lo_k and t_next <= hi_k:
+                point[kept], t_of[kept], s_of[kept], s0_of[kept] = k, t_next, s, s0
+                t_prev[kept], g_prev[kept], below_of[kept], above_of[kept] = tk, g, below, above
+                near[kept], noise[kept], lo[kept], hi[kept] = near_k, noise_k, lo_k, hi_k
+                steps[kept] = it + 1
+                if kind == P_S:
+                    q_rho[kept], q_i1[kept], q_i2[kept] = q_rho[b], q_i1[b], q_i2[b]
+                    q_w1[kept], q_w2[kept] = q_w1[b], q_w2[b]
+                    q_u1[kept], q_u2[kept], q_u3[kept], q_u4[kept] = q_u1[b], q_u2[b], q_u3[b], q_u4[b]
+                    q_j1[kept], q_j2[kept] = q_j1[b], q_j2[b]
+                    s_value[kept], s_log[kept] = s_value[b], s_log[b]
+                kept += 1
         n = kept
 
 
@@ -433,7 +647,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
         top *= 2
     c = _scratch(t.c_tiny)
     w = _scratch_f()
-    p = _polish_scratch()
+    p = _window(t.c_tiny)
     use, line, last = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
     side, node, count = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
     todo = np.empty(SUPER, np.int64)
