@@ -650,7 +650,8 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
     p = _window(t.c_tiny)
     use, line, last = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
     side, node, count = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
-    todo = np.empty(SUPER, np.int64)
+    todo, key, order = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
+    bins = np.empty(max(stride, values.shape[0]) + 1, np.int64)
     weight, y, known_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
     root, slope, x_b, u_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
     ok = np.zeros(SUPER, np.bool_)
@@ -684,6 +685,18 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
                 line[k], weight[k], y[k], known_b[k] = j, wk, yk, given
             ok[k] = False
         _roots(g, top, use, n_use, line, weight, y, r.plateau, last, side, root, slope, node, count, work)
+        # the polish in the order of the density (each point's answer is its own whatever the
+        # order): points looked up one after the other then read nearby rows of the tables
+        bins[:] = 0
+        for q in range(n_use):  # a counting sort
+            k = use[q]
+            key[q] = line[k] if kind == RHO_P else node[k]
+            bins[key[q] + 1] += 1
+        for b in range(1, bins.size):
+            bins[b] += bins[b - 1]
+        for q in range(n_use):
+            order[bins[key[q]]] = use[q]
+            bins[key[q]] += 1
         _polish(
             t,
             kind,
@@ -693,7 +706,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
             r,
             float32,
             nodes,
-            use,
+            order,
             n_use,
             known_b,
             line,
