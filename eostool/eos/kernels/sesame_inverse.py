@@ -14,9 +14,12 @@ rather than numpy's (the same bits on almost every value), so the answers and fl
 path's at all but a few points in 1e5 (tests/test_kernels_inverse.py).
 
 The points go :data:`SUPER` at a time through the grid, each stage of its search over all of them
-without branches (their grid reads are then in flight together), then through the polish, whose
-steps look up the points still looking a block of 64 at a time (their table reads overlap).
-The kernels let go of the GIL: :mod:`eostool.eos.parallel`'s threads run them on every core.
+without branches (their grid reads are then in flight together), then, in the order of their
+density, through the polish: a window of 64 slots looked up together (their table reads overlap),
+each point keeping its slot until it leaves and a new point taking it, so that a point's look-ups
+follow each other closely. For (P, s) a slot keeps what the point's next look-up needs again
+(:func:`_forward_s`). The polish's last look-up gives the state's u of (P, s) and (P, T) too. The
+kernels let go of the GIL: :mod:`eostool.eos.parallel`'s threads run them on every core.
 """
 
 from __future__ import annotations
@@ -300,19 +303,19 @@ class Window(NamedTuple):
     near: Any
     noise: Any
     steps: Any  # the look-ups made (int64)
-    # (P, s): what the point's previous look-up found, kept while its density cell stays
-    i_rho: Any  # its density cell (-1: none), and the ln s cells in its two rows (-1: none)
-    i_1: Any
+    # what the point's previous look-up found, kept while its density cell stays (not for (rho, P))
+    i_rho: Any  # its density cell (-1: none), and the cells of the known input in its two rows
+    i_1: Any  # (ln s for (P, s), ln u for (P, u), ln T for (P, T); -1: none)
     i_2: Any
-    w_1: Any  # the ln s weights of u's bilinear (0 where the lowest-T fall-back applies)
+    w_1: Any  # their weights in the bilinear (0 where the lowest-T fall-back applies)
     w_2: Any
-    u_1: Any  # the ln u corners
+    u_1: Any  # the corners: ln u for (P, s), ln P for (P, u) and (P, T)
     u_2: Any
     u_3: Any
     u_4: Any
-    j_1: Any  # the ln u cells of P's look-up in the two rows (-1: none)
+    j_1: Any  # (P, s): the ln u cells of P's look-up in the two rows (-1: none); else the FIX of P
     j_2: Any
-    s_value: Any  # s in the table's precision, and its ln
+    s_value: Any  # the known input in the table's precision, and its ln
     log_s: Any
     todo: Any  # scratch: the slots whose cells are searched afresh (int64)
 
@@ -484,6 +487,102 @@ def _forward_s(t, c, w, n, q):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
+def _forward_fixed(t, kind, c, w, n, q):
+    """sesame_scan._forward of (P, u) or (P, T) at the window's n slots (w.x, w.known) into w.f: the
+    same operations on the same values, hence the same bits, with what depends on the known input
+    and the density cell only kept in the point's slot ``q`` while that cell stays: ln u's cells in
+    the cell's two rows (ln T's cell), the weights (after the lowest-T fall-back), the ln P corners
+    and what replaces P (0 for a non-positive corner or u <= 0, T <= 0). For (P, T) ``c`` then holds
+    the cells as sesame._from_T_block leaves them (for :func:`_u_of_T_at`)."""
+    real = t.log_u.dtype.type
+    zero = real(0.0)
+    one = real(1.0)
+    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
+        t.log_rho,
+        t.rho_monotone,
+        t.rho_low,
+        t.rho_scale,
+        t.rho_top,
+        t.rho_start,
+    )
+    L, u_mono, u_low, u_scale, u_top, u_first = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
+    T_grid, T_monotone, T_low, T_scale, T_top, T_start = (
+        t.T_grid,
+        t.T_monotone,
+        t.T_low,
+        t.T_scale,
+        t.T_top,
+        t.T_start,
+    )
+    P, falls, F = t.log_P, t.P_falls, t.P_nonpositive
+    check = t.any_P_nonpositive
+    u_of, log_rho_of, i_rho, w_rho = c.u, c.log_rho, c.i_rho, c.w_rho
+    i_1_of, w_1_of = c.i_1, c.w_1
+    first_1, stop_1, first_2, stop_2, value, fix = c.first_1, c.stop_1, c.first_2, c.stop_2, c.value, c.fix
+    q_rho, q_i1, q_i2, q_w1, q_w2 = q.i_rho, q.i_1, q.i_2, q.w_1, q.w_2
+    q_v1, q_v2, q_v3, q_v4, q_fix = q.u_1, q.u_2, q.u_3, q.u_4, q.j_1
+    known_value, known_log, fresh = q.s_value, q.log_s, q.todo
+    xs = w.x
+    n_rho = grid.shape[1]
+    rho_sorted = rho_monotone[0] != 0
+    for k in range(n):
+        log_rho_of[k] = _log(real(xs[k]))
+    n_fresh = 0
+    for k in range(n):
+        x = log_rho_of[k]
+        i = q_rho[k]
+        held = rho_sorted and _holds(grid, 0, x, i, n_rho)
+        if not held:
+            i = find_cell(grid, 0, x, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
+            q_rho[k] = i
+        if not held or q_i1[k] < 0:
+            fresh[n_fresh] = k
+            n_fresh += 1
+        i_rho[k] = i
+        w_rho[k] = _weight(x, grid[0, i], grid[0, i + 1])
+    if kind == P_T:  # sesame._from_T_block: ln T's cell, the corners at the density cell
+        for f in range(n_fresh):
+            k = fresh[f]
+            i = i_rho[k]
+            x = known_log[k]
+            j = find_cell(T_grid, 0, x, T_monotone, T_low, T_scale, T_top, T_start)
+            wt = _weight(x, T_grid[0, j], T_grid[0, j + 1])
+            q_i1[k], q_i2[k], q_w1[k], q_w2[k] = j, j, wt, wt
+            q_v1[k], q_v2[k], q_v3[k], q_v4[k] = P[i, j], P[i, j + 1], P[i + 1, j], P[i + 1, j + 1]
+            q_fix[k] = FIX_ZERO if known_value[k] <= zero else FIX_NONE
+        for k in range(n):
+            u_of[k] = known_value[k]
+            i_1_of[k] = q_i1[k]
+            w_1_of[k] = q_w1[k]
+    else:  # sesame._locate_in's ln u cells and _P_block's rules at the density cell
+        for f in range(n_fresh):
+            k = fresh[f]
+            i = i_rho[k]
+            x = known_log[k]
+            first_1[f], stop_1[f] = bucket_nodes(i, x, u_mono, u_low, u_scale, u_top, u_first)
+            first_2[f], stop_2[f] = bucket_nodes(i + 1, x, u_mono, u_low, u_scale, u_top, u_first)
+        for f in range(n_fresh):
+            k = fresh[f]
+            i = i_rho[k]
+            x = known_log[k]
+            i_1 = cell_in(L, i, x, first_1[f], stop_1[f])
+            i_2 = cell_in(L, i + 1, x, first_2[f], stop_2[f])
+            w_1 = _weight(x, L[i, i_1], L[i, i_1 + 1])
+            w_2 = _weight(x, L[i + 1, i_2], L[i + 1, i_2 + 1])
+            if i > 0 and (w_1 < 0 or w_2 < 0 or falls[i, i_1] != 0 or falls[i + 1, i_2] != 0):
+                w_1 = zero
+                w_2 = zero
+            q_i1[k], q_i2[k], q_w1[k], q_w2[k] = i_1, i_2, w_1, w_2
+            q_v1[k], q_v2[k], q_v3[k], q_v4[k] = P[i, i_1], P[i, i_1 + 1], P[i + 1, i_2], P[i + 1, i_2 + 1]
+            zeroed = check and (F[i, i_1] | F[i, i_1 + 1] | F[i + 1, i_2] | F[i + 1, i_2 + 1]) != 0
+            q_fix[k] = FIX_ZERO if zeroed or known_value[k] <= zero else FIX_NONE
+    for k in range(n):
+        value[k] = _bilinear(one, w_rho[k], q_w1[k], q_w2[k], q_v1[k], q_v2[k], q_v3[k], q_v4[k])
+        fix[k] = q_fix[k]
+    _finish(c, zero, zero, 0, n, w.f)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
 def _polish(
     t,
     kind,
@@ -511,7 +610,8 @@ def _polish(
     False elsewhere). Each point's steps are the numpy path's; the points go through a window of
     BLOCK slots looked up together (their table reads overlap), a point taking the slot of each
     one that leaves, so that a point's look-ups follow each other closely (its table lines are
-    still in cache) and (P, s) keeps in the slot what its next look-up needs again."""
+    still in cache) and keeps in the slot what its next look-up needs again (:func:`_forward_s`,
+    :func:`_forward_fixed`)."""
     stride = nodes.size
     rel = r.rel
     max_polish = r.max_polish
@@ -555,8 +655,8 @@ def _polish(
             below_of[n] = np.nan
             above_of[n] = np.nan
             steps[n] = 0
-            if kind == P_S:  # nothing kept yet but s; the density cell of the grid's segment (its
-                # nodes are the table's densities from the highest) is checked first
+            if kind != RHO_P:  # nothing kept yet but the known input; the density cell of the grid's
+                # segment (its nodes are the table's densities from the highest) is checked first
                 q_rho[n] = stride - 1 - m
                 q_i1[n], q_i2[n], q_j1[n], q_j2[n] = -1, -1, -1, -1
                 e = real(known[k])
@@ -577,8 +677,10 @@ def _polish(
             weights[b] = weight[k]
         if kind == P_S:
             _forward_s(t, c, w, n, p)
-        else:
+        elif kind == RHO_P:
             _forward(t, kind, c, w, n, True)
+        else:
+            _forward_fixed(t, kind, c, w, n, p)
         kept = 0
         for b in range(n):
             k = point[b]
@@ -623,7 +725,7 @@ def _polish(
                 t_prev[kept], g_prev[kept], below_of[kept], above_of[kept] = tk, g, below, above
                 near[kept], noise[kept], lo[kept], hi[kept] = near_k, noise_k, lo_k, hi_k
                 steps[kept] = it + 1
-                if kind == P_S:
+                if kind != RHO_P:
                     q_rho[kept], q_i1[kept], q_i2[kept] = q_rho[b], q_i1[b], q_i2[b]
                     q_w1[kept], q_w2[kept] = q_w1[b], q_w2[b]
                     q_u1[kept], q_u2[kept], q_u3[kept], q_u4[kept] = q_u1[b], q_u2[b], q_u3[b], q_u4[b]
@@ -638,8 +740,9 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
     """The points the grid settles (inverse_grid.solve_on_grid): x (u for (rho, P), else rho) with
     the pair's forward look-up at (x, known) equal to ``target`` (P, Pa), MULTIPLE_ROOTS in
     ``flags_out``, and 1 in ``settled_out``; elsewhere x NaN, flags 0 and settled 0 (those points
-    are left to :func:`scan`). The points go SUPER at a time through the grid, then through the
-    polish a block at a time: the grid and the tables then take turns in the cache."""
+    are left to :func:`scan`); u_out is the state's u of (P, s) and (P, T) where settled. The points
+    go SUPER at a time through the grid, then through the polish: the grid and the tables then take
+    turns in the cache."""
     values, nodes = g[0], g[3]
     stride = values.shape[1]
     top = 1
