@@ -14,7 +14,21 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
-from eostool.eos.kernels.sesame import BLOCK, _from_T_block, _locate_in, _P_block, _scratch, _u_of_s_block
+from eostool.eos.kernels.exact32 import log as _log
+from eostool.eos.kernels.search import bucket_nodes, cell_in, find_cell
+from eostool.eos.kernels.sesame import (
+    BLOCK,
+    FIX_NONE,
+    FIX_ZERO,
+    _bilinear,
+    _finish,
+    _from_T_block,
+    _locate_in,
+    _P_block,
+    _scratch,
+    _u_of_s_block,
+    _weight,
+)
 
 #: The forward look-up each pair inverts (and the cell of its known input).
 RHO_P, P_U, P_T, P_S = 0, 1, 2, 3
@@ -115,6 +129,215 @@ def _forward(t, kind, c, w, count, cells_known):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _holds(table, r, x, j, n):
+    """Whether cell j (any int) is the clamped SWIFT cell of x in row r of ``table`` (a row that is
+    non-decreasing and holds no NaN, n nodes): every node up to j is <= x (or j is 0) and every node
+    after it is > x (or j is the last cell). Without branches (both nodes are read at j clipped)."""
+    at = min(max(j, 0), n - 2)
+    return (j == at) & ((at == 0) | (table[r, at] <= x)) & ((at == n - 2) | (x < table[r, at + 1]))
+
+
+class Window(NamedTuple):
+    """What each point in the polish's window carries (BLOCK slots: a point keeps its slot, moved
+    down as the points before it leave, until it leaves itself)."""
+
+    point: Any  # which point (int64)
+    t: Any  # ln x to look up next
+    s: Any  # the secant's slope
+    s0: Any  # the grid's slope
+    t_prev: Any
+    g_prev: Any
+    below: Any  # the last ln x looked up with f under y, and over it
+    above: Any
+    lo: Any  # the range of ln x the steps may reach
+    hi: Any
+    near: Any
+    noise: Any
+    steps: Any  # the look-ups made (int64)
+    # what the point's previous look-up found, kept while its density cell stays (not for (rho, P))
+    i_rho: Any  # its density cell (-1: none), and the cells of the known input in its two rows
+    i_1: Any  # (ln s for (P, s), ln u for (P, u), ln T for (P, T); -1: none)
+    i_2: Any
+    w_1: Any  # their weights in the bilinear (0 where the lowest-T fall-back applies)
+    w_2: Any
+    u_1: Any  # the corners: ln u for (P, s), ln P for (P, u) and (P, T)
+    u_2: Any
+    u_3: Any
+    u_4: Any
+    j_1: Any  # (P, s): the ln u cells of P's look-up in the two rows (-1: none); else the FIX of P
+    j_2: Any
+    s_value: Any  # the known input in the table's precision, and its ln
+    log_s: Any
+    todo: Any  # scratch: the slots whose cells are searched afresh (int64)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _window(real):
+    """An empty :class:`Window` (ln s values in the float type of ``real``)."""
+    f = np.float64
+    i = np.int64
+    r = type(real)
+    return Window(
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, f),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, i),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, r),
+        np.empty(BLOCK, i),
+    )
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def _forward_s(t, c, w, n, q):
+    """sesame_scan._forward of (P, s) at the window's n slots (w.x, w.known) into w.f, u(rho, s) into
+    w.u: the same operations on the same values, hence the same bits, with what does not change
+    between a point's look-ups kept in its slot ``q``: ln s, and u's cells, weights and ln u corners
+    while the density cell stays (they depend on that cell and s only); and P's ln u cells checked
+    first where the previous look-up (or u's ln s cells, at the first) found them (in a row that
+    never decreases the cell is a function of ln u, whichever search finds it)."""
+    real = t.log_u.dtype.type
+    zero = real(0.0)
+    one = real(1.0)
+    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
+        t.log_rho,
+        t.rho_monotone,
+        t.rho_low,
+        t.rho_scale,
+        t.rho_top,
+        t.rho_start,
+    )
+    log_s, s_mono, s_low, s_scale, s_top, s_first = (
+        t.log_s,
+        t.s_monotone,
+        t.s_low,
+        t.s_scale,
+        t.s_top,
+        t.s_start,
+    )
+    L, u_mono, u_low, u_scale, u_top, u_first = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
+    u_of, log_rho_of, log_u_of, i_rho, w_rho = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho
+    i_1_of, w_1_of, i_2_of, w_2_of = c.i_1, c.w_1, c.i_2, c.w_2
+    first_1, stop_1, first_2, stop_2, value, fix = c.first_1, c.stop_1, c.first_2, c.stop_2, c.value, c.fix
+    q_rho, q_i1, q_i2, q_w1, q_w2 = q.i_rho, q.i_1, q.i_2, q.w_1, q.w_2
+    q_u1, q_u2, q_u3, q_u4, q_j1, q_j2 = q.u_1, q.u_2, q.u_3, q.u_4, q.j_1, q.j_2
+    s_value, s_log, fresh = q.s_value, q.log_s, q.todo
+    xs, us = w.x, w.u
+    n_rho = grid.shape[1]
+    n_T = L.shape[1]
+    rho_sorted = rho_monotone[0] != 0
+    for k in range(n):
+        log_rho_of[k] = _log(real(xs[k]))
+    # the density cell: the previous one where it still holds, else searched (sesame._locate_in)
+    n_fresh = 0
+    for k in range(n):
+        x = log_rho_of[k]
+        i = q_rho[k]
+        held = rho_sorted and _holds(grid, 0, x, i, n_rho)
+        if not held:
+            i = find_cell(grid, 0, x, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
+            q_rho[k] = i
+        if not held or q_i1[k] < 0:
+            fresh[n_fresh] = k
+            n_fresh += 1
+        i_rho[k] = i
+        w_rho[k] = _weight(x, grid[0, i], grid[0, i + 1])
+    # a new density cell: u's ln s cells, weights and ln u corners (sesame._u_of_s_block), in stages
+    for f in range(n_fresh):
+        k = fresh[f]
+        i = i_rho[k]
+        x = s_log[k]
+        first_1[f], stop_1[f] = bucket_nodes(i, x, s_mono, s_low, s_scale, s_top, s_first)
+        first_2[f], stop_2[f] = bucket_nodes(i + 1, x, s_mono, s_low, s_scale, s_top, s_first)
+    for f in range(n_fresh):
+        k = fresh[f]
+        i = i_rho[k]
+        x = s_log[k]
+        i_1 = cell_in(log_s, i, x, first_1[f], stop_1[f])
+        i_2 = cell_in(log_s, i + 1, x, first_2[f], stop_2[f])
+        q_i1[k] = i_1
+        q_i2[k] = i_2
+        w_1 = _weight(x, log_s[i, i_1], log_s[i, i_1 + 1])
+        w_2 = _weight(x, log_s[i + 1, i_2], log_s[i + 1, i_2 + 1])
+        u_1, u_2 = L[i, i_1], L[i, i_1 + 1]
+        u_3, u_4 = L[i + 1, i_2], L[i + 1, i_2 + 1]
+        if i > 0 and (w_1 < 0 or w_2 < 0 or u_1 > u_2 or u_3 > u_4):
+            w_1 = zero
+            w_2 = zero
+        q_w1[k], q_w2[k] = w_1, w_2
+        q_u1[k], q_u2[k], q_u3[k], q_u4[k] = u_1, u_2, u_3, u_4
+        if q_j1[k] < 0:  # a first look-up: P's ln u cells are near u's ln s cells
+            q_j1[k] = i_1
+            q_j2[k] = i_2
+    # u(rho, s)
+    for k in range(n):
+        value[k] = _bilinear(one, w_rho[k], q_w1[k], q_w2[k], q_u1[k], q_u2[k], q_u3[k], q_u4[k])
+        fix[k] = FIX_ZERO if s_value[k] <= zero else FIX_NONE
+    _finish(c, zero, zero, 0, n, us)
+    # P at (rho, u): u's cells in the two rows, the previous ones where they still hold
+    for k in range(n):
+        e = real(us[k])
+        u_of[k] = e
+        log_u_of[k] = _log(e)
+    n_fresh = 0
+    for k in range(n):
+        i = i_rho[k]
+        x = log_u_of[k]
+        j_1, j_2 = q_j1[k], q_j2[k]
+        held = (u_mono[i] != 0) & (u_mono[i + 1] != 0)
+        held = held & _holds(L, i, x, j_1, n_T) & _holds(L, i + 1, x, j_2, n_T)
+        if held:
+            i_1_of[k] = j_1
+            i_2_of[k] = j_2
+        else:
+            fresh[n_fresh] = k
+            n_fresh += 1
+    for f in range(n_fresh):
+        k = fresh[f]
+        i = i_rho[k]
+        x = log_u_of[k]
+        first_1[f], stop_1[f] = bucket_nodes(i, x, u_mono, u_low, u_scale, u_top, u_first)
+        first_2[f], stop_2[f] = bucket_nodes(i + 1, x, u_mono, u_low, u_scale, u_top, u_first)
+    for f in range(n_fresh):
+        k = fresh[f]
+        i = i_rho[k]
+        x = log_u_of[k]
+        j_1 = cell_in(L, i, x, first_1[f], stop_1[f])
+        j_2 = cell_in(L, i + 1, x, first_2[f], stop_2[f])
+        i_1_of[k] = j_1
+        i_2_of[k] = j_2
+        q_j1[k] = j_1
+        q_j2[k] = j_2
+    for k in range(n):
+        i = i_rho[k]
+        x = log_u_of[k]
+        i_1, i_2 = i_1_of[k], i_2_of[k]
+        w_1_of[k] = _weight(x, L[i, i_1], L[i, i_1 + 1])
+        w_2_of[k] = _weight(x, L[i + 1, i_2], L[i + 1, i_2 + 1])
+    _P_block(t, t.log_P, True, c, 0, n, w.f)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _sign(v):
     """np.sign: -1, 0 or 1, NaN for NaN."""
     if v > 0:
@@ -135,6 +358,41 @@ def _look_up(t, kind, c, w, known, order, n, x):
         xs[i] = x[k]
         ks[i] = known[k]
     _forward(t, kind, c, w, n, False)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _look_up_kept(t, kind, c, w, known, order, n, x, q, qw):
+    """:func:`_look_up`, for (P, s) by :func:`_forward_s` with what each point's previous look-up
+    found kept in ``q`` (by the point's place in the block; ``qw`` holds it in the order looked up)."""
+    if kind != P_S:
+        _look_up(t, kind, c, w, known, order, n, x)
+        return
+    xs, ks = w.x, w.known
+    for i in range(n):
+        k = order[i]
+        xs[i] = x[k]
+        ks[i] = known[k]
+        qw.i_rho[i], qw.i_1[i], qw.i_2[i], qw.w_1[i], qw.w_2[i] = (
+            q.i_rho[k],
+            q.i_1[k],
+            q.i_2[k],
+            q.w_1[k],
+            q.w_2[k],
+        )
+        qw.u_1[i], qw.u_2[i], qw.u_3[i], qw.u_4[i] = q.u_1[k], q.u_2[k], q.u_3[k], q.u_4[k]
+        qw.j_1[i], qw.j_2[i], qw.s_value[i], qw.log_s[i] = q.j_1[k], q.j_2[k], q.s_value[k], q.log_s[k]
+    _forward_s(t, c, w, n, qw)
+    for i in range(n):
+        k = order[i]
+        q.i_rho[k], q.i_1[k], q.i_2[k], q.w_1[k], q.w_2[k] = (
+            qw.i_rho[i],
+            qw.i_1[i],
+            qw.i_2[i],
+            qw.w_1[i],
+            qw.w_2[i],
+        )
+        q.u_1[k], q.u_2[k], q.u_3[k], q.u_4[k] = qw.u_1[i], qw.u_2[i], qw.u_3[i], qw.u_4[i]
+        q.j_1[k], q.j_2[k] = qw.j_1[i], qw.j_2[i]
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
@@ -158,12 +416,18 @@ def scan(t, kind, known, target, grid, hi, highest, float32, r, x_out, flags_out
     attempts = min(r.scan_brackets, num - 1)
     rel = r.rel
     fs = w.f
+    real = t.log_u.dtype.type
+    q, qw = _window(t.c_tiny), _window(t.c_tiny)  # (P, s): what each point's last look-up found
     for start in range(0, target.size, BLOCK):
         size = min(BLOCK, target.size - start)
         for k in range(size):
             known_b[k] = known[start + k]
             goal[k] = target[start + k]
             order[k] = k
+            q.i_rho[k], q.i_1[k], q.i_2[k], q.j_1[k], q.j_2[k] = -1, -1, -1, -1, -1
+            e = real(known_b[k])
+            q.s_value[k] = e
+            q.log_s[k] = _log(e)
         for gi in range(num):  # the scan: every point at each value of the grid
             for k in range(size):
                 x[k] = grid[gi]
@@ -227,7 +491,7 @@ def scan(t, kind, known, target, grid, hi, highest, float32, r, x_out, flags_out
                         yv = math.log(xv)
                     x[k] = xv
                     shifted[k] = yv
-                _look_up(t, kind, c, w, known_b, active, n_active, x)
+                _look_up_kept(t, kind, c, w, known_b, active, n_active, x, q, qw)
                 kept = 0
                 for i in range(n_active):
                     k = active[i]
@@ -252,7 +516,7 @@ def scan(t, kind, known, target, grid, hi, highest, float32, r, x_out, flags_out
                         kept += 1
                 n_active = kept
             # a root where the look-up is near the target, or continuous there (not a jump)
-            _look_up(t, kind, c, w, known_b, order, n, x)
+            _look_up_kept(t, kind, c, w, known_b, order, n, x, q, qw)
             n_steep = 0
             for i in range(n):
                 k = order[i]
@@ -272,7 +536,7 @@ def scan(t, kind, known, target, grid, hi, highest, float32, r, x_out, flags_out
                 for i in range(n_steep):
                     k = active[i]
                     shifted[k] = x[k] * (1 + e * d)
-                _look_up(t, kind, c, w, known_b, active, n_steep, shifted)
+                _look_up_kept(t, kind, c, w, known_b, active, n_steep, shifted, q, qw)
                 for i in range(n_steep):
                     k = active[i]
                     spread[side_i, k] = abs(fs[i] - at[k])
