@@ -3,7 +3,9 @@
 block's scratch arrays by the block functions of :mod:`eostool.eos.kernels.sesame` (the same bits
 as the numpy look-up), the numpy path's rules, and :func:`scan`: :func:`eostool.eos.inverse.solve`
 for the points the grid leaves (the 24-value scan, the brackets in order of preference, the Illinois
-steps in ln x, the residual and continuity checks), operation for operation.
+steps in ln x, the residual and continuity checks), operation for operation. (P, s)'s look-ups of
+a point that steps by little (the polish, the Illinois steps) go through :func:`_forward_s`, which
+keeps what the point's next look-up needs again: the same operations on the same values.
 """
 
 from __future__ import annotations
@@ -173,7 +175,7 @@ class Window(NamedTuple):
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def _window(real):
-    """An empty :class:`Window` (ln s values in the float type of ``real``)."""
+    """An empty :class:`Window` (the known input and the corners in the float type of ``real``)."""
     f = np.float64
     i = np.int64
     r = type(real)
