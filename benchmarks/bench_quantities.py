@@ -1,9 +1,11 @@
 """Inverse look-ups and derivatives (issue 21) beside the forward P(rho, u): 1e6 ANEOS_iron states in
 float32, drawn in the table's (rho, T) range (log-uniform), each solve fed the forward values of its
 pair. Target: each within 5x of the forward P(rho, u) in the same kernel mode. With
-``EOSTOOL_KERNELS=compiled`` (2 cores) (rho, P), (P, u) and (P, T) take 3-5.5x the forward look-up and
-(P, s) 8-11x (each of its look-ups is u(rho, s) then P(rho, u), 2.85 of them per state, and 1.6 % of
-its states are left to the scan); the numpy path 5-7x and 16-20x. Also the rate of states flagged
+``EOSTOOL_KERNELS=compiled`` (2 cores) (rho, P), (P, u) and (P, T) take 4.1-4.6x the forward look-up
+and (P, s) 7.3-7.6x (each of its look-ups is u(rho, s) then P(rho, u), 2.85 of them per state, the
+later ones of a state keeping u's cells while its density cell stays, and 1.6 % of its states are
+left to the scan; of its 0.4 us per state on a core pair, the grid's search takes about a quarter,
+the polish 60 %, the scan 15 %); the numpy path 5-6x and 16-20x. Also the rate of states flagged
 MULTIPLE_ROOTS and of states with no root (a jump of the look-up) per pair, on 1e5 of the states.
 
 The table comes from ``$EOSTOOL_REAL_TABLES`` or ``../shared/tables``; the benchmark returns ``[]``

@@ -49,11 +49,11 @@ LOADED_MIN = 1 << 12
 #: ideal gas saves 2-6 ns per point (numpy is already near the memory bandwidth), so the half second
 #: of loading numba pays only from about 1e8 points (2^26 is 6.7e7). The inverse look-ups of SESAME-
 #: style tables (the state from (rho, P), (P, u), (P, T), (P, s)) need fewer: on 2 cores their kernels
-#: save 0.2-0.5 us per point of (rho, P), (P, u), (P, T) (numpy's 0.5-0.8 us against 0.3) and 1.3-1.8
-#: us of (P, s) (2-2.5 us against 0.7), so the 0.45 s of loading numba and them pays from 2.5e5 (P, s)
-#: to 2.3e6 points ((rho, P) at 0.2 us); 2^20 (1.05e6) lies between. (Their first compilation on a
-#: new install takes about a minute per precision, which no threshold pays for; numba then keeps
-#: them on disk.)
+#: save 0.25-0.5 us per point of (rho, P), (P, u), (P, T) (numpy's 0.5-0.8 us against 0.23-0.25) and
+#: 1.3-2.1 us of (P, s) (1.7-2.5 us against 0.4), so the 0.45 s of loading numba and them pays from
+#: 2.1e5 (P, s) to 1.8e6 points ((rho, P) at 0.25 us); 2^20 (1.05e6) lies between. (Their first
+#: compilation on a new install takes about a minute per precision, which no threshold pays for;
+#: numba then keeps them on disk.)
 FIRST_LOAD_MIN: dict[str, int] = {"ideal_gas": 1 << 26, "sesame_inverse": 1 << 20}
 #: Families that load another's kernels with theirs (their kernels call its): that family is then
 #: loaded too, and its arrays of :data:`LOADED_MIN` points or more use the kernels.
