@@ -14,9 +14,12 @@ rather than numpy's (the same bits on almost every value), so the answers and fl
 path's at all but a few points in 1e5 (tests/test_kernels_inverse.py).
 
 The points go :data:`SUPER` at a time through the grid, each stage of its search over all of them
-without branches (their grid reads are then in flight together), then through the polish, whose
-steps look up the points still looking a block of 64 at a time (their table reads overlap).
-The kernels let go of the GIL: :mod:`eostool.eos.parallel`'s threads run them on every core.
+without branches (their grid reads are then in flight together), then, in the order of their
+density, through the polish: a window of 64 slots looked up together (their table reads overlap),
+each point keeping its slot until it leaves and a new point taking it, so that a point's look-ups
+follow each other closely. For (P, s) a slot keeps what the point's next look-up needs again
+(:func:`_forward_s`). The polish's last look-up gives the state's u of (P, s) and (P, T) too. The
+kernels let go of the GIL: :mod:`eostool.eos.parallel`'s threads run them on every core.
 """
 
 from __future__ import annotations
@@ -29,10 +32,15 @@ from typing import Any, NamedTuple
 import numba
 import numpy as np
 
+from eostool.eos.kernels.exact32 import exp as _exp
 from eostool.eos.kernels.exact32 import log as _log
-from eostool.eos.kernels.search import find_cell, frozen
+from eostool.eos.kernels.search import bucket_nodes, cell_in, find_cell, frozen
 from eostool.eos.kernels.sesame import (
     BLOCK,
+    FIX_NONE,
+    FIX_ZERO,
+    _bilinear,
+    _finish,
     _scratch,
     _weight,
     from_temperature,
@@ -46,8 +54,12 @@ from eostool.eos.kernels.sesame_scan import (
     P_T,
     P_U,
     RHO_P,
+    Rules,
     _forward,
+    _forward_s,
+    _holds,
     _scratch_f,
+    _window,
     rules,
     scan,
 )
@@ -253,138 +265,277 @@ def _next_root(g, j, w, y, start):
     return np.nan, np.nan, 0
 
 
-class Polish(NamedTuple):
-    """What each point of a block carries through the polish (BLOCK values each, by the point's
-    place in the list of those still looking)."""
-
-    point: Any  # which point (int64)
-    t: Any  # ln x to look up next
-    s: Any  # the secant's slope
-    s0: Any  # the grid's slope
-    t_prev: Any
-    g_prev: Any
-    below: Any  # the last ln x looked up with f under y, and over it
-    above: Any
-    lo: Any  # the range of ln x the steps may reach
-    hi: Any
-    near: Any
-    noise: Any
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _u_of_T_at(t, c, b):
+    """u(rho, T) (float64) at point b of a block whose P(rho, T) ``c`` holds the cells of: the look-up
+    of :func:`eostool.eos.kernels.sesame.from_temperature` on ln u, with the same cells and weights."""
+    real = t.log_u.dtype.type
+    L = t.log_u
+    i, j, w = c.i_rho[b], c.i_1[b], c.w_1[b]
+    one = real(1.0)
+    v = _exp(_bilinear(one, c.w_rho[b], w, w, L[i, j], L[i, j + 1], L[i + 1, j], L[i + 1, j + 1]))
+    if c.u[b] <= real(0.0):
+        v = real(0.0)
+    return np.float64(v)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def _polish_scratch():
-    f = np.float64
-    return Polish(
-        np.empty(SUPER, np.int64),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
-        np.empty(SUPER, f),
+def _forward_fixed(t, kind, c, w, n, q):
+    """sesame_scan._forward of (P, u) or (P, T) at the window's n slots (w.x, w.known) into w.f: the
+    same operations on the same values, hence the same bits, with what depends on the known input
+    and the density cell only kept in the point's slot ``q`` while that cell stays: ln u's cells in
+    the cell's two rows (ln T's cell), the weights (after the lowest-T fall-back), the ln P corners
+    and what replaces P (0 for a non-positive corner or u <= 0, T <= 0). For (P, T) ``c`` then holds
+    the cells as sesame._from_T_block leaves them (for :func:`_u_of_T_at`)."""
+    real = t.log_u.dtype.type
+    zero = real(0.0)
+    one = real(1.0)
+    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
+        t.log_rho,
+        t.rho_monotone,
+        t.rho_low,
+        t.rho_scale,
+        t.rho_top,
+        t.rho_start,
     )
+    L, u_mono, u_low, u_scale, u_top, u_first = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
+    T_grid, T_monotone, T_low, T_scale, T_top, T_start = (
+        t.T_grid,
+        t.T_monotone,
+        t.T_low,
+        t.T_scale,
+        t.T_top,
+        t.T_start,
+    )
+    P, falls, F = t.log_P, t.P_falls, t.P_nonpositive
+    check = t.any_P_nonpositive
+    u_of, log_rho_of, i_rho, w_rho = c.u, c.log_rho, c.i_rho, c.w_rho
+    i_1_of, w_1_of = c.i_1, c.w_1
+    first_1, stop_1, first_2, stop_2, value, fix = c.first_1, c.stop_1, c.first_2, c.stop_2, c.value, c.fix
+    q_rho, q_i1, q_i2, q_w1, q_w2 = q.i_rho, q.i_1, q.i_2, q.w_1, q.w_2
+    q_v1, q_v2, q_v3, q_v4, q_fix = q.u_1, q.u_2, q.u_3, q.u_4, q.j_1
+    known_value, known_log, fresh = q.s_value, q.log_s, q.todo
+    xs = w.x
+    n_rho = grid.shape[1]
+    rho_sorted = rho_monotone[0] != 0
+    for k in range(n):
+        log_rho_of[k] = _log(real(xs[k]))
+    n_fresh = 0
+    for k in range(n):
+        x = log_rho_of[k]
+        i = q_rho[k]
+        held = rho_sorted and _holds(grid, 0, x, i, n_rho)
+        if not held:
+            i = find_cell(grid, 0, x, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
+            q_rho[k] = i
+        if not held or q_i1[k] < 0:
+            fresh[n_fresh] = k
+            n_fresh += 1
+        i_rho[k] = i
+        w_rho[k] = _weight(x, grid[0, i], grid[0, i + 1])
+    if kind == P_T:  # sesame._from_T_block: ln T's cell, the corners at the density cell
+        for f in range(n_fresh):
+            k = fresh[f]
+            i = i_rho[k]
+            x = known_log[k]
+            j = find_cell(T_grid, 0, x, T_monotone, T_low, T_scale, T_top, T_start)
+            wt = _weight(x, T_grid[0, j], T_grid[0, j + 1])
+            q_i1[k], q_i2[k], q_w1[k], q_w2[k] = j, j, wt, wt
+            q_v1[k], q_v2[k], q_v3[k], q_v4[k] = P[i, j], P[i, j + 1], P[i + 1, j], P[i + 1, j + 1]
+            q_fix[k] = FIX_ZERO if known_value[k] <= zero else FIX_NONE
+        for k in range(n):
+            u_of[k] = known_value[k]
+            i_1_of[k] = q_i1[k]
+            w_1_of[k] = q_w1[k]
+    else:  # sesame._locate_in's ln u cells and _P_block's rules at the density cell
+        for f in range(n_fresh):
+            k = fresh[f]
+            i = i_rho[k]
+            x = known_log[k]
+            first_1[f], stop_1[f] = bucket_nodes(i, x, u_mono, u_low, u_scale, u_top, u_first)
+            first_2[f], stop_2[f] = bucket_nodes(i + 1, x, u_mono, u_low, u_scale, u_top, u_first)
+        for f in range(n_fresh):
+            k = fresh[f]
+            i = i_rho[k]
+            x = known_log[k]
+            i_1 = cell_in(L, i, x, first_1[f], stop_1[f])
+            i_2 = cell_in(L, i + 1, x, first_2[f], stop_2[f])
+            w_1 = _weight(x, L[i, i_1], L[i, i_1 + 1])
+            w_2 = _weight(x, L[i + 1, i_2], L[i + 1, i_2 + 1])
+            if i > 0 and (w_1 < 0 or w_2 < 0 or falls[i, i_1] != 0 or falls[i + 1, i_2] != 0):
+                w_1 = zero
+                w_2 = zero
+            q_i1[k], q_i2[k], q_w1[k], q_w2[k] = i_1, i_2, w_1, w_2
+            q_v1[k], q_v2[k], q_v3[k], q_v4[k] = P[i, i_1], P[i, i_1 + 1], P[i + 1, i_2], P[i + 1, i_2 + 1]
+            zeroed = check and (F[i, i_1] | F[i, i_1 + 1] | F[i + 1, i_2] | F[i + 1, i_2 + 1]) != 0
+            q_fix[k] = FIX_ZERO if zeroed or known_value[k] <= zero else FIX_NONE
+    for k in range(n):
+        value[k] = _bilinear(one, w_rho[k], q_w1[k], q_w2[k], q_v1[k], q_v2[k], q_v3[k], q_v4[k])
+        fix[k] = q_fix[k]
+    _finish(c, zero, zero, 0, n, w.f)
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def _polish(
-    t, kind, c, w, p, r, float32, nodes, todo, n_todo, known, line, weight, y, root, slope, node, x_out, ok
+    t,
+    kind,
+    c,
+    w,
+    p,
+    r,
+    float32,
+    nodes,
+    todo,
+    n_todo,
+    known,
+    line,
+    weight,
+    y,
+    root,
+    slope,
+    node,
+    x_out,
+    u_out,
+    ok,
 ):
-    """inverse_grid.polish for the points ``todo[:n_todo]`` (at most SUPER) from their grid root,
-    slope and node: x_out and ok where a point converged (ok False elsewhere). Each step looks up
-    the points still looking a block at a time (full blocks: the reads of a block overlap)."""
+    """inverse_grid.polish for the points ``todo[:n_todo]`` from their grid root, slope and node:
+    x_out (and u_out, the state's u of (P, s) and (P, T) at x) and ok where a point converged (ok
+    False elsewhere). Each point's steps are the numpy path's; the points go through a window of
+    BLOCK slots looked up together (their table reads overlap), a point taking the slot of each
+    one that leaves, so that a point's look-ups follow each other closely (its table lines are
+    still in cache) and keeps in the slot what its next look-up needs again (:func:`_forward_s`,
+    :func:`_forward_fixed`)."""
     stride = nodes.size
     rel = r.rel
+    max_polish = r.max_polish
+    real = t.log_u.dtype.type
     # the arrays out of the tuples before the loops (a tuple's arrays are counted each time it is used)
-    point, t_of, s_of, s0_of, t_prev, g_prev, below_of, above_of, lo, hi, near, noise = p
-    xs, ks, fs, lines, weights = w.x, w.known, w.f, w.line, w.weight
-    n = 0
-    for i in range(n_todo):
-        k = todo[i]
-        ok[k] = False
-        t0, s0 = root[k], slope[k]
-        if not (math.isfinite(t0) and math.isfinite(s0) and s0 != 0):
-            continue
-        m = node[k]
-        end_1, end_2 = nodes[max(m - 5, 0)], nodes[min(m + 4, stride - 1)]
-        lo[n], hi[n] = min(end_1, end_2), max(end_1, end_2)
-        ulp = r.unit * max(1.0, abs(y[k]))
-        near[n] = 3 * ulp
-        noise[n] = r.noise_ulps * ulp
-        point[n], t_of[n], s_of[n], s0_of[n] = k, t0, s0, s0
-        below_of[n] = np.nan
-        above_of[n] = np.nan
-        n += 1
-    for it in range(r.max_polish):
+    point, t_of, s_of, s0_of, t_prev, g_prev, below_of, above_of, lo, hi, near, noise, steps = (
+        p.point,
+        p.t,
+        p.s,
+        p.s0,
+        p.t_prev,
+        p.g_prev,
+        p.below,
+        p.above,
+        p.lo,
+        p.hi,
+        p.near,
+        p.noise,
+        p.steps,
+    )
+    q_rho, q_i1, q_i2, q_w1, q_w2, q_j1, q_j2 = p.i_rho, p.i_1, p.i_2, p.w_1, p.w_2, p.j_1, p.j_2
+    q_u1, q_u2, q_u3, q_u4, s_value, s_log = p.u_1, p.u_2, p.u_3, p.u_4, p.s_value, p.log_s
+    xs, ks, fs, lines, weights, us = w.x, w.known, w.f, w.line, w.weight, w.u
+    n = 0  # the slots in use
+    q = 0  # the next point of ``todo`` to take in
+    while True:
+        while n < BLOCK and q < n_todo:
+            k = todo[q]
+            q += 1
+            ok[k] = False
+            t0, s0 = root[k], slope[k]
+            if not (math.isfinite(t0) and math.isfinite(s0) and s0 != 0 and max_polish > 0):
+                continue
+            m = node[k]
+            end_1, end_2 = nodes[max(m - 5, 0)], nodes[min(m + 4, stride - 1)]
+            lo[n], hi[n] = min(end_1, end_2), max(end_1, end_2)
+            ulp = r.unit * max(1.0, abs(y[k]))
+            near[n] = 3 * ulp
+            noise[n] = r.noise_ulps * ulp
+            point[n], t_of[n], s_of[n], s0_of[n] = k, t0, s0, s0
+            below_of[n] = np.nan
+            above_of[n] = np.nan
+            steps[n] = 0
+            if kind != RHO_P:  # nothing kept yet but the known input; the density cell of the grid's
+                # segment (its nodes are the table's densities from the highest) is checked first
+                q_rho[n] = stride - 1 - m
+                q_i1[n], q_i2[n], q_j1[n], q_j2[n] = -1, -1, -1, -1
+                e = real(known[k])
+                s_value[n] = e
+                s_log[n] = _log(e)
+            n += 1
         if n == 0:
             break
+        for b in range(n):
+            x = math.exp(t_of[b])
+            if float32:  # the look-up rounds its inputs to float32: step on those values only
+                x = np.float64(np.float32(x))
+                t_of[b] = math.log(x)
+            xs[b] = x
+            k = point[b]
+            ks[b] = known[k]
+            lines[b] = line[k]
+            weights[b] = weight[k]
+        if kind == P_S:
+            _forward_s(t, c, w, n, p)
+        elif kind == RHO_P:
+            _forward(t, kind, c, w, n, True)
+        else:
+            _forward_fixed(t, kind, c, w, n, p)
         kept = 0
-        for start in range(0, n, BLOCK):
-            size = min(BLOCK, n - start)
-            for b in range(size):
-                i = start + b
-                x = math.exp(t_of[i])
-                if float32:  # the look-up rounds its inputs to float32: step on those values only
-                    x = np.float64(np.float32(x))
-                    t_of[i] = math.log(x)
-                xs[b] = x
-                k = point[i]
-                ks[b] = known[k]
-                lines[b] = line[k]
-                weights[b] = weight[k]
-            _forward(t, kind, c, w, size, True)
-            for b in range(size):
-                i = start + b
-                k = point[i]
-                tk, s, s0, below, above = t_of[i], s_of[i], s0_of[i], below_of[i], above_of[i]
-                near_k, noise_k, lo_k, hi_k = near[i], noise[i], lo[i], hi[i]
-                g = math.log(fs[b]) - y[k]
-                if it > 0:
-                    secant = (g - g_prev[i]) / (tk - t_prev[i])
-                    if math.isfinite(secant) and secant != 0:
-                        s = secant
-                step = g / s
-                if g < 0:
-                    below = tk
-                if g > 0:
-                    above = tk
-                t_next = tk - step
-                size_g = abs(g)
-                done = size_g <= near_k or abs(step) <= rel
-                if it == 0:  # no step yet to see a jump across: the grid's slope only
-                    close = size_g <= noise_k or size_g <= 4 * rel * abs(s)
-                else:
-                    width = abs(above - below)  # NaN until both sides are seen
-                    if not ((t_next - below) * (t_next - above) < 0) and width >= 0:
-                        t_next = 0.5 * (below + above)
-                    done = done or width <= rel
-                    # a jump of the look-up: f changed across the last step by more than the grid's
-                    # slope and f's noise allow
-                    change = abs(g - g_prev[i])
-                    jump = change > r.steeper * abs(s0 * (tk - t_prev[i])) and change > noise_k
-                    close = size_g <= noise_k or (size_g <= 4 * rel * abs(s) and not jump)
-                if done and close and size_g <= r.accept:
-                    x_out[k] = xs[b]
-                    ok[k] = True
-                if not done and math.isfinite(t_next) and t_next >= lo_k and t_next <= hi_k:
-                    point[kept], t_of[kept], s_of[kept], s0_of[kept] = k, t_next, s, s0
-                    t_prev[kept], g_prev[kept], below_of[kept], above_of[kept] = tk, g, below, above
-                    near[kept], noise[kept], lo[kept], hi[kept] = near_k, noise_k, lo_k, hi_k
-                    kept += 1
+        for b in range(n):
+            k = point[b]
+            it = steps[b]
+            tk, s, s0, below, above = t_of[b], s_of[b], s0_of[b], below_of[b], above_of[b]
+            near_k, noise_k, lo_k, hi_k = near[b], noise[b], lo[b], hi[b]
+            g = math.log(fs[b]) - y[k]
+            if it > 0:
+                secant = (g - g_prev[b]) / (tk - t_prev[b])
+                if math.isfinite(secant) and secant != 0:
+                    s = secant
+            step = g / s
+            if g < 0:
+                below = tk
+            if g > 0:
+                above = tk
+            t_next = tk - step
+            size_g = abs(g)
+            done = size_g <= near_k or abs(step) <= rel
+            if it == 0:  # no step yet to see a jump across: the grid's slope only
+                close = size_g <= noise_k or size_g <= 4 * rel * abs(s)
+            else:
+                width = abs(above - below)  # NaN until both sides are seen
+                if not ((t_next - below) * (t_next - above) < 0) and width >= 0:
+                    t_next = 0.5 * (below + above)
+                done = done or width <= rel
+                # a jump of the look-up: f changed across the last step by more than the grid's
+                # slope and f's noise allow
+                change = abs(g - g_prev[b])
+                jump = change > r.steeper * abs(s0 * (tk - t_prev[b])) and change > noise_k
+                close = size_g <= noise_k or (size_g <= 4 * rel * abs(s) and not jump)
+            if done and close and size_g <= r.accept:
+                x_out[k] = xs[b]
+                ok[k] = True
+                if kind == P_S:  # the state's u: u(rho, s) of this look-up
+                    u_out[k] = us[b]
+                elif kind == P_T:
+                    u_out[k] = _u_of_T_at(t, c, b)
+            more = it + 1 < max_polish
+            if more and not done and math.isfinite(t_next) and t_next >= lo_k and t_next <= hi_k:
+                point[kept], t_of[kept], s_of[kept], s0_of[kept] = k, t_next, s, s0
+                t_prev[kept], g_prev[kept], below_of[kept], above_of[kept] = tk, g, below, above
+                near[kept], noise[kept], lo[kept], hi[kept] = near_k, noise_k, lo_k, hi_k
+                steps[kept] = it + 1
+                if kind != RHO_P:
+                    q_rho[kept], q_i1[kept], q_i2[kept] = q_rho[b], q_i1[b], q_i2[b]
+                    q_w1[kept], q_w2[kept] = q_w1[b], q_w2[b]
+                    q_u1[kept], q_u2[kept], q_u3[kept], q_u4[kept] = q_u1[b], q_u2[b], q_u3[b], q_u4[b]
+                    q_j1[kept], q_j2[kept] = q_j1[b], q_j2[b]
+                    s_value[kept], s_log[kept] = s_value[b], s_log[b]
+                kept += 1
         n = kept
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, settled_out):
+def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flags_out, settled_out):
     """The points the grid settles (inverse_grid.solve_on_grid): x (u for (rho, P), else rho) with
     the pair's forward look-up at (x, known) equal to ``target`` (P, Pa), MULTIPLE_ROOTS in
     ``flags_out``, and 1 in ``settled_out``; elsewhere x NaN, flags 0 and settled 0 (those points
-    are left to :func:`scan`). The points go SUPER at a time through the grid, then through the
-    polish a block at a time: the grid and the tables then take turns in the cache."""
+    are left to :func:`scan`); u_out is the state's u of (P, s) and (P, T) where settled. The points
+    go SUPER at a time through the grid, then through the polish: the grid and the tables then take
+    turns in the cache."""
     values, nodes = g[0], g[3]
     stride = values.shape[1]
     top = 1
@@ -392,12 +543,13 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
         top *= 2
     c = _scratch(t.c_tiny)
     w = _scratch_f()
-    p = _polish_scratch()
+    p = _window(t.c_tiny)
     use, line, last = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
     side, node, count = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
-    todo = np.empty(SUPER, np.int64)
+    todo, key, order = np.empty(SUPER, np.int64), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64)
+    bins = np.empty(max(stride, values.shape[0]) + 1, np.int64)
     weight, y, known_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
-    root, slope, x_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
+    root, slope, x_b, u_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
     ok = np.zeros(SUPER, np.bool_)
     work = (np.empty(SUPER), np.empty(SUPER), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64))
     # the tables out of ``t`` before the loops (a tuple's arrays are counted each time it is used)
@@ -415,6 +567,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
         for k in range(size):
             at = start + k
             x_out[at] = np.nan
+            u_out[at] = np.nan
             flags_out[at] = 0
             settled_out[at] = 0
             given = known[at]
@@ -428,6 +581,18 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
                 line[k], weight[k], y[k], known_b[k] = j, wk, yk, given
             ok[k] = False
         _roots(g, top, use, n_use, line, weight, y, r.plateau, last, side, root, slope, node, count, work)
+        # the polish in the order of the density (each point's answer is its own whatever the
+        # order): points looked up one after the other then read nearby rows of the tables
+        bins[:] = 0
+        for q in range(n_use):  # a counting sort
+            k = use[q]
+            key[q] = line[k] if kind == RHO_P else node[k]
+            bins[key[q] + 1] += 1
+        for b in range(1, bins.size):
+            bins[b] += bins[b - 1]
+        for q in range(n_use):
+            order[bins[key[q]]] = use[q]
+            bins[key[q]] += 1
         _polish(
             t,
             kind,
@@ -437,7 +602,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
             r,
             float32,
             nodes,
-            use,
+            order,
             n_use,
             known_b,
             line,
@@ -447,6 +612,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
             slope,
             node,
             x_b,
+            u_b,
             ok,
         )
         for _ in range(r.grid_brackets - 1):  # a jump of the look-up: the next crossings in turn
@@ -478,12 +644,14 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, flags_out, 
                 slope,
                 node,
                 x_b,
+                u_b,
                 ok,
             )
         for q in range(n_use):
             k = use[q]
             if ok[k]:
                 x_out[start + k] = x_b[k]
+                u_out[start + k] = u_b[k]
                 settled_out[start + k] = 1
                 flags_out[start + k] = MULTIPLE_ROOTS if count[k] > 1 else 0
 
@@ -509,12 +677,45 @@ def grid_arrays(grid: Any) -> tuple:
     return found
 
 
-def prepare(eos: Any, pair: tuple[str, str]) -> None:
-    """Make what :func:`solve` reads for ``pair`` of ``eos`` (the tables, the grid), before threads."""
-    from eostool.eos import inverse_grid
+class Prepared(NamedTuple):
+    """What :func:`solve` reads for one pair of one table, made once (:func:`prepare`)."""
 
-    tables_of(eos)
-    grid_arrays(inverse_grid.grid_of(eos, pair))
+    grid: tuple  # grid_arrays of the pair's NodeGrid
+    cell_nodes: np.ndarray  # the nodes the known input's cell is found in
+    scan_grid: np.ndarray  # the scan's values of the unknown (inverse.SCAN_POINTS over the limits)
+    limits: tuple[float, float]
+    rules: Rules
+
+
+_PREPARED: weakref.WeakKeyDictionary[Any, dict] = weakref.WeakKeyDictionary()
+_PREPARED_LOCK = threading.Lock()
+
+
+def prepare(eos: Any, pair: tuple[str, str], limits: tuple[float, float] | None = None) -> Prepared:
+    """What :func:`solve` reads for ``pair`` of ``eos`` (the tables, the grid, the known input's
+    nodes, the scan's values of the unknown over ``limits``, the rules), made once per table and
+    pair: called before threads start, the threads then only read it."""
+    from eostool.eos import inverse, inverse_grid
+
+    if limits is None:
+        limits = inverse.bounds(eos)["u" if pair == ("rho", "P") else "rho"]
+    limits = (float(limits[0]), float(limits[1]))
+    kept = _PREPARED.get(eos)
+    found = None if kept is None else kept.get((pair, limits))
+    if found is not None:
+        return found
+    with _PREPARED_LOCK:
+        tables_of(eos)
+        lo, hi = limits
+        found = Prepared(
+            grid_arrays(inverse_grid.grid_of(eos, pair)),
+            _cell_nodes(eos, pair),
+            frozen(np.exp(np.linspace(np.log(lo), np.log(hi), inverse.SCAN_POINTS))),
+            limits,
+            rules(eos.precision == "float32"),
+        )
+        _PREPARED.setdefault(eos, {})[(pair, limits)] = found
+    return found
 
 
 def _cell_nodes(eos: Any, pair: tuple[str, str]) -> np.ndarray:
@@ -542,33 +743,33 @@ def solve(
     to ``target`` (P, Pa), the Flag ints, and the state's u (J/kg) as eostool.eos.inverse.state
     gives it (u(rho, s) at the answer for (P, s), u(rho, T) for (P, T), NaN where no answer), for a
     :class:`~eostool.eos.sesame.Sesame`: the grid of :mod:`eostool.eos.inverse_grid`, then the scan
-    of :func:`eostool.eos.inverse.solve` for the points it leaves, as the numpy path solves them."""
-    from eostool.eos import inverse, inverse_grid
-
-    grid = inverse_grid.grid_of(eos, pair)
+    of :func:`eostool.eos.inverse.solve` for the points it leaves, as the numpy path solves them.
+    The grid's polish gives the state's u of the points it settles (the u(rho, s) or u(rho, T) of
+    its last look-up); the points left to the scan are looked up after it."""
+    prepared = prepare(eos, pair, limits)
     float32 = eos.precision == "float32"
     kind = KINDS[pair]
     t = tables_of(eos)
-    r = rules(float32)
+    r = prepared.rules
     known = frozen(np.reshape(known, -1), np.float64)
     target = frozen(np.reshape(target, -1), np.float64)
-    arrays = grid_arrays(grid)
     x = np.empty(target.size)
+    u = np.empty(target.size)
     flags = np.empty(target.size, np.int64)
     settled = np.empty(target.size, np.uint8)
-    settle(t, arrays, kind, _cell_nodes(eos, pair), known, target, r, float32, x, flags, settled)
+    settle(t, prepared.grid, kind, prepared.cell_nodes, known, target, r, float32, x, u, flags, settled)
     rest = np.flatnonzero(settled == 0)
     if rest.size:
-        lo, hi = limits
-        scan_grid = frozen(np.exp(np.linspace(np.log(lo), np.log(hi), inverse.SCAN_POINTS)))
         x_rest = np.empty(rest.size)
         flags_rest = np.empty(rest.size, np.int64)
+        known_rest = frozen(known[rest])
+        hi = prepared.limits[1]
         scan(
             t,
             kind,
-            frozen(known[rest]),
+            known_rest,
             frozen(target[rest]),
-            scan_grid,
+            prepared.scan_grid,
             hi,
             highest,
             float32,
@@ -577,15 +778,17 @@ def solve(
             flags_rest,
         )
         x[rest], flags[rest] = x_rest, flags_rest
+        if kind in (P_S, P_T):
+            u_rest = np.empty(rest.size)
+            if kind == P_S:
+                internal_energy_from_entropy(t, frozen(x_rest), known_rest, u_rest)
+            else:
+                solved = np.isfinite(x_rest)
+                from_temperature(t, t.log_u, frozen(np.where(solved, x_rest, 1.0)), known_rest, u_rest)
+                u_rest[~solved] = np.nan
+            u[rest] = u_rest
     if kind == RHO_P:
         return x, flags, x
     if kind == P_U:
         return x, flags, known
-    u = np.empty(target.size)
-    if kind == P_S:
-        internal_energy_from_entropy(t, frozen(x), known, u)
-        return x, flags, u
-    solved = np.isfinite(x)
-    from_temperature(t, t.log_u, frozen(np.where(solved, x, 1.0)), known, u)
-    u[~solved] = np.nan
     return x, flags, u
