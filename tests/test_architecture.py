@@ -15,7 +15,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "eostool"
 
 #: Layers, lowest first. A module belongs to the first prefix that matches its name.
 LAYERS: list[tuple[str, ...]] = [
-    ("eostool._version", "eostool.errors", "eostool.model", "eostool.materials"),
+    ("eostool._version", "eostool.errors", "eostool.model", "eostool.materials", "eostool.userdirs"),
     ("eostool.eos", "eostool.files", "eostool.input_log"),
     ("eostool.formats",),
     ("eostool.fetch",),
