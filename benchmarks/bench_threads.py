@@ -6,11 +6,14 @@ for each kernel mode (numpy; compiled with the ``fast`` extra). Thread counts al
 
 The ideal gas is memory-bound (a multiply or two per 16 bytes read and 8 written), so its speed-up
 is bounded by the memory bandwidth two cores get, and by the page faults of the fresh output
-array, which the kernel takes in whichever thread first writes each page.
+array, which the kernel takes in whichever thread first writes each page. With the ``fast`` extra the
+benchmark also times that ceiling: a bare copy of the float64 array on a bare pool of threads (no
+eostool in between), whose speed-up on this VM ranged 1.5-2.0x between runs minutes apart.
 """
 
 from __future__ import annotations
 
+import itertools
 import os
 import time
 
@@ -73,6 +76,8 @@ def bench_threads() -> list[tuple[str, float, str]]:
                     rows.append((f"{name}, 2 threads speed-up", best["1"][0] / best["2"][0], "x"))
                     # below ~1.9 the machine's other work held a core (or the threads waited on memory)
                     rows.append((f"{name}, cores busy in the best 2-thread run", best["2"][1], "cores"))
+        if "compiled" in modes:
+            rows.extend(_memory_ceiling())
     finally:
         for key, value in saved.items():
             if value is None:
@@ -80,6 +85,37 @@ def bench_threads() -> list[tuple[str, float, str]]:
             else:
                 os.environ[key] = value
     return rows
+
+
+def _memory_ceiling() -> list[tuple[str, float, str]]:
+    """The 2-thread speed-up of a bare numba copy of 1e7 float64 values into a fresh array, on a bare
+    thread pool: what memory lets any streaming kernel gain on this machine."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numba
+
+    @numba.njit(nogil=True)
+    def copy(source, out):  # pragma: no cover - compiled
+        for i in range(out.size):
+            out[i] = source[i]
+
+    source = np.random.default_rng(5).random(NUM_STATES)
+    copy(source[:10], np.empty(10))
+    best = dict.fromkeys((1, 2), np.inf)
+    with ThreadPoolExecutor(2) as pool:
+        for _ in range(ROUNDS + 2):
+            for count in best:
+                edges = [NUM_STATES * k // count for k in range(count + 1)]
+                start = time.perf_counter()
+                out = np.empty(NUM_STATES)
+                parts = [slice(a, b) for a, b in itertools.pairwise(edges)]
+                list(pool.map(lambda part, o=out: copy(source[part], o[part]), parts))
+                best[count] = min(best[count], time.perf_counter() - start)
+    return [
+        ("memory ceiling: bare copy of 1e7 float64, 1 thread", best[1] * 1e9 / NUM_STATES, "ns/state"),
+        ("memory ceiling: bare copy of 1e7 float64, 2 threads", best[2] * 1e9 / NUM_STATES, "ns/state"),
+        ("memory ceiling: 2 threads speed-up", best[1] / best[2], "x"),
+    ]
 
 
 if __name__ == "__main__":
