@@ -55,9 +55,9 @@ from eostool.eos.kernels.sesame_scan import (
     P_U,
     RHO_P,
     Rules,
+    _density_cells,
     _forward,
     _forward_s,
-    _holds,
     _scratch_f,
     _window,
     rules,
@@ -290,14 +290,6 @@ def _forward_fixed(t, kind, c, w, n, q):
     real = t.log_u.dtype.type
     zero = real(0.0)
     one = real(1.0)
-    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
-        t.log_rho,
-        t.rho_monotone,
-        t.rho_low,
-        t.rho_scale,
-        t.rho_top,
-        t.rho_start,
-    )
     L, u_mono, u_low, u_scale, u_top, u_first = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
     T_grid, T_monotone, T_low, T_scale, T_top, T_start = (
         t.T_grid,
@@ -315,24 +307,7 @@ def _forward_fixed(t, kind, c, w, n, q):
     q_rho, q_i1, q_i2, q_w1, q_w2 = q.i_rho, q.i_1, q.i_2, q.w_1, q.w_2
     q_v1, q_v2, q_v3, q_v4, q_fix = q.u_1, q.u_2, q.u_3, q.u_4, q.j_1
     known_value, known_log, fresh = q.s_value, q.log_s, q.todo
-    xs = w.x
-    n_rho = grid.shape[1]
-    rho_sorted = rho_monotone[0] != 0
-    for k in range(n):
-        log_rho_of[k] = _log(real(xs[k]))
-    n_fresh = 0
-    for k in range(n):
-        x = log_rho_of[k]
-        i = q_rho[k]
-        held = rho_sorted and _holds(grid, 0, x, i, n_rho)
-        if not held:
-            i = find_cell(grid, 0, x, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
-            q_rho[k] = i
-        if not held or q_i1[k] < 0:
-            fresh[n_fresh] = k
-            n_fresh += 1
-        i_rho[k] = i
-        w_rho[k] = _weight(x, grid[0, i], grid[0, i + 1])
+    n_fresh = _density_cells(t, w.x, n, q_rho, q_i1, log_rho_of, i_rho, w_rho, fresh)
     if kind == P_T:  # sesame._from_T_block: ln T's cell, the corners at the density cell
         for f in range(n_fresh):
             k = fresh[f]

@@ -210,6 +210,34 @@ def _window(real):
     )
 
 
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _density_cells(t, xs, n, q_rho, q_i1, log_rho_of, i_rho, w_rho, fresh):
+    """ln rho, the density cell and its weight of each of a window's n points (densities ``xs``): the
+    slot's previous cell ``q_rho`` where it still holds, else searched (sesame._locate_in). The slots
+    whose other cells must be found anew (a new density cell, or none yet: ``q_i1`` < 0) are listed
+    in ``fresh``; returns how many."""
+    real = t.log_u.dtype.type
+    grid, rho_monotone = t.log_rho, t.rho_monotone
+    n_rho = grid.shape[1]
+    rho_sorted = rho_monotone[0] != 0
+    for k in range(n):
+        log_rho_of[k] = _log(real(xs[k]))
+    n_fresh = 0
+    for k in range(n):
+        x = log_rho_of[k]
+        i = q_rho[k]
+        held = rho_sorted and _holds(grid, 0, x, i, n_rho)
+        if not held:
+            i = find_cell(grid, 0, x, rho_monotone, t.rho_low, t.rho_scale, t.rho_top, t.rho_start)
+            q_rho[k] = i
+        if not held or q_i1[k] < 0:
+            fresh[n_fresh] = k
+            n_fresh += 1
+        i_rho[k] = i
+        w_rho[k] = _weight(x, grid[0, i], grid[0, i + 1])
+    return n_fresh
+
+
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def _forward_s(t, c, w, n, q):
     """sesame_scan._forward of (P, s) at the window's n slots (w.x, w.known) into w.f, u(rho, s) into
@@ -221,14 +249,6 @@ def _forward_s(t, c, w, n, q):
     real = t.log_u.dtype.type
     zero = real(0.0)
     one = real(1.0)
-    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
-        t.log_rho,
-        t.rho_monotone,
-        t.rho_low,
-        t.rho_scale,
-        t.rho_top,
-        t.rho_start,
-    )
     log_s, s_mono, s_low, s_scale, s_top, s_first = (
         t.log_s,
         t.s_monotone,
@@ -244,26 +264,9 @@ def _forward_s(t, c, w, n, q):
     q_rho, q_i1, q_i2, q_w1, q_w2 = q.i_rho, q.i_1, q.i_2, q.w_1, q.w_2
     q_u1, q_u2, q_u3, q_u4, q_j1, q_j2 = q.u_1, q.u_2, q.u_3, q.u_4, q.j_1, q.j_2
     s_value, s_log, fresh = q.s_value, q.log_s, q.todo
-    xs, us = w.x, w.u
-    n_rho = grid.shape[1]
+    us = w.u
     n_T = L.shape[1]
-    rho_sorted = rho_monotone[0] != 0
-    for k in range(n):
-        log_rho_of[k] = _log(real(xs[k]))
-    # the density cell: the previous one where it still holds, else searched (sesame._locate_in)
-    n_fresh = 0
-    for k in range(n):
-        x = log_rho_of[k]
-        i = q_rho[k]
-        held = rho_sorted and _holds(grid, 0, x, i, n_rho)
-        if not held:
-            i = find_cell(grid, 0, x, rho_monotone, rho_low, rho_scale, rho_top, rho_start)
-            q_rho[k] = i
-        if not held or q_i1[k] < 0:
-            fresh[n_fresh] = k
-            n_fresh += 1
-        i_rho[k] = i
-        w_rho[k] = _weight(x, grid[0, i], grid[0, i + 1])
+    n_fresh = _density_cells(t, w.x, n, q_rho, q_i1, log_rho_of, i_rho, w_rho, fresh)
     # a new density cell: u's ln s cells, weights and ln u corners (sesame._u_of_s_block), in stages
     for f in range(n_fresh):
         k = fresh[f]
