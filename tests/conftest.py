@@ -16,7 +16,7 @@ WARMUP_MIN_TESTS = 500
 _warmup: list[subprocess.Popen] = []
 #: Test modules that call the compiled kernels: on a whole-suite run they go last and wait for the
 #: warm-up, so that they find the kernels compiled instead of compiling them a second time on the
-#: first core (the inverse solves take about a minute per precision to compile).
+#: first core (the inverse solves take about two minutes per precision to compile).
 KERNEL_MODULES = ("test_kernels_", "test_out_arrays")
 #: Seconds a kernel test waits for the warm-up at most (then it compiles what it needs itself).
 WARMUP_WAIT = 600
@@ -32,24 +32,30 @@ def pytest_collection_modifyitems(session, config, items):
 
 
 def pytest_collection_finish(session):
-    """On a run of the whole suite, compile the numba kernels into their cache on the second core
-    (tests/kernel_warmup.py), so that the kernel tests find them compiled."""
+    """On a run of the whole suite, compile the numba kernels into their cache beside it
+    (tests/kernel_warmup.py, one process per precision: the tests before the kernel tests take less
+    time than one process compiling both), so that the kernel tests find them compiled."""
     if len(session.items) < WARMUP_MIN_TESTS or importlib.util.find_spec("numba") is None:
         return
     if os.environ.get("PYTEST_XDIST_WORKER"):
         return
     paths = os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    command = [sys.executable, str(Path(__file__).with_name("kernel_warmup.py"))]
     env = {**os.environ, "PYTHONPATH": paths}
-    _warmup.append(subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    script = str(Path(__file__).with_name("kernel_warmup.py"))
+    for precision in ("float64", "float32"):
+        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        _warmup.append(subprocess.Popen([sys.executable, script, precision], env=env, **quiet))
 
 
 def pytest_runtest_setup(item):
-    if _warmup and _warmup[0].poll() is None and _uses_kernels(item):
-        try:
-            _warmup[0].wait(timeout=WARMUP_WAIT)
-        except subprocess.TimeoutExpired:
-            _warmup[0].terminate()
+    if not _uses_kernels(item):
+        return
+    for process in _warmup:
+        if process.poll() is None:
+            try:
+                process.wait(timeout=WARMUP_WAIT)
+            except subprocess.TimeoutExpired:
+                process.terminate()
 
 
 def pytest_sessionfinish(session, exitstatus):

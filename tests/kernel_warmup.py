@@ -3,8 +3,9 @@ runs on the first (tests/conftest.py starts it): a fresh checkout otherwise spen
 of the suite compiling them in the tests that first call them. The same types as the tests use:
 both precisions, float64 and float32 inputs, fresh and given (float64, float32) outputs. Each kernel
 compiles only once either way: a test that gets there first compiles it itself. The inverse
-solves of SESAME-style tables (eostool.eos.kernels.sesame_inverse) take the longest, about a
-minute per precision."""
+solves of SESAME-style tables (eostool.eos.kernels.sesame_inverse) take the longest, about two
+minutes per precision, so tests/conftest.py runs one process per precision
+(``kernel_warmup.py float32``, ``kernel_warmup.py float64``; no argument: both)."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ REPO = Path(__file__).resolve().parent.parent
 LOOK_UPS = ("pressure", "sound_speed", "temperature", "entropy")
 
 
-def _materials():
+def _materials(precisions):
     from eostool.eos.hm80 import HM80
     from eostool.eos.ideal_gas import IdealGas
     from eostool.eos.sesame import Sesame
@@ -27,20 +28,20 @@ def _materials():
 
     sesame = swift.read(REPO / "tables" / "Til_iron_custom.txt")
     rock = hm80.read(REPO / "tables" / "Til_water_hm80.txt")
-    for precision in ("float64", "float32"):
+    for precision in precisions:
         yield Sesame(sesame, precision=precision)
         yield HM80(rock, "HM80_rock", precision=precision)
         yield Tillotson(PARAMS["Til_iron"], precision=precision)
         yield IdealGas(precision=precision)
 
 
-def main() -> None:
+def main(precisions: tuple[str, ...] = ("float64", "float32")) -> None:
     from eostool.eos.sesame import Sesame
     from eostool.errors import EosToolError
 
     os.environ["EOSTOOL_KERNELS"] = "compiled"
     os.environ["EOSTOOL_THREADS"] = "1"
-    for eos in _materials():
+    for eos in _materials(precisions):
         for dtype in (np.float64, np.float32):
             rho, u = np.full(64, 5000.0, dtype), np.full(64, 1e6, dtype)
             for name in LOOK_UPS:
@@ -74,4 +75,4 @@ def _sesame_extras(eos) -> None:
 
 if __name__ == "__main__":
     sys.path.insert(0, str(REPO))
-    main()
+    main(tuple(sys.argv[1:]) or ("float64", "float32"))
