@@ -53,3 +53,13 @@ def test_numba_functions_elsewhere_keep_numbas_own_stamp(tmp_path, monkeypatch):
         assert locator.get_source_stamp() != kernels.sources_digest()
     finally:
         sys.modules.pop("elsewhere_kernel", None)
+
+
+def test_a_numba_without_the_locator_classes_keeps_its_own_stamps(monkeypatch, caplog):
+    from numba.core import caching
+
+    for name in ("CacheImpl", "_CacheImpl"):
+        monkeypatch.delattr(caching, name, raising=False)
+    with caplog.at_level("DEBUG", logger="eostool"):
+        kernels._install()  # no error: the kernels still load, with numba's per-file stamps
+    assert "cache locators not found" in caplog.text

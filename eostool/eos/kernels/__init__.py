@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import logging
 from pathlib import Path
 
 from numba.core import caching
@@ -48,12 +49,18 @@ def _stamped_by_package(base: type) -> type:
 
 
 def _install() -> None:
-    """Put the package-stamped locators first in numba's list (its names differ across versions)."""
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
-    names = ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
-    bases = [getattr(caching, name, None) or getattr(caching, "_" + name) for name in names]
-    if not any(getattr(c, "__name__", "").startswith("Package") for c in impl._locator_classes):
-        impl._locator_classes[:0] = [_stamped_by_package(base) for base in bases]
+    """Put the package-stamped locators first in numba's list (its names differ across versions; a
+    numba without them keeps its own per-file stamps, said in a debug message)."""
+    try:
+        impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+        names = ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
+        bases = [getattr(caching, name, None) or getattr(caching, "_" + name) for name in names]
+        classes = impl._locator_classes
+    except AttributeError as err:
+        logging.getLogger("eostool").debug("numba's cache locators not found (%s): per-file stamps", err)
+        return
+    if not any(getattr(c, "__name__", "").startswith("Package") for c in classes):
+        classes[:0] = [_stamped_by_package(base) for base in bases]
 
 
 _install()
