@@ -173,11 +173,11 @@ def test_table_identities_and_sound_speed(real_table, name):
     ok &= np.isfinite(got["cv"]) & np.isfinite(got["cp"])  # (dT/du)_rho = 0 on a flat T row: c_v infinite
     ok &= got["KS"] < 1e3 * got["KT"]  # K_T near 0 by cancellation: the ratio is ill-conditioned there
     assert ok.mean() > 0.5
-    np.testing.assert_allclose((got["cp"] / got["cv"])[ok], (got["KS"] / got["KT"])[ok], rtol=1e-6)
+    np.testing.assert_allclose(got["cp"][ok] / got["cv"][ok], got["KS"][ok] / got["KT"][ok], rtol=1e-6)
     # c^2 = K_S / rho: the tabulated c against the look-up's own isentropic modulus (the table's
     # consistency: most smooth states agree to a few per cent)
-    ratio = got["c"] ** 2 * rho / got["KS"]
-    assert np.median(np.abs(ratio[ok] - 1)) < 0.05
+    ratio = got["c"][ok] ** 2 * rho[ok] / got["KS"][ok]
+    assert np.median(np.abs(ratio - 1)) < 0.05
 
 
 @pytest.mark.parametrize("name", TABLES)
