@@ -58,6 +58,16 @@ def pytest_runtest_setup(item):
                 process.terminate()
 
 
+@pytest.fixture(autouse=True)
+def _auto_kernels_count_each_test_afresh(monkeypatch):
+    """In auto mode the kernels load once a process has asked a family for enough points, over any
+    number of calls: across a whole suite that made whichever test came next compile them, mid-run and
+    beside the warm-up. Each test starts the count afresh (its own calls still add up)."""
+    from eostool.eos import compiled
+
+    monkeypatch.setattr(compiled, "_ASKED", {})
+
+
 def pytest_sessionfinish(session, exitstatus):
     for process in _warmup:
         if process.poll() is None:
