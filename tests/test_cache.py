@@ -157,6 +157,28 @@ def test_buckets_of_other_values_or_a_damaged_set_are_rebuilt(cache_dir):
         assert np.array_equal(got, want)
 
 
+@pytest.mark.parametrize("damage", ["bytes", "shape"])
+def test_kept_cells_that_are_damaged_or_of_another_shape_are_made_again(cache_dir, damage):
+    first = eostool.material(BUNDLED)
+    rho, u = np.geomspace(10, 3e4, 3000), np.geomspace(1e3, 1e9, 3000)
+    want = first.pressure(rho, u), first.sound_speed(rho, u)
+    for name in ("P-cells", "c-cells"):
+        (folder,) = cache_dir.glob(f"*/{name}-float32-v*")
+        member = folder / ("log_P.npy" if name == "P-cells" else "log_c.npy")
+        if damage == "bytes":  # the recorded CRC-32 no longer matches
+            member.write_bytes(member.read_bytes()[:-8] + b"damaged!")
+        else:  # a well-formed set, with its sums, for a table of another size
+            cache.DerivedArrays(folder.parent).save(folder.name, {member.stem: np.zeros(7, np.complex64)})
+    resolve._load_cached.cache_clear()
+    again = eostool.material(BUNDLED)
+    got = again.pressure(rho, u), again.sound_speed(rho, u)
+    for g, w in zip(got, want, strict=True):
+        assert np.array_equal(g, w, equal_nan=True)
+    shape = (again.num_rho * (again.num_T - 1),)
+    assert again._log_P_pairs.shape == shape
+    assert again._c_tables[0].shape == shape
+
+
 def test_cache_off_keeps_no_buckets(monkeypatch):
     monkeypatch.setenv("EOSTOOL_CACHE_DIR", "off")
     resolve._load_cached.cache_clear()

@@ -173,14 +173,15 @@ class Sesame(EoS):
         """The per-cell arrays ``make()`` derives from the prepared table, from the store where it
         kept them (float32 tables only, as :meth:`_prepare`): a one-point query then maps them in
         a few milliseconds rather than making them in 15 (ANEOS_iron)."""
+        if self.store is None or self.dtype != np.float32:  # nothing kept: no look in the store
+            return make()
         key = f"{name}-{self.precision}-v{CELLS_LAYOUT}"
         cells = self.num_rho * (self.num_T - 1)
-        kept = self.store.load(key) if self.store is not None else None
+        kept = self.store.load(key)
         if kept is not None and all(a.shape == (cells,) for a in kept.values()):
             return kept
         made = make()
-        if self.store is not None and self.dtype == np.float32:
-            self.store.save(key, made)
+        self.store.save(key, made)
         return made
 
     def _prepare(self, table: SesameTable) -> PreparedTable:
