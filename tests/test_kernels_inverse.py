@@ -24,6 +24,8 @@ from eostool.eos import compiled, inverse_grid, parallel
 from eostool.eos.base import Flag
 from eostool.eos.compiled import KERNELS_ENV
 from eostool.eos.inverse import state
+from eostool.eos.inverse_grid import NodeGrid
+from eostool.eos.kernels import sesame_inverse
 from eostool.eos.sesame import Sesame
 from eostool.formats import swift
 from eostool.model import SesameTable
@@ -147,6 +149,58 @@ def test_compiled_inverse_gives_the_closed_forms_and_the_documented_roots(monkey
     rho, u, flags = state(loops, {"P": [1e9], "T": [200.0]})  # beyond the table: the scan's NO_ROOT
     assert np.isnan(rho[0])
     assert flags[0] & Flag.NO_ROOT
+
+
+def _compiled_roots(grid: NodeGrid, line, w, y, plateau):
+    """sesame_inverse._roots at every point, as settle calls it: (root, slope, node, count)."""
+    g = sesame_inverse.grid_arrays(grid)
+    stride = grid.values.shape[1]
+    top = 1
+    while 2 * top <= stride - 1:
+        top *= 2
+    n = line.size
+    use = np.arange(n)
+    root, slope = np.empty(n), np.empty(n)
+    last, side, node, count = (np.empty(n, np.int64) for _ in range(4))
+    work = (np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty(n, np.int64))
+    line = line.astype(np.int64)
+    sesame_inverse._roots(g, top, use, n, line, w, y, plateau, last, side, root, slope, node, count, work)
+    return root, slope, node, count
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_the_compiled_grid_search_finds_the_numpy_grids_roots(dtype):
+    # rough lines (random walks with flat runs and turns) of awkward lengths: below, at and past
+    # the spans the compiled search counts in (8 and 64 nodes), targets at node values exactly,
+    # beyond every line, and weights of 0 and 1
+    rng = np.random.default_rng(5)
+    for stride in (2, 3, 7, 8, 9, 63, 64, 65, 129, 200, 513):
+        lines = 6
+        steps = rng.normal(0.0, 1.0, (lines, stride))
+        steps[rng.random(steps.shape) < 0.25] = 0.0
+        values = np.cumsum(steps, axis=1)
+        grid = NodeGrid.build(values, np.cumsum(rng.uniform(0.5, 1.5, stride)), from_high=True, dtype=dtype)
+        n = 4000
+        line = rng.integers(0, lines - 1, n)
+        w = rng.uniform(0.0, 1.0, n)
+        w[:300], w[300:600] = 0.0, 1.0
+        y = rng.uniform(values.min() - 1.0, values.max() + 1.0, n)
+        y[600:1200] = grid.values[line[600:1200], rng.integers(0, stride, 600)]
+        y[1200:1300] = values.max() + 5.0
+        plateau = inverse_grid.PLATEAU_ULPS * 2.0**-23
+        expected = grid.roots(line, w, y, plateau)
+        for want, got, what in zip(
+            expected,
+            _compiled_roots(grid, line, w, y, plateau),
+            ("root", "slope", "node", "count"),
+            strict=True,
+        ):
+            if what in ("node", "count"):
+                np.testing.assert_array_equal(got, want, err_msg=f"{stride} {what}")
+            else:
+                assert _same_bits(np.asarray(want, float), got).all(), f"{stride} {what}"
+        assert (expected[3] == 0).any(), stride  # targets no line meets,
+        assert stride < 8 or (expected[3] > 1).any(), stride  # and lines with several roots
 
 
 def test_compiled_inverse_is_the_same_on_any_number_of_threads(real_table, monkeypatch):

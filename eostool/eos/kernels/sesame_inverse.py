@@ -1,17 +1,17 @@
 """Compiled (numba) inverse look-ups of SESAME-style tables: u from (rho, P), rho from (P, u), (P, T)
 and (P, s), solved as the numpy path solves them.
 
-:func:`settle` runs, point by point, what :func:`eostool.eos.inverse_grid.solve_on_grid` does: the
-cell of the known input, the grid's root (:meth:`~eostool.eos.inverse_grid.NodeGrid.roots`:
-bisection on the running extremes, the node-by-node checks and counts, the plateau rule), the
-polish by secant steps on the forward look-up with its acceptance rules, and the next crossings
-where the first is a jump of the look-up (``next_root``); the points it leaves go to
-:func:`eostool.eos.kernels.sesame_scan.scan` (:func:`eostool.eos.inverse.solve` compiled). Every
-step is the numpy path's, operation for operation, with the compiled forward look-up of
+:func:`settle` runs, point by point, what :func:`eostool.eos.inverse_grid.solve_on_grid` does: the cell
+of the known input, the grid's root (:meth:`~eostool.eos.inverse_grid.NodeGrid.roots`: the node its
+bisection on the running extremes finds, here found by counting, the node-by-node checks and counts, the
+plateau rule), the polish by secant steps on the forward look-up with its acceptance rules, and the next
+crossings where the first is a jump of the look-up (``next_root``); the points it leaves go to
+:func:`eostool.eos.kernels.sesame_scan.scan` (:func:`eostool.eos.inverse.solve` compiled). Every step is
+the numpy path's, operation for operation, with the compiled forward look-up of
 :mod:`eostool.eos.kernels.sesame` (the same bits as the numpy one): P(rho, u) for (rho, P) and (P, u),
 P(rho, T) for (P, T), P(rho, u(rho, s)) for (P, s). Only the float64 ``log`` and ``exp`` are libm's
-rather than numpy's (the same bits on almost every value), so the answers and flags are the numpy
-path's at all but a few points in 1e5 (tests/test_kernels_inverse.py).
+rather than numpy's (the same bits on almost every value), so the answers and flags are the numpy path's
+at all but a few points in 1e5 (tests/test_kernels_inverse.py).
 
 The points go :data:`SUPER` at a time through the grid, each stage of its search over all of them
 without branches (their grid reads are then in flight together), then, in the order of their
@@ -66,8 +66,10 @@ from eostool.eos.kernels.sesame_scan import (
 
 #: Points that go through the grid before the polish (see :func:`settle`).
 SUPER = 4096
-#: The compact copy of the grid's running extremes keeps every COARSE-th node (one cache line).
-COARSE = 16
+#: The compact copies of the grid's running extremes before each node keep every SPAN_1-th node
+#: (small enough to stay in cache) and every SPAN_2-th node (a span of SPAN_1 in a cache line).
+SPAN_1 = 64
+SPAN_2 = 8
 #: The states of a point in the grid's search for its first root.
 LOOKING, FOUND, MAYBE, NONE = -1, -2, -3, -4
 
@@ -129,44 +131,52 @@ def _clip01(v):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _below(flat, at, gap, one, w, signed_y, stop):
+    """How many of the entries ``at + 1 .. at + stop - 1`` of the running extremes (or of a copy at
+    every few nodes; the next line's ``gap`` further on) lie below y, weighted as the line."""
+    n = 0
+    for a in range(1, stop):
+        n += one * flat[at + a] + w * flat[at + a + gap] < signed_y
+    return n
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope, node, count, work):
     """NodeGrid.roots for the points ``use[:n_use]``: root ln x, slope, node past it and the number
-    of roots (root NaN and node 0 where none). The bisection runs step by step over all the points,
-    without branches, so that their grid reads are in flight together; its steps of COARSE nodes or
-    more read the same values from the compact copy of the running extremes at every COARSE-th node
-    (in cache), the last steps a single cache line of each line."""
-    signed_y, one, base, base_coarse = work
-    values, before, after, nodes, coarse = g
+    of roots (root NaN and node 0 where none).
+
+    The last node before the weighted bound reaches y is the one the numpy path's bisection finds,
+    found here by counting: the weighted running extreme never falls (rounding keeps the order of
+    sums of non-decreasing terms), so the nodes below y are a prefix of the line, and counting them
+    among every SPAN_1-th node, then every SPAN_2-th node of that span, then the nodes of that one
+    gives the same node in three short runs of reads (the first in a copy small enough for the
+    cache), each over all the points."""
+    signed_y, one, base, base_1 = work
+    values, before, after, nodes, by_1, by_2 = g
     lines, stride = values.shape
-    width = coarse.shape[2]
-    flat, flat_coarse = before.ravel(), coarse.ravel()
-    for q in range(n_use):  # the start's side of y: its running extremes are the bounds
+    width_1, width_2 = by_1.shape[2], by_2.shape[2]
+    flat, flat_1, flat_2 = before.ravel(), by_1.ravel(), by_2.ravel()
+    for q in range(n_use):  # the start's side of y (node 0's bound on side 0 is its value): its
+        # running extremes are the bounds
         k = use[q]
         w, j = weight[k], line[k]
-        side[k] = 1 if _mix(values, j, 0, 1.0 - w, w) > y[k] else 0
+        side[k] = 1 if _mix_of(by_1, 0, j, 0, 1.0 - w, w) > y[k] else 0
         signed_y[q] = (1.0 - 2.0 * side[k]) * y[k]
         base[q] = (side[k] * lines + j) * stride  # where the point's bounds start in ``flat``
-        base_coarse[q] = (side[k] * lines + j) * width
+        base_1[q] = (side[k] * lines + j) * width_1
         one[q] = 1.0 - w
-        last[k] = 0
-    # the last node before the bound reaches y: steps of 2^n, over all the points at each step
-    step = top
-    while step >= COARSE:
-        for q in range(n_use):
-            k = use[q]
-            candidate = last[k] + step
-            at = base_coarse[q] + min(candidate, stride - 1) // COARSE
-            b = one[q] * flat_coarse[at] + weight[k] * flat_coarse[at + width]
-            last[k] += step * ((b < signed_y[q]) & (candidate < stride))
-        step >>= 1
-    while step:
-        for q in range(n_use):
-            k = use[q]
-            candidate = last[k] + step
-            at = base[q] + min(candidate, stride - 1)
-            b = one[q] * flat[at] + weight[k] * flat[at + stride]
-            last[k] += step * ((b < signed_y[q]) & (candidate < stride))
-        step >>= 1
+    for q in range(n_use):  # every SPAN_1-th node
+        k = use[q]
+        last[k] = SPAN_1 * _below(flat_1, base_1[q], width_1, one[q], weight[k], signed_y[q], width_1)
+    for q in range(n_use):  # every SPAN_2-th node of that span (those up to the last node)
+        k = use[q]
+        at = (side[k] * lines + line[k]) * width_2 + last[k] // SPAN_2
+        stop = min(SPAN_1 // SPAN_2, (stride - 1 - last[k]) // SPAN_2 + 1)
+        last[k] += SPAN_2 * _below(flat_2, at, width_2, one[q], weight[k], signed_y[q], stop)
+    for q in range(n_use):  # the nodes of that one
+        k = use[q]
+        stop = min(SPAN_2, stride - last[k])
+        last[k] += _below(flat, base[q] + last[k], stride, one[q], weight[k], signed_y[q], stop)
     # the first node where the line reaches y, among the next STEPS: each check over all points
     for q in range(n_use):
         k = use[q]
@@ -631,24 +641,25 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
                 flags_out[start + k] = MULTIPLE_ROOTS if count[k] > 1 else 0
 
 
-_COARSE_LOCK = threading.Lock()
+_GRID_LOCK = threading.Lock()
 _KERNEL_GRIDS: weakref.WeakKeyDictionary[Any, tuple] = weakref.WeakKeyDictionary()
 
 
 def grid_arrays(grid: Any) -> tuple:
     """The kernels' view of an :class:`~eostool.eos.inverse_grid.NodeGrid`: (values, before, after,
-    x, the running extremes at every COARSE-th node), made once per grid."""
+    x, the running extremes before each node at every SPAN_1-th and every SPAN_2-th node), made once
+    per grid."""
     found = _KERNEL_GRIDS.get(grid)
     if found is None:
-        with _COARSE_LOCK:
+        with _GRID_LOCK:
             found = _KERNEL_GRIDS.get(grid)
             if found is None:
-                coarse = grid.before[:, :, ::COARSE]
                 found = (
                     *(frozen(a) for a in (grid.values, grid.before, grid.after)),
                     frozen(grid.x, np.float64),
                 )
-                found = _KERNEL_GRIDS[grid] = (*found, frozen(coarse))
+                spans = (frozen(grid.before[:, :, ::SPAN_1]), frozen(grid.before[:, :, ::SPAN_2]))
+                found = _KERNEL_GRIDS[grid] = (*found, *spans)
     return found
 
 
