@@ -1,13 +1,14 @@
 """Inverse look-ups and derivatives (issue 21) beside the forward P(rho, u): 1e6 ANEOS_iron states in
 float32, drawn in the table's (rho, T) range (log-uniform), each solve fed the forward values of its
 pair. Target: each within 5x of the forward P(rho, u) in the same kernel mode. With
-``EOSTOOL_KERNELS=compiled`` (2 cores) (rho, P), (P, u) and (P, T) take 3.9-4.4x the forward look-up and
-(P, s) 7.3-7.6x (each of its look-ups is u(rho, s) then P(rho, u), 2.85 of them per state, the later
-ones of a state keeping u's cells while its density cell stays, and 1.6 % of its states are left to the
-scan; of its 0.77 us per state on one core, the grid's search takes a fifth, the polish 64 %, the scan
-17 %, all of it mostly arithmetic: the cache misses add only a fifth); the numpy path 5-6x and 16-20x.
-Also the rate of states flagged MULTIPLE_ROOTS and of states with no root (a jump of the look-up) per
-pair, on 1e5 of the states.
+``EOSTOOL_KERNELS=compiled`` (2 cores) (rho, P), (P, u) and (P, T) take 3.5-4.2x the forward look-up and
+(P, s) 5.6-6.0x. Each look-up of (P, s) is u(rho, s) then P(rho, u), 2.3 of them per state (a Newton
+step on the look-up's own slope after the grid's guess), and 0.8 % of its states are left to the scan;
+of its 0.69 us per state on one core the grid's search takes 0.16 us, the first look-up 0.26 us (two
+forward look-ups' worth), the later ones 0.17 us, the scan 0.08 us, mostly arithmetic: the cache misses
+add about a fifth. The numpy path: (rho, P) 5.7x, (P, u) and (P, T) 6.6-7.2x, (P, s) 20x. Also the rate
+of states flagged MULTIPLE_ROOTS and of states with no root (a jump of the look-up) per pair, on 1e5 of
+the states.
 
 The table comes from ``$EOSTOOL_REAL_TABLES`` or ``../shared/tables``; the benchmark returns ``[]``
 when it is absent. Times are the best of a few runs after a warm-up; the first call of each inverse,

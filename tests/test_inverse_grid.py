@@ -159,3 +159,86 @@ def test_the_grid_and_the_scan_agree_where_the_root_is_unique(real_table, monkey
         miss_scan = np.abs(back / P[unique] - 1)
         assert np.quantile(miss, 0.99) <= max(2 * np.quantile(miss_scan, 0.99), 1e-5), pair
     assert inverse.MULTIPLE_ROOTS == inverse_grid.MULTIPLE_ROOTS == Flag.MULTIPLE_ROOTS
+
+
+def test_the_isentrope_slope_of_an_exact_table_is_its_closed_form(gas):
+    # P = s rho^1.5 along an isentrope of the power-law table: d ln P / d ln rho = 1.5, and P is the
+    # two look-ups' own
+    rng = np.random.default_rng(4)
+    rho = np.exp(rng.uniform(np.log(1.1), np.log(15.0), 400))
+    s = np.exp(rng.uniform(np.log(150.0), np.log(750.0), 400)) / np.sqrt(rho)
+    P, slope = gas._pressure_along_entropy(rho, s)
+    np.testing.assert_array_equal(P, gas.pressure(rho, gas.internal_energy_from_entropy(rho, s)))
+    np.testing.assert_allclose(slope, 1.5, rtol=1e-10 if gas.precision == "float64" else 2e-5)
+
+
+def test_the_isentrope_slope_is_the_derivative_of_the_look_ups(real_table):
+    # ANEOS iron in float64: the slope against a centred difference of P(rho, u(rho, s)) a hair
+    # either side (inside the point's cells almost everywhere: the interpolant has kinks at nodes)
+    import eostool
+
+    eos = eostool.material(real_table("swift/ANEOS_iron_S20.txt.gz"), precision="float64")
+    prep = eos.prepared
+    rng = np.random.default_rng(6)
+    rho = np.exp(rng.uniform(prep.log_rho[1], prep.log_rho[-2], 5000))
+    temp = np.exp(rng.uniform(prep.log_T[1], prep.log_T[-2], 5000))
+    s = eos.entropy(rho, eos.internal_energy_from_temperature(rho, temp))
+    P, slope = eos._pressure_along_entropy(rho, s)
+    np.testing.assert_array_equal(P, eos.pressure(rho, eos.internal_energy_from_entropy(rho, s)))
+    h = 1e-7
+    side = [eos._pressure_along_entropy(rho * np.exp(d), s)[0] for d in (-h, h)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        centred = (np.log(side[1]) - np.log(side[0])) / (2 * h)
+    usable = np.isfinite(centred) & (P > 1.0)  # beyond the P_tiny floor
+    assert usable.sum() > 1500
+    close = np.isclose(slope[usable], centred[usable], rtol=1e-4, atol=1e-6)
+    assert close.mean() > 0.99, close.mean()
+
+
+def test_the_polish_of_P_s_mostly_settles_at_its_second_look_up(real_table, monkeypatch):
+    # the first step is Newton's on the look-up's own slope: most states need the grid's guess and
+    # one more look-up (a secant on the grid's slope needed 2.85 on average)
+    import eostool
+
+    eos = eostool.material(real_table("swift/ANEOS_iron_S20.txt.gz"))
+    prep = eos.prepared
+    rng = np.random.default_rng(2)
+    rho = np.exp(rng.uniform(prep.log_rho[1], prep.log_rho[-2], 20_000))
+    temp = np.exp(rng.uniform(prep.log_T[1], prep.log_T[-2], 20_000))
+    u = eos.internal_energy_from_temperature(rho, temp)
+    P, s = eos.pressure(rho, u), eos.entropy(rho, u)
+    keep = P > 1.0
+    counts = []
+    polish = inverse_grid.polish
+
+    def counting(f, index, *args, first=None, **kwargs):
+        seen = np.zeros(index.size, int)
+        where = {k: i for i, k in enumerate(index)}
+
+        def note(i):
+            np.add.at(seen, [where[k] for k in i], 1)
+
+        def f_counted(i, x):
+            note(i)
+            return f(i, x)
+
+        def first_counted(i, x):
+            note(i)
+            return first(i, x)
+
+        result = polish(f_counted, index, *args, first=first and first_counted, **kwargs)
+        counts.append(seen[result[1]])
+        return result
+
+    monkeypatch.setenv("EOSTOOL_KERNELS", "numpy")
+    monkeypatch.setattr(inverse_grid, "polish", counting)
+    state(eos, {"P": P[keep], "s": s[keep]})
+    settled = np.concatenate(counts)
+    assert settled.size > 0.95 * keep.sum()
+    assert (settled <= 2).mean() > 0.75, (settled <= 2).mean()
+    assert settled.mean() < 2.5, settled.mean()
+
+
+def test_the_noise_scale_is_the_largest_ln_P_of_the_table(gas):
+    log_P = np.asarray(gas.prepared.log_P, float)
+    assert inverse_grid.noise_scale(gas) == max(1.0, np.abs(log_P[np.isfinite(log_P)]).max())

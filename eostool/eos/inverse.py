@@ -261,7 +261,11 @@ def state(eos: EoS, inputs: dict[str, Any]) -> tuple[FloatArray, FloatArray, Flo
             last_rho[i], last_u[i] = x, u
             return _call(eos.pressure, x, u)
 
-        rho, flags, u = _solve_pair(eos, pair, second, P, p_of_s, rng["rho"], True, f32)
+        def p_along_s(i: Any, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+            return eos._pressure_along_entropy(x, second[i])
+
+        first = p_along_s if hasattr(eos, "_pressure_along_entropy") else None
+        rho, flags, u = _solve_pair(eos, pair, second, P, p_of_s, rng["rho"], True, f32, first)
         if u is not None:  # the compiled solve's u(rho, s) at the answer
             return rho, u, flags
         again = np.flatnonzero(last_rho != rho)
@@ -290,10 +294,13 @@ def _solve_pair(
     limits: tuple[float, float],
     highest: bool,
     f32: bool,
+    first: Callable[[FloatArray, FloatArray], tuple[FloatArray, FloatArray]] | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
     """:func:`solve` for one pair: on the table's grid where :mod:`eostool.eos.inverse_grid` applies
     (SESAME-style tables), the scan otherwise and for the points the grid leaves; the unknown, the
-    flags, and the state's u where the compiled solve gives it (None: the caller looks it up)."""
+    flags, and the state's u where the compiled solve gives it (None: the caller looks it up).
+    ``first`` is f with its slope d ln f / d ln x, where the model gives one: the grid's polish takes
+    its first step on it."""
     from eostool.eos import inverse_grid
     from eostool.eos.compiled import kernels
     from eostool.eos.parallel import split_map
@@ -310,13 +317,23 @@ def _solve_pair(
         def f_part(i: Any, x: FloatArray) -> FloatArray:
             return f(index[i], x)
 
+        def first_part(i: Any, x: FloatArray) -> tuple[FloatArray, FloatArray]:
+            return first(index[i], x)
+
         def fallback(rest: Any) -> tuple[FloatArray, FloatArray]:
             return solve(
                 lambda i, x: f_part(rest[i], x), target[index[rest]], *limits, highest=highest, float32=f32
             )
 
         return inverse_grid.sesame_solve(
-            eos, pair, known[index], target[index], f_part, fallback, float32=f32
+            eos,
+            pair,
+            known[index],
+            target[index],
+            f_part,
+            fallback,
+            float32=f32,
+            first=None if first is None else first_part,
         )
 
     return (*split_map(part, [np.arange(target.size)]), None)

@@ -19,11 +19,14 @@ look-ups per point:
   beyond the root's segment within :data:`PLATEAU_ULPS` of the target (a plateau: the look-up's
   round-off cannot tell its roots apart), set ``MULTIPLE_ROOTS``;
 - the grid's root is then polished on the forward look-up itself by secant steps in (ln x, ln f)
-  (the first with the grid's slope; bisection inside the bracket once both sides are seen) until f
-  is within 3 of its ulps of the target or a step or the bracket is below two float32 ulps of x
-  (4 double ulps for float64 models), at most :data:`MAX_POLISH` look-ups; beyond f's round-off the
-  point is a root only where f is continuous there (see :data:`NOISE_ULPS`). The answer is the last
-  point looked up.
+  (the first with the grid's slope, or a Newton step on the look-up's own slope where the caller
+  gives it: (P, s), whose grid's guess misses by 4e-4 of ln P at the median, as its look-ups kink
+  between the grid's nodes along an isentrope; bisection inside the bracket once both sides are
+  seen) until f is within 3 of its ulps of the target, or within :data:`NOISE_ULPS` of them and no
+  closer than half the last miss (a step then only chases f's round-off), or a step or the bracket
+  is below two float32 ulps of x (4 double ulps for float64 models),
+  at most :data:`MAX_POLISH` look-ups; beyond f's round-off the point is a root only where f is
+  continuous there (see :data:`NOISE_ULPS`). The answer is the last point looked up.
 
 Points the grid cannot answer (inputs outside its lines, a non-positive or non-finite target, no
 root on the grid, a polish that leaves the grid segment by more than four segments, does not
@@ -59,7 +62,8 @@ MAX_BRACKETS = 4
 GRID_LAYOUT = 1
 #: Forward look-ups at most per point in the polish.
 MAX_POLISH = 16
-#: A converged polish is a root where f is within its noise (NOISE_ULPS ulps of ln f), or within
+#: A converged polish is a root where f is within its noise (NOISE_ULPS ulps of the larger of ln f
+#: and the table's largest |ln P|: the look-up interpolates terms that size), or within
 #: what x's round-off allows at the secant's slope where f did not jump across the last step (by
 #: more than its noise and STEEPER times the grid's slope predicts); and always within ACCEPT
 #: (relative, as :data:`eostool.eos.inverse.ACCEPT`, the scan's own limit) of the target.
@@ -274,6 +278,8 @@ def polish(
     t_hi: FloatArray,
     *,
     float32: bool,
+    scale: float = 1.0,
+    first: Callable[[IntArray, FloatArray], tuple[FloatArray, FloatArray]] | None = None,
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """x with ln f(x) = y per point, by secant steps in ln x on the forward look-up ``f(i, x)`` from
     the grid's root t0 = ln x0 and slope, kept inside the bracket of the points looked up on either
@@ -281,14 +287,18 @@ def polish(
     Returns x (the last value looked up, NaN where none converged) and whether each point converged:
     the look-up within a few of its own ulps of y, or a step or bracket below two float32 ulps of x
     (four double ulps for float64 models) where the look-up is continuous; at most
-    :data:`MAX_POLISH` look-ups."""
+    :data:`MAX_POLISH` look-ups. ``first(i, x)``, where given, is f with its own slope d ln f / d ln x
+    at x: the first step is then a Newton step on that slope (where it is finite and not 0) rather
+    than a secant on the grid's."""
     n = t0.size
     rel = 2.0**-22 if float32 else 4 * 2.0**-52
     # the look-up interpolates ln f in its precision: closer than a few of its ulps it cannot say
     ulp = (2.0**-23 if float32 else 2.0**-52) * np.maximum(1.0, np.abs(y))
     near = 3 * ulp
-    # float32 weights carry ~1e-5 of ln f (a weight's ulp over a narrow cell): what f wanders by
-    noise = NOISE_ULPS * ulp
+    # float32 weights carry ~1e-5 of ln f (a weight's ulp over a narrow cell), and the interpolated
+    # terms (as large as ``scale``, the table's largest |ln P|) their own round-off: what f wanders by
+    noise = NOISE_ULPS * (2.0**-23 if float32 else 2.0**-52) * np.maximum(scale, np.abs(y))
+    settled = NOISE_ULPS * ulp
     x_out = np.full(n, np.nan)
     ok = np.zeros(n, dtype=bool)
     active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope) & (slope != 0))
@@ -296,6 +306,7 @@ def polish(
     t, s0 = t0[active], slope[active]
     s = s0
     at, y_a, near_a, noise_a = index[active], y[active], near[active], noise[active]
+    settled_a = settled[active]
     lo_a, hi_a = t_lo[active], t_hi[active]
     t_prev = g_prev = None
     below = np.full(active.size, np.nan)  # the last ln x looked up with f under y, and over it
@@ -308,7 +319,12 @@ def polish(
             x = x.astype(np.float32)
             t = np.log(x, dtype=np.float64)
         with np.errstate(divide="ignore", invalid="ignore"):
-            g = np.log(f(at, x), dtype=np.float64)
+            if t_prev is None and first is not None:
+                value, own = first(at, x)
+                s = np.where(np.isfinite(own) & (own != 0), own, s)
+            else:
+                value = f(at, x)
+            g = np.log(value, dtype=np.float64)
             g -= y_a
             if t_prev is not None:
                 secant = (g - g_prev) / (t - t_prev)
@@ -326,6 +342,8 @@ def polish(
             outside = ~((t_next - below) * (t_next - above) < 0) & (width >= 0)
             t_next = np.where(outside, 0.5 * (below + above), t_next)
             done |= width <= rel
+            # within f's own noise and no closer than half the last miss: further steps chase noise
+            done |= (size <= settled_a) & (size >= 0.5 * np.abs(g_prev))
             # a step also vanishes at a jump of the look-up, where the secant's slope blows up: f
             # changed across the last step by more than the grid's slope and f's noise allow
             change = np.abs(g - g_prev)
@@ -339,6 +357,7 @@ def polish(
         keep = np.flatnonzero(~done & np.isfinite(t_next) & (t_next >= lo_a) & (t_next <= hi_a))
         active, at, t_prev, g_prev, t, s, s0 = (a[keep] for a in (active, at, t, g, t_next, s, s0))
         y_a, near_a, noise_a, lo_a, hi_a = (a[keep] for a in (y_a, near_a, noise_a, lo_a, hi_a))
+        settled_a = settled_a[keep]
         below, above = below[keep], above[keep]
     return x_out, ok
 
@@ -353,10 +372,14 @@ def solve_on_grid(
     *,
     float32: bool,
     usable: NDArray[np.bool_],
+    scale: float = 1.0,
+    first: Callable[[IntArray, FloatArray], tuple[FloatArray, FloatArray]] | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """x (the unknown, not its log) with f(i, x) = target per point, and the Flag ints, as
     :func:`eostool.eos.inverse.solve` promises; points not ``usable`` on the grid (or that it cannot
-    settle) are handed to ``fallback(indices)``, which returns their x and flags."""
+    settle) are handed to ``fallback(indices)``, which returns their x and flags; ``scale`` (at least 1)
+    is the size of the terms f interpolates, as :func:`noise_scale`; ``first`` is f with its slope, for
+    the polish's first step (see :func:`polish`)."""
     n = target.size
     x_out = np.full(n, np.nan)
     flags = np.zeros(n, dtype=np.int64)
@@ -369,7 +392,8 @@ def solve_on_grid(
 
     def polish_at(where: IntArray, root: FloatArray, slope: FloatArray, node: IntArray) -> NDArray[np.bool_]:
         ends = x_nodes[np.maximum(node - 5, 0)], x_nodes[np.minimum(node + 4, x_nodes.size - 1)]
-        x, ok = polish(f, where, y[where], root, slope, np.minimum(*ends), np.maximum(*ends), float32=float32)
+        lo, hi = np.minimum(*ends), np.maximum(*ends)
+        x, ok = polish(f, where, y[where], root, slope, lo, hi, float32=float32, scale=scale, first=first)
         ok &= np.isfinite(root)
         x_out[where[ok]] = x[ok]
         return ok
@@ -510,9 +534,11 @@ def sesame_solve(
     fallback: Callable[[IntArray], tuple[FloatArray, FloatArray]],
     *,
     float32: bool,
+    first: Callable[[IntArray, FloatArray], tuple[FloatArray, FloatArray]] | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """The unknown of ``pair`` (u for (rho, P), else rho) where ``f`` meets ``target`` (P, Pa), with
-    Flag ints; ``known`` is the pair's other input (rho, u, s or T in SI)."""
+    Flag ints; ``known`` is the pair's other input (rho, u, s or T in SI); ``first`` is f with its
+    slope, where there is one (see :func:`polish`)."""
     grid = grid_of(eos, pair)
     name = PAIRS[pair]
     if float32:  # the look-up's own input
@@ -530,4 +556,21 @@ def sesame_solve(
     else:
         line, w = _uniform_cell(_s_samples(eos) if name == "P-s" else _u_samples(eos), log_known)
     usable = np.isfinite(w) & (known > 0) & (target > 0)
-    return solve_on_grid(grid, line, w, target, f, fallback, float32=float32, usable=usable)
+    scale = noise_scale(eos)
+    return solve_on_grid(
+        grid, line, w, target, f, fallback, float32=float32, usable=usable, scale=scale, first=first
+    )
+
+
+def noise_scale(eos: Any) -> float:
+    """The size of the terms a SESAME-style table's P look-ups interpolate: its largest finite |ln P|
+    (at least 1), which sets how far their float32 round-off lets ln P wander (the polish's noise)."""
+    found = _SCALES.get(eos)
+    if found is None:
+        log_P = np.asarray(eos.prepared.log_P, np.float64)
+        finite = np.abs(log_P[np.isfinite(log_P)])
+        found = _SCALES[eos] = max(1.0, float(finite.max())) if finite.size else 1.0
+    return found
+
+
+_SCALES: weakref.WeakKeyDictionary[Any, float] = weakref.WeakKeyDictionary()

@@ -127,6 +127,25 @@ class _Cells:
     w_u_2: FloatArray
 
 
+def _between(w: FloatArray, pair: ComplexArray) -> FloatArray:
+    """(1 - w) v1 + w v2 of pairs of nodes, in float64 (for the polish's slope, not a look-up)."""
+    w = w.astype(np.float64)
+    return (1.0 - w) * pair.real.astype(np.float64) + w * pair.imag.astype(np.float64)
+
+
+def _rise(pair: ComplexArray) -> FloatArray:
+    """v2 - v1 of pairs of nodes, in float64."""
+    return pair.imag.astype(np.float64) - pair.real.astype(np.float64)
+
+
+def _isentrope_slope(a: Any, b: Any, c: Any, d: Any, g_1: Any, g_2: Any, w: Any, width: Any) -> Any:
+    """d ln P / d ln rho at fixed s inside a density cell ``width`` wide in ln rho, at density weight
+    w: ln u = (1 - w) a + w b (a, b: u(rho, s) in the cell's two rows), ln P = (1 - w) c + w d with
+    c, d each row's ln P at ln u, whose slopes in ln u are g_1, g_2. The kernels' sesame_scan._slope_s
+    computes the same, operation for operation."""
+    return ((d - c) + ((1.0 - w) * g_1 + w * g_2) * (b - a)) / width
+
+
 # ---------------------------------------------------------------------------------------------
 # The equation of state
 # ---------------------------------------------------------------------------------------------
@@ -576,6 +595,11 @@ class Sesame(EoS):
         return self._points("internal_energy_from_entropy", rho, s, self._internal_energy_from_entropy)
 
     def _internal_energy_from_entropy(self, rho: FloatArray, s: FloatArray) -> FloatArray:
+        return self._u_of_s(rho, s)[0]
+
+    def _u_of_s(self, rho: FloatArray, s: FloatArray) -> tuple[FloatArray, tuple]:
+        """u(rho, s) and what it interpolates in the two rows: the ln s weights (after the fall-back)
+        and the ln u pairs."""
         with np.errstate(divide="ignore", invalid="ignore"):
             log_rho = log(rho)
             log_s = log(s)
@@ -608,7 +632,36 @@ class Sesame(EoS):
         with np.errstate(invalid="ignore", over="ignore"):
             u = exp(self._bilinear(cells, w_1, w_2, pair_1, pair_2))
         u[cells.zero] = 0.0
-        return u
+        return u, (w_1, w_2, pair_1, pair_2)
+
+    def _pressure_along_entropy(self, rho: ArrayLike, s: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """P(rho, u(rho, s)) (Pa; the two look-ups' own bits) and d ln P / d ln rho at fixed s of
+        their interpolants inside the point's cells (ln u linear in the density weight, ln P
+        bilinear in it and ln u): the slope the polish of (P, s) takes its first step on."""
+        rho, s = (np.asarray(a, np.float64) for a in (rho, s))
+        return self._on_points(rho, s, self._isentrope_points)
+
+    def _isentrope_points(self, rho: FloatArray, s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        u, (w_1, w_2, u_1, u_2) = self._u_of_s(rho, s)
+        cells = self._locate(rho, u)
+        P = self._pressure(cells)
+        v_1, v_2, fire = self._P_weights(cells)
+        P_1, P_2 = (np.take(self._log_P_pairs, c) for c in (cells.cell_1, cells.cell_2))
+        L_1, L_2 = (np.take(self._log_u_pairs, c) for c in (cells.cell_1, cells.cell_2))
+        i = cells.i_rho
+        log_rho = self.prepared.log_rho.astype(np.float64)
+        with np.errstate(divide="ignore", invalid="ignore"):  # a fall-back's ln P is flat in ln u
+            slopes = [np.where(fire, 0.0, _rise(P) / _rise(L)) for P, L in ((P_1, L_1), (P_2, L_2))]
+            slope = _isentrope_slope(
+                _between(w_1, u_1),
+                _between(w_2, u_2),
+                _between(v_1, P_1),
+                _between(v_2, P_2),
+                *slopes,
+                cells.w_rho.astype(np.float64),
+                log_rho[i + 1] - log_rho[i],
+            )
+        return P, slope
 
     # --- (rho, T) look-ups ------------------------------------------------------------------------
     def _from_temperature(self, rho: FloatArray, T: FloatArray, pairs: ComplexArray) -> FloatArray:

@@ -289,6 +289,45 @@ def _u_of_T_at(t, c, b):
     return np.float64(v)
 
 
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _slopes_s(t, c, q, n, steps, out):
+    """Sesame._pressure_along_entropy's slope d ln P / d ln rho at fixed s, operation for operation
+    in float64, into ``out`` at the slots of a window just looked up by :func:`_forward_s` that are
+    at their first look-up (``steps`` 0): P's cells in ``c``, u(rho, s)'s weights and ln u corners
+    in the slots ``q``."""
+    L, P, falls, log_rho = t.log_u, t.log_P, t.P_falls, t.log_rho
+    i_rho, w_rho, i_1_of, i_2_of, w_1_of, w_2_of = c.i_rho, c.w_rho, c.i_1, c.i_2, c.w_1, c.w_2
+    s_1, s_2, u_1, u_2, u_3, u_4 = q.w_1, q.w_2, q.u_1, q.u_2, q.u_3, q.u_4
+    zero = L.dtype.type(0.0)
+    f = np.float64
+    for b in range(n):
+        if steps[b] != 0:
+            continue
+        i, i_1, i_2 = i_rho[b], i_1_of[b], i_2_of[b]
+        w_1, w_2 = w_1_of[b], w_2_of[b]
+        fire = i > 0 and (w_1 < 0 or w_2 < 0 or falls[i, i_1] != 0 or falls[i + 1, i_2] != 0)
+        g_1, g_2 = 0.0, 0.0
+        if fire:
+            w_1 = w_2 = zero
+        else:
+            g_1 = (f(P[i, i_1 + 1]) - f(P[i, i_1])) / (f(L[i, i_1 + 1]) - f(L[i, i_1]))
+            g_2 = (f(P[i + 1, i_2 + 1]) - f(P[i + 1, i_2])) / (f(L[i + 1, i_2 + 1]) - f(L[i + 1, i_2]))
+        a = _between(s_1[b], u_1[b], u_2[b])
+        bb = _between(s_2[b], u_3[b], u_4[b])
+        cc = _between(w_1, P[i, i_1], P[i, i_1 + 1])
+        d = _between(w_2, P[i + 1, i_2], P[i + 1, i_2 + 1])
+        w = f(w_rho[b])
+        width = f(log_rho[0, i + 1]) - f(log_rho[0, i])
+        out[b] = ((d - cc) + ((1.0 - w) * g_1 + w * g_2) * (bb - a)) / width
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _between(w, v_1, v_2):
+    """(1 - w) v1 + w v2 in float64 (sesame._between)."""
+    w = np.float64(w)
+    return (1.0 - w) * np.float64(v_1) + w * np.float64(v_2)
+
+
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def _forward_fixed(t, kind, c, w, n, q):
     """sesame_scan._forward of (P, u) or (P, T) at the window's n slots (w.x, w.known) into w.f: the
@@ -413,6 +452,7 @@ def _polish(
     q_rho, q_i1, q_i2, q_w1, q_w2, q_j1, q_j2 = p.i_rho, p.i_1, p.i_2, p.w_1, p.w_2, p.j_1, p.j_2
     q_u1, q_u2, q_u3, q_u4, s_value, s_log = p.u_1, p.u_2, p.u_3, p.u_4, p.s_value, p.log_s
     xs, ks, fs, lines, weights, us = w.x, w.known, w.f, w.line, w.weight, w.u
+    own_slope = np.empty(BLOCK)  # (P, s): the look-up's own slope at a point's first look-up
     n = 0  # the slots in use
     q = 0  # the next point of ``todo`` to take in
     while True:
@@ -428,7 +468,7 @@ def _polish(
             lo[n], hi[n] = min(end_1, end_2), max(end_1, end_2)
             ulp = r.unit * max(1.0, abs(y[k]))
             near[n] = 3 * ulp
-            noise[n] = r.noise_ulps * ulp
+            noise[n] = r.noise_ulps * r.unit * max(r.noise_scale, abs(y[k]))
             point[n], t_of[n], s_of[n], s0_of[n] = k, t0, s0, s0
             below_of[n] = np.nan
             above_of[n] = np.nan
@@ -455,6 +495,7 @@ def _polish(
             weights[b] = weight[k]
         if kind == P_S:
             _forward_s(t, c, w, n, p)
+            _slopes_s(t, c, p, n, steps, own_slope)
         elif kind == RHO_P:
             _forward(t, kind, c, w, n, True)
         else:
@@ -470,6 +511,10 @@ def _polish(
                 secant = (g - g_prev[b]) / (tk - t_prev[b])
                 if math.isfinite(secant) and secant != 0:
                     s = secant
+            elif kind == P_S:  # a Newton step on the look-up's own slope (inverse_grid.polish's first)
+                own = own_slope[b]
+                if math.isfinite(own) and own != 0:
+                    s = own
             step = g / s
             if g < 0:
                 below = tk
@@ -485,6 +530,10 @@ def _polish(
                 if not ((t_next - below) * (t_next - above) < 0) and width >= 0:
                     t_next = 0.5 * (below + above)
                 done = done or width <= rel
+                # within f's own noise (16 ulps of ln f) and no closer than half the last miss:
+                # further steps chase noise
+                settled = r.noise_ulps * (r.unit * max(1.0, abs(y[k])))
+                done = done or (size_g <= settled and size_g >= 0.5 * abs(g_prev[b]))
                 # a jump of the look-up: f changed across the last step by more than the grid's
                 # slope and f's noise allow
                 change = abs(g - g_prev[b])
@@ -698,7 +747,7 @@ def prepare(eos: Any, pair: tuple[str, str], limits: tuple[float, float] | None 
             _cell_nodes(eos, pair),
             frozen(np.exp(np.linspace(np.log(lo), np.log(hi), inverse.SCAN_POINTS))),
             limits,
-            rules(eos.precision == "float32"),
+            rules(eos.precision == "float32", inverse_grid.noise_scale(eos)),
         )
         _PREPARED.setdefault(eos, {})[(pair, limits)] = found
     return found

@@ -55,10 +55,12 @@ class Rules(NamedTuple):
     max_steps: int  # inverse.MAX_STEPS
     scan_brackets: int  # inverse.MAX_BRACKETS
     scan_accept: float  # inverse.ACCEPT
+    noise_scale: float  # inverse_grid.noise_scale of the table
 
 
-def rules(float32: bool) -> Rules:
-    """The rules of the numpy path for a model computing in float32 or float64."""
+def rules(float32: bool, noise_scale: float = 1.0) -> Rules:
+    """The rules of the numpy path for a model computing in float32 or float64 (``noise_scale``: the
+    table's, :func:`eostool.eos.inverse_grid.noise_scale`)."""
     from eostool.eos import inverse, inverse_grid
 
     unit = 2.0**-23 if float32 else 2.0**-52
@@ -74,6 +76,7 @@ def rules(float32: bool) -> Rules:
         inverse.MAX_STEPS,
         inverse.MAX_BRACKETS,
         inverse.ACCEPT,
+        noise_scale,
     )
 
 
