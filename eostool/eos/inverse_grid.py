@@ -63,7 +63,7 @@ GRID_LAYOUT = 1
 #: Forward look-ups at most per point in the polish.
 MAX_POLISH = 16
 #: A converged polish is a root where f is within its noise (NOISE_ULPS ulps of the larger of ln f
-#: and the table's largest |ln P|: the look-up interpolates terms that size), or within
+#: and the largest abs(ln P) of the table: the look-up interpolates terms that size), or within
 #: what x's round-off allows at the secant's slope where f did not jump across the last step (by
 #: more than its noise and STEEPER times the grid's slope predicts); and always within ACCEPT
 #: (relative, as :data:`eostool.eos.inverse.ACCEPT`, the scan's own limit) of the target.
@@ -296,7 +296,7 @@ def polish(
     ulp = (2.0**-23 if float32 else 2.0**-52) * np.maximum(1.0, np.abs(y))
     near = 3 * ulp
     # float32 weights carry ~1e-5 of ln f (a weight's ulp over a narrow cell), and the interpolated
-    # terms (as large as ``scale``, the table's largest |ln P|) their own round-off: what f wanders by
+    # terms (as large as ``scale``, the largest abs(ln P) of the table) their own round-off: what f wanders by
     noise = NOISE_ULPS * (2.0**-23 if float32 else 2.0**-52) * np.maximum(scale, np.abs(y))
     settled = NOISE_ULPS * ulp
     x_out = np.full(n, np.nan)
@@ -563,7 +563,7 @@ def sesame_solve(
 
 
 def noise_scale(eos: Any) -> float:
-    """The size of the terms a SESAME-style table's P look-ups interpolate: its largest finite |ln P|
+    """The size of the terms a SESAME-style table's P look-ups interpolate: its largest finite abs(ln P)
     (at least 1), which sets how far their float32 round-off lets ln P wander (the polish's noise)."""
     found = _SCALES.get(eos)
     if found is None:

@@ -4,14 +4,14 @@ and (P, s), solved as the numpy path solves them.
 :func:`settle` runs, point by point, what :func:`eostool.eos.inverse_grid.solve_on_grid` does: the cell
 of the known input, the grid's root (:meth:`~eostool.eos.inverse_grid.NodeGrid.roots`: the node its
 bisection on the running extremes finds, here found by counting, the node-by-node checks and counts, the
-plateau rule), the polish by secant steps on the forward look-up with its acceptance rules, and the next
-crossings where the first is a jump of the look-up (``next_root``); the points it leaves go to
-:func:`eostool.eos.kernels.sesame_scan.scan` (:func:`eostool.eos.inverse.solve` compiled). Every step is
-the numpy path's, operation for operation, with the compiled forward look-up of
-:mod:`eostool.eos.kernels.sesame` (the same bits as the numpy one): P(rho, u) for (rho, P) and (P, u),
-P(rho, T) for (P, T), P(rho, u(rho, s)) for (P, s). Only the float64 ``log`` and ``exp`` are libm's
-rather than numpy's (the same bits on almost every value), so the answers and flags are the numpy path's
-at all but a few points in 1e5 (tests/test_kernels_inverse.py).
+plateau rule), the polish by secant steps on the forward look-up (Newton's first for (P, s), on
+:func:`_slopes_s`) with its acceptance rules, and the next crossings where the first is a jump of the
+look-up (``next_root``); the points it leaves go to :func:`eostool.eos.kernels.sesame_scan.scan`
+(:func:`eostool.eos.inverse.solve` compiled). Every step is the numpy path's, operation for operation,
+with the compiled forward look-up of :mod:`eostool.eos.kernels.sesame` (the same bits as the numpy one):
+P(rho, u) for (rho, P) and (P, u), P(rho, T) for (P, T), P(rho, u(rho, s)) for (P, s). Only the float64
+``log`` and ``exp`` are libm's rather than numpy's (the same bits on almost every value), so the answers
+and flags are the numpy path's at all but a few points in 1e5 (tests/test_kernels_inverse.py).
 
 The points go :data:`SUPER` at a time through the grid, each stage of its search over all of them
 without branches (their grid reads are then in flight together), then, in the order of their
