@@ -18,15 +18,15 @@ look-ups per point:
   where they cannot rule it out, the last node where they do not). Several crossings, or a node
   beyond the root's segment within :data:`PLATEAU_ULPS` of the target (a plateau: the look-up's
   round-off cannot tell its roots apart), set ``MULTIPLE_ROOTS``;
-- the grid's root is then polished on the forward look-up itself by secant steps in (ln x, ln f)
-  (the first with the grid's slope, or a Newton step on the look-up's own slope where the caller
-  gives it: (P, s), whose grid's guess misses by 4e-4 of ln P at the median, as its look-ups kink
-  between the grid's nodes along an isentrope; bisection inside the bracket once both sides are
-  seen) until f is within 3 of its ulps of the target, or within :data:`NOISE_ULPS` of them and no
-  closer than half the last miss (a step then only chases f's round-off), or a step or the bracket
-  is below two float32 ulps of x (4 double ulps for float64 models),
-  at most :data:`MAX_POLISH` look-ups; beyond f's round-off the point is a root only where f is
-  continuous there (see :data:`NOISE_ULPS`). The answer is the last point looked up.
+- the grid's root is then polished on the forward look-up itself by secant steps in (ln x, ln f) (the
+  first with the grid's slope, or a Newton step on the look-up's own slope where the caller gives it:
+  (P, s), whose grid's guess misses by 4e-4 of ln P at the median, as its look-ups kink between the
+  grid's nodes along an isentrope; bisection inside the bracket once both sides are seen) until f is
+  within 3 of its ulps of the target, or within :data:`NOISE_ULPS` of them and no closer than half the
+  last miss (a step then only chases f's round-off), or a step or the bracket is below two float32
+  ulps of x (4 double ulps for float64 models), at most :data:`MAX_POLISH` look-ups; beyond f's
+  round-off the point is a root only where f is continuous there (see :data:`NOISE_ULPS`). The answer
+  is the last point looked up.
 
 Points the grid cannot answer (inputs outside its lines, a non-positive or non-finite target, no
 root on the grid, a polish that leaves the grid segment by more than four segments, does not

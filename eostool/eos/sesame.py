@@ -141,8 +141,8 @@ def _rise(pair: ComplexArray) -> FloatArray:
 def _isentrope_slope(a: Any, b: Any, c: Any, d: Any, g_1: Any, g_2: Any, w: Any, width: Any) -> Any:
     """d ln P / d ln rho at fixed s inside a density cell ``width`` wide in ln rho, at density weight
     w: ln u = (1 - w) a + w b (a, b: u(rho, s) in the cell's two rows), ln P = (1 - w) c + w d with
-    c, d each row's ln P at ln u, whose slopes in ln u are g_1, g_2. The kernels' sesame_scan._slope_s
-    computes the same, operation for operation."""
+    c, d each row's ln P at ln u, whose slopes in ln u are g_1, g_2. The compiled
+    sesame_inverse._slopes_s computes the same, operation for operation."""
     return ((d - c) + ((1.0 - w) * g_1 + w * g_2) * (b - a)) / width
 
 
