@@ -242,3 +242,5 @@ def test_the_polish_of_P_s_mostly_settles_at_its_second_look_up(real_table, monk
 def test_the_noise_scale_is_the_largest_ln_P_of_the_table(gas):
     log_P = np.asarray(gas.prepared.log_P, float)
     assert inverse_grid.noise_scale(gas) == max(1.0, np.abs(log_P[np.isfinite(log_P)]).max())
+    # P = rho T of the power-law table peaks at 16 kg/m^3 and 800 K
+    np.testing.assert_allclose(inverse_grid.noise_scale(gas), np.log(16.0 * 800.0), rtol=1e-6)

@@ -34,7 +34,7 @@ import numpy as np
 
 from eostool.eos.kernels.exact32 import exp as _exp
 from eostool.eos.kernels.exact32 import log as _log
-from eostool.eos.kernels.search import bucket_nodes, cell_in, find_cell, frozen
+from eostool.eos.kernels.search import find_cell, frozen
 from eostool.eos.kernels.sesame import (
     BLOCK,
     FIX_NONE,
@@ -58,6 +58,7 @@ from eostool.eos.kernels.sesame_scan import (
     _density_cells,
     _forward,
     _forward_s,
+    _row_cells,
     _scratch_f,
     _window,
     rules,
@@ -339,7 +340,7 @@ def _forward_fixed(t, kind, c, w, n, q):
     real = t.log_u.dtype.type
     zero = real(0.0)
     one = real(1.0)
-    L, u_mono, u_low, u_scale, u_top, u_first = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
+    L = t.log_u
     T_grid, T_monotone, T_low, T_scale, T_top, T_start = (
         t.T_grid,
         t.T_monotone,
@@ -352,7 +353,7 @@ def _forward_fixed(t, kind, c, w, n, q):
     check = t.any_P_nonpositive
     u_of, log_rho_of, i_rho, w_rho = c.u, c.log_rho, c.i_rho, c.w_rho
     i_1_of, w_1_of = c.i_1, c.w_1
-    first_1, stop_1, first_2, stop_2, value, fix = c.first_1, c.stop_1, c.first_2, c.stop_2, c.value, c.fix
+    value, fix = c.value, c.fix
     q_rho, q_i1, q_i2, q_w1, q_w2 = q.i_rho, q.i_1, q.i_2, q.w_1, q.w_2
     q_v1, q_v2, q_v3, q_v4, q_fix = q.u_1, q.u_2, q.u_3, q.u_4, q.j_1
     known_value, known_log, fresh = q.s_value, q.log_s, q.todo
@@ -372,18 +373,13 @@ def _forward_fixed(t, kind, c, w, n, q):
             i_1_of[k] = q_i1[k]
             w_1_of[k] = q_w1[k]
     else:  # sesame._locate_in's ln u cells and _P_block's rules at the density cell
+        u_index = (L, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start)
+        _row_cells(u_index, i_rho, known_log, fresh, n_fresh, c, q_i1, q_i2)
         for f in range(n_fresh):
             k = fresh[f]
             i = i_rho[k]
             x = known_log[k]
-            first_1[f], stop_1[f] = bucket_nodes(i, x, u_mono, u_low, u_scale, u_top, u_first)
-            first_2[f], stop_2[f] = bucket_nodes(i + 1, x, u_mono, u_low, u_scale, u_top, u_first)
-        for f in range(n_fresh):
-            k = fresh[f]
-            i = i_rho[k]
-            x = known_log[k]
-            i_1 = cell_in(L, i, x, first_1[f], stop_1[f])
-            i_2 = cell_in(L, i + 1, x, first_2[f], stop_2[f])
+            i_1, i_2 = q_i1[k], q_i2[k]
             w_1 = _weight(x, L[i, i_1], L[i, i_1 + 1])
             w_2 = _weight(x, L[i + 1, i_2], L[i + 1, i_2 + 1])
             if i > 0 and (w_1 < 0 or w_2 < 0 or falls[i, i_1] != 0 or falls[i + 1, i_2] != 0):

@@ -241,6 +241,26 @@ def _density_cells(t, xs, n, q_rho, q_i1, log_rho_of, i_rho, w_rho, fresh):
     return n_fresh
 
 
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _row_cells(index, rows, xs, fresh, n_fresh, c, out_1, out_2):
+    """The clamped cells of xs[k] in rows rows[k] and rows[k] + 1 of a table, for the slots
+    k = fresh[:n_fresh], into out_1[k] and out_2[k] (sesame._locate_in's search): every slot's
+    buckets first, then the searches, so that the slots' reads overlap. ``index`` is the table and
+    its bucket index: (table, monotone, low, scale, top, start)."""
+    table, monotone, low, scale, top, start = index
+    first_1, stop_1, first_2, stop_2 = c.first_1, c.stop_1, c.first_2, c.stop_2
+    for f in range(n_fresh):
+        k = fresh[f]
+        i, x = rows[k], xs[k]
+        first_1[f], stop_1[f] = bucket_nodes(i, x, monotone, low, scale, top, start)
+        first_2[f], stop_2[f] = bucket_nodes(i + 1, x, monotone, low, scale, top, start)
+    for f in range(n_fresh):
+        k = fresh[f]
+        i, x = rows[k], xs[k]
+        out_1[k] = cell_in(table, i, x, first_1[f], stop_1[f])
+        out_2[k] = cell_in(table, i + 1, x, first_2[f], stop_2[f])
+
+
 @numba.njit(nogil=True, cache=True, error_model="numpy")
 def _forward_s(t, c, w, n, q):
     """sesame_scan._forward of (P, s) at the window's n slots (w.x, w.known) into w.f, u(rho, s) into
@@ -252,18 +272,12 @@ def _forward_s(t, c, w, n, q):
     real = t.log_u.dtype.type
     zero = real(0.0)
     one = real(1.0)
-    log_s, s_mono, s_low, s_scale, s_top, s_first = (
-        t.log_s,
-        t.s_monotone,
-        t.s_low,
-        t.s_scale,
-        t.s_top,
-        t.s_start,
-    )
-    L, u_mono, u_low, u_scale, u_top, u_first = t.log_u, t.u_monotone, t.u_low, t.u_scale, t.u_top, t.u_start
+    log_s, L, u_mono = t.log_s, t.log_u, t.u_monotone
+    s_index = (log_s, t.s_monotone, t.s_low, t.s_scale, t.s_top, t.s_start)
+    u_index = (L, u_mono, t.u_low, t.u_scale, t.u_top, t.u_start)
     u_of, log_rho_of, log_u_of, i_rho, w_rho = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho
     i_1_of, w_1_of, i_2_of, w_2_of = c.i_1, c.w_1, c.i_2, c.w_2
-    first_1, stop_1, first_2, stop_2, value, fix = c.first_1, c.stop_1, c.first_2, c.stop_2, c.value, c.fix
+    value, fix = c.value, c.fix
     q_rho, q_i1, q_i2, q_w1, q_w2 = q.i_rho, q.i_1, q.i_2, q.w_1, q.w_2
     q_u1, q_u2, q_u3, q_u4, q_j1, q_j2 = q.u_1, q.u_2, q.u_3, q.u_4, q.j_1, q.j_2
     s_value, s_log, fresh = q.s_value, q.log_s, q.todo
@@ -271,20 +285,12 @@ def _forward_s(t, c, w, n, q):
     n_T = L.shape[1]
     n_fresh = _density_cells(t, w.x, n, q_rho, q_i1, log_rho_of, i_rho, w_rho, fresh)
     # a new density cell: u's ln s cells, weights and ln u corners (sesame._u_of_s_block), in stages
+    _row_cells(s_index, i_rho, s_log, fresh, n_fresh, c, q_i1, q_i2)
     for f in range(n_fresh):
         k = fresh[f]
         i = i_rho[k]
         x = s_log[k]
-        first_1[f], stop_1[f] = bucket_nodes(i, x, s_mono, s_low, s_scale, s_top, s_first)
-        first_2[f], stop_2[f] = bucket_nodes(i + 1, x, s_mono, s_low, s_scale, s_top, s_first)
-    for f in range(n_fresh):
-        k = fresh[f]
-        i = i_rho[k]
-        x = s_log[k]
-        i_1 = cell_in(log_s, i, x, first_1[f], stop_1[f])
-        i_2 = cell_in(log_s, i + 1, x, first_2[f], stop_2[f])
-        q_i1[k] = i_1
-        q_i2[k] = i_2
+        i_1, i_2 = q_i1[k], q_i2[k]
         w_1 = _weight(x, log_s[i, i_1], log_s[i, i_1 + 1])
         w_2 = _weight(x, log_s[i + 1, i_2], log_s[i + 1, i_2 + 1])
         u_1, u_2 = L[i, i_1], L[i, i_1 + 1]
@@ -320,22 +326,11 @@ def _forward_s(t, c, w, n, q):
         else:
             fresh[n_fresh] = k
             n_fresh += 1
+    _row_cells(u_index, i_rho, log_u_of, fresh, n_fresh, c, i_1_of, i_2_of)
     for f in range(n_fresh):
         k = fresh[f]
-        i = i_rho[k]
-        x = log_u_of[k]
-        first_1[f], stop_1[f] = bucket_nodes(i, x, u_mono, u_low, u_scale, u_top, u_first)
-        first_2[f], stop_2[f] = bucket_nodes(i + 1, x, u_mono, u_low, u_scale, u_top, u_first)
-    for f in range(n_fresh):
-        k = fresh[f]
-        i = i_rho[k]
-        x = log_u_of[k]
-        j_1 = cell_in(L, i, x, first_1[f], stop_1[f])
-        j_2 = cell_in(L, i + 1, x, first_2[f], stop_2[f])
-        i_1_of[k] = j_1
-        i_2_of[k] = j_2
-        q_j1[k] = j_1
-        q_j2[k] = j_2
+        q_j1[k] = i_1_of[k]
+        q_j2[k] = i_2_of[k]
     for k in range(n):
         i = i_rho[k]
         x = log_u_of[k]
