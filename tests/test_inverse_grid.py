@@ -244,3 +244,141 @@ def test_the_noise_scale_is_the_largest_ln_P_of_the_table(gas):
     assert inverse_grid.noise_scale(gas) == max(1.0, np.abs(log_P[np.isfinite(log_P)]).max())
     # P = rho T of the power-law table peaks at 16 kg/m^3 and 800 K
     np.testing.assert_allclose(inverse_grid.noise_scale(gas), np.log(16.0 * 800.0), rtol=1e-6)
+
+
+def shaped_table(rho: np.ndarray, rho_shape: np.ndarray) -> SesameTable:
+    """P = 100 Pa x rho_shape[i] x (T / 100 K) at density node i: every isotherm (and, as u = CV T is
+    the same at every density, every line of constant u) has the shape ``rho_shape`` along rho."""
+    temp = np.broadcast_to(T, (rho.size, T.size))
+    P = 100.0 * rho_shape[:, None] * (temp / 100.0)
+    return SesameTable(rho, T, CV * temp, P, np.ones_like(P), np.ones_like(P), 20250101)
+
+
+@pytest.fixture(params=["numpy", "compiled"])
+def kernels(request, monkeypatch):
+    if request.param == "compiled":
+        pytest.importorskip("numba", reason="the compiled kernels need numba (the fast extra)")
+    monkeypatch.setenv("EOSTOOL_KERNELS", request.param)
+    return request.param
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+@pytest.mark.parametrize("pair", [("P", "T"), ("P", "u")])
+def test_a_line_that_comes_back_to_the_target_without_crossing_it_has_two_roots(kernels, precision, pair):
+    # P along rho = 1, 2, 4, 8, 16 kg/m^3 is 350, 100, 200, 800, 1600 Pa x T / 100 K; at 150 K (between
+    # nodes) P = 525 Pa is met where P rises from 300 to 1200 (the highest-density root, returned) and
+    # again at rho = 1, where the line touches 525 Pa without crossing it (past the root's segment:
+    # not the plateau next to it)
+    eos = Sesame(shaped_table(RHO, np.array([3.5, 1.0, 2.0, 8.0, 16.0])), precision=precision)
+    rho, u, flags = state(eos, {"P": [525.0], pair[1]: [150.0 if pair[1] == "T" else CV * 150.0]})
+    rtol = 1e-12 if precision == "float64" else 2e-6
+    np.testing.assert_allclose(rho, 4.0 * 2.0 ** (np.log(350 / 200) / np.log(800 / 200)), rtol=rtol)
+    np.testing.assert_allclose(u, CV * 150.0, rtol=rtol)
+    assert flags[0] & Flag.MULTIPLE_ROOTS
+    assert eos.pressure(np.array([1.0]), u)[0] == pytest.approx(525.0, rel=1e-6)  # the second root
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+@pytest.mark.parametrize("pair", [("P", "T"), ("P", "u")])
+def test_a_flat_top_narrower_than_the_scans_spacing_is_several_roots(kernels, precision, pair):
+    # 64 densities over 1..1e6 kg/m^3 (0.22 apart in ln rho; the scan samples 0.6 apart); P rises as
+    # rho^0.5 to node 60 and stays there to the last node: the look-up's own P on that flat top is
+    # met at every density of it, whether or not the grid's line (rounded apart from the look-up's)
+    # crosses it
+    rho_nodes = np.geomspace(1.0, 1e6, 64)
+    shape = np.sqrt(rho_nodes)
+    shape[60:] = shape[60]
+    eos = Sesame(shaped_table(rho_nodes, shape), precision=precision)
+    known = 150.0 if pair[1] == "T" else CV * 150.0  # between the T nodes
+    inside = np.geomspace(rho_nodes[60] * 1.01, rho_nodes[-1] * 0.99, 7)
+    P = eos.pressure(inside, np.full(inside.size, CV * 150.0))
+    rho, u, flags = state(eos, {"P": P, pair[1]: np.full(P.size, known)})
+    assert (flags & Flag.MULTIPLE_ROOTS).all(), flags
+    assert ((rho >= rho_nodes[60] * (1 - 1e-5)) & (rho <= rho_nodes[-1] * (1 + 1e-5))).all(), rho
+    np.testing.assert_allclose(eos.pressure(rho, u), P, rtol=1e-6)
+
+
+@pytest.mark.parametrize("pair", [("P", "u"), ("P", "s")])
+def test_the_grid_error_bounds_the_look_up_between_its_lines(real_table, pair):
+    # at a density node the look-up between two of the grid's lines of u (or s) strays from the
+    # grid's straight line by at most the error the grid keeps there (plus the look-up's round-off)
+    import eostool
+
+    eos = eostool.material(real_table("swift/ANEOS_iron_S20.txt.gz"))
+    grid = inverse_grid.grid_of(eos, pair)
+    rng = np.random.default_rng(8)
+    cell = rng.integers(0, grid.values.shape[0] - 1, 20_000)
+    node = rng.integers(0, grid.values.shape[1], 20_000)
+    t = rng.uniform(0.0, 1.0, 20_000)
+    samples = inverse_grid._s_samples(eos) if pair == ("P", "s") else inverse_grid._u_samples(eos)
+    known = np.exp(samples[cell] + t * (samples[cell + 1] - samples[cell]))
+    rho = grid.unknown[node]
+    u = eos.internal_energy_from_entropy(rho, known) if pair == ("P", "s") else known
+    with np.errstate(divide="ignore"):
+        got = np.log(eos.pressure(rho, u))
+    low, high = grid.values[cell, node].astype(float), grid.values[cell + 1, node].astype(float)
+    line = low + t * (high - low)
+    real = (np.abs(low) < inverse_grid.STAND_IN) & (np.abs(high) < inverse_grid.STAND_IN) & np.isfinite(got)
+    # inside the row's T nodes (beyond its last one the look-up extrapolates, which is not bounded)
+    rows = np.asarray(eos.prepared.log_s if pair == ("P", "s") else eos.prepared.log_u, float)
+    row = eos.prepared.rho.size - 1 - node  # the grid's nodes run from the highest density
+    with np.errstate(invalid="ignore"):
+        real &= np.log(known) <= np.nanmax(rows[row], axis=1)
+    assert real.mean() > 0.9
+    allowed = grid.error[cell, node] + 64 * 2.0**-23 * np.maximum(inverse_grid.noise_scale(eos), np.abs(got))
+    inside = np.abs(got - line) <= allowed
+    assert inside[real].mean() > 0.999, inside[real].mean()
+    assert (grid.error > 0).mean() < 0.25  # most cells hold no T node of their row: exact there
+    assert np.quantile(np.abs(got - line)[real], 0.999) > 1e-4  # where it is not, it matters
+
+
+@pytest.mark.parametrize("pair", [("P", "u"), ("P", "s")])
+def test_a_look_up_that_comes_back_to_the_target_past_the_answer_is_flagged(real_table, pair):
+    # brute force on ANEOS iron: the look-up at every density node past the answer's segment; where
+    # it comes back across the target or to within the plateau's ulps of it, the answer is not the
+    # only root, and the solve must say so (it looks at the nodes the grid's error cannot rule out)
+    import eostool
+
+    eos = eostool.material(real_table("swift/ANEOS_iron_S20.txt.gz"))
+    prep = eos.prepared
+    rng = np.random.default_rng(9)
+    rho = np.exp(rng.uniform(prep.log_rho[1], prep.log_rho[-2], 6000))
+    temp = np.exp(rng.uniform(np.log(1500.0), np.log(4000.0), 6000))  # about the dome
+    u = eos.internal_energy_from_temperature(rho, temp)
+    P = eos.pressure(rho, u)
+    keep = P > 1.0
+    rho, u, P = rho[keep], u[keep], P[keep]
+    known = eos.entropy(rho, u) if pair == ("P", "s") else u
+    got_rho, _, flags = state(eos, {"P": P, pair[1]: known})
+    nodes = np.asarray(prep.rho, float)
+    y = np.log(P)
+    tol = inverse_grid.PLATEAU_ULPS * 2.0**-23 * np.maximum(1.0, np.abs(y))
+    back = np.zeros(P.size, bool)
+    solved = np.isfinite(got_rho)
+    for k in np.flatnonzero(solved):
+        below = nodes[nodes < got_rho[k]]  # the answer's segment ends at the last of them
+        if below.size < 2:
+            continue
+        given = np.full(below.size, known[k])
+        u_k = eos.internal_energy_from_entropy(below, given) if pair == ("P", "s") else given
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gap = np.log(eos.pressure(below, u_k)) - y[k]
+        far = np.sign(gap[-1]) if abs(gap[-1]) > tol[k] else 0.0  # the side just past the answer
+        back[k] = far != 0.0 and (far * gap[:-1] <= tol[k]).any()
+    multiple = (flags & Flag.MULTIPLE_ROOTS) != 0
+    assert back.sum() > 20, back.sum()  # the dome gives plenty
+    assert multiple[back].mean() > 0.9, (back.sum(), multiple[back].mean())
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_a_target_met_before_the_crossing_is_the_root_returned(kernels, precision):
+    # P along T (every density) is 500, 100, 300, 900 Pa x rho: at rho = 1 kg/m^3, P = 500 Pa is met
+    # at the lowest u, 1e5 J/kg (the first T node), then P falls away and crosses 500 Pa again
+    # between 2e5 and 4e5 J/kg; the lowest-u root is the touch at the table's edge, and there are two
+    temp = np.broadcast_to(T, (RHO.size, T.size))
+    P = RHO[:, None] * np.array([500.0, 100.0, 300.0, 900.0])[None, :]
+    table = SesameTable(RHO, T, CV * temp, P, np.ones_like(P), np.ones_like(P), 20250101)
+    eos = Sesame(table, precision=precision)
+    _, u, flags = state(eos, {"rho": [1.0], "P": [500.0]})
+    np.testing.assert_allclose(u, CV * 100.0, rtol=1e-12 if precision == "float64" else 2e-6)
+    assert flags[0] & Flag.MULTIPLE_ROOTS

@@ -162,9 +162,12 @@ def _compiled_roots(grid: NodeGrid, line, w, y, plateau):
     use = np.arange(n)
     root, slope = np.empty(n), np.empty(n)
     last, side, node, count = (np.empty(n, np.int64) for _ in range(4))
+    clear = np.empty(n, np.uint8)
     work = (np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty(n, np.int64))
     line = line.astype(np.int64)
-    sesame_inverse._roots(g, top, use, n, line, w, y, plateau, last, side, root, slope, node, count, work)
+    sesame_inverse._roots(
+        g, top, use, n, line, w, y, plateau, last, side, root, slope, node, count, clear, work
+    )
     return root, slope, node, count
 
 

@@ -14,10 +14,13 @@ look-ups per point:
 - the first node from the search's end (the lowest unknown for (rho, P), the highest density for the
   others) where the weighted line reaches the target is found by bisection on the running extremes of
   the two lines (weighted alike they bound the weighted line and never turn back), then checked node
-  by node; whether the line comes back across the target after it, from the extremes after it (and,
-  where they cannot rule it out, the last node where they do not). Several crossings, or a node
-  beyond the root's segment within :data:`PLATEAU_ULPS` of the target (a plateau: the look-up's
-  round-off cannot tell its roots apart), set ``MULTIPLE_ROOTS``;
+  by node; whether the line comes back across the target after it, or back within
+  :data:`PLATEAU_ULPS` of it, from the extremes after it (and, where they cannot rule it out, the last
+  node where they do not). Several crossings, a node past the root's segment or before it within
+  PLATEAU_ULPS of the target (a plateau, or a touch: the look-up's round-off cannot tell its roots
+  apart), or a line that never crosses the target but touches it so, set ``MULTIPLE_ROOTS``, also
+  where the scan then settles the point; a touch before the crossing is the preferred root (its
+  first node is the polish's start);
 - the grid's root is then polished on the forward look-up itself by secant steps in (ln x, ln f) (the
   first with the grid's slope, or a Newton step on the look-up's own slope where the caller gives it:
   (P, s), whose grid's guess misses by 4e-4 of ln P at the median, as its look-ups kink between the
@@ -27,6 +30,16 @@ look-ups per point:
   ulps of x (4 double ulps for float64 models), at most :data:`MAX_POLISH` look-ups; beyond f's
   round-off the point is a root only where f is continuous there (see :data:`NOISE_ULPS`). The answer
   is the last point looked up.
+
+Where the grid's lines sample the known input ((P, u) and (P, s): 2048 values of u or s, while each
+row's look-up is linear between its own T nodes, in ln u or ln s), the grid keeps how far the look-up
+may stray from its lines (``NodeGrid.error``: at the row's T nodes between two lines; 0 in the
+cells that hold none). An answer of one root is then checked past its segment: at up to
+:data:`CHECKS` nodes where the grid, within that error, may come back to within PLATEAU_ULPS of the
+target (the nearest first), the look-up itself is looked at; back across the target or that close
+to it, the point has another root (two-phase plateaus, which the grid's lines smear by up to 1e-2
+of ln P) and ``MULTIPLE_ROOTS`` is set. A second root between two density nodes whose look-ups both
+stay on the far side (the look-up of (P, s) bends between nodes) is not seen.
 
 Points the grid cannot answer (inputs outside its lines, a non-positive or non-finite target, no
 root on the grid, a polish that leaves the grid segment by more than four segments, does not
@@ -88,39 +101,63 @@ class NodeGrid:
     x: FloatArray
     before: FloatArray  # [running max, -running min] of values[j, :m + 1], stacked
     after: FloatArray  # [running min, -running max] of values[j, m:], stacked
+    #: How far the look-up at node m may stray from the grid's line between lines j and j + 1
+    #: (``error[j, m]``, ln f), where the lines sample the known input (None: the grid is exact there).
+    error: FloatArray | None = None
+    #: As ``after``, of each line widened by the error of the cells beside it: bounds of v -/+ error.
+    wide_after: FloatArray | None = None
+    #: The unknown itself (not its ln) at the nodes: where the look-up checks the grid.
+    unknown: FloatArray | None = None
 
     @classmethod
     def build(
-        cls, values: FloatArray, x: FloatArray, *, from_high: bool = False, dtype: Any = np.float64
+        cls,
+        values: FloatArray,
+        x: FloatArray,
+        *,
+        from_high: bool = False,
+        dtype: Any = np.float64,
+        error: FloatArray | None = None,
     ) -> NodeGrid:
         """The grid of ``values`` (lines x nodes, finite) at nodes ``x`` (increasing), searched from
         the highest node down when ``from_high``, held in ``dtype`` (a float32 model's grid in float32:
-        half the memory, and its running extremes are those of the values held)."""
+        half the memory, and its running extremes are those of the values held); ``error`` (cells
+        between lines x nodes, ln f) bounds how far the look-up strays from the grid's lines."""
         values = np.asarray(values, dtype=dtype)
         x = np.asarray(x, np.float64)
         if from_high:
             values, x = values[:, ::-1], x[::-1]
+            error = None if error is None else np.asarray(error)[:, ::-1]
         values = np.ascontiguousarray(values)
-        flip = values[:, ::-1]
-        before = np.stack([np.maximum.accumulate(values, axis=1), -np.minimum.accumulate(values, axis=1)])
-        after = np.stack([np.minimum.accumulate(flip, axis=1), -np.maximum.accumulate(flip, axis=1)])
-        return cls(values, x, before, np.ascontiguousarray(after[:, :, ::-1]))
+        before, after = _running(values, values)
+        wide = None
+        if error is not None:
+            error = np.ascontiguousarray(error, dtype=dtype)
+            beside = np.maximum(np.vstack([error[:1], error]), np.vstack([error, error[-1:]]))
+            wide = _running(values - beside, values + beside)[1]
+        return cls(values, x, before, after, error, wide, np.exp(x))
 
     def roots(
         self, line: IntArray, w: FloatArray, y: FloatArray, plateau: float = 0.0
     ) -> tuple[FloatArray, FloatArray, IntArray, IntArray]:
         """Per point (between lines ``line`` and ``line + 1`` with weight ``w`` in [0, 1], target ln f
         ``y``): the grid's first root ln x from the search end, the slope d ln f / d ln x there, the node
-        after it, and how many roots the grid has (0: NaN root; crossings of y, and 2 more where v is
-        within ``plateau`` (relative to max(1, abs(y))) of y at a node beyond the root's segment: a plateau).
+        after it, and how many roots the grid has (NaN root where none crosses; the crossings, and 2
+        more where v is within ``plateau`` (relative to max(1, abs(y))) of y at a node past the root's
+        segment or before it, or, where v never crosses y, at any node: a plateau or a touch of y,
+        which the look-up's round-off may cross more than once). A touch before the crossing is the
+        root returned: its first node, with the slope of the segment that ends there (0 on a
+        plateau).
 
         The weighted line is v = (1 - w) V[j] + w V[j + 1]. From the first node's side of y, the first
         node m where v reaches y is found by bisection on the running extreme of the two lines (weighted
         alike it bounds v and never turns back), then checked at m and the next :data:`STEPS` nodes;
-        a further root needs v back across y after m, which the weighted extremes after m rule out for
-        most points. The rest are counted node by node."""
+        a further root needs v back across y, or back within ``plateau`` of it, past m, which the
+        weighted extremes after m rule out for most points. The rest are counted node by node."""
         n = line.size
         stride = self.values.shape[1]
+        # within ``tol`` of y the look-up's round-off cannot tell a node from a root
+        tol = plateau * np.maximum(1.0, np.abs(y))
         base = line * stride
         one = 1.0 - w
         flat = self.values.ravel()
@@ -160,10 +197,13 @@ class NodeGrid:
             looking = looking[node[looking] < stride]
         none = node >= stride  # no node reaches y: no root (the bound says so, or the steps ran out)
         uncertain = ~settled & ~none
-        # another root: v back across y after the first one, ruled out where the extremes after it say
-        # so; else the last node where they do not is looked at: v there on the start's side is one
+        # another root: v back across y, or back within tol of it, at a node past the first root's
+        # segment (a plateau, or a touch the look-up may cross), ruled out where the extremes after it
+        # say so; else the last node where they do not is looked at: v there within tol is one
         after = self.after.ravel()
-        single = settled & (mix(after, np.minimum(node, stride - 1)) >= signed_y)
+        back_y = signed_y + tol
+        past = node + 1
+        single = settled & ((past >= stride) | (mix(after, np.minimum(past, stride - 1)) > back_y))
         count[settled] = 1
         maybe = np.flatnonzero(settled & ~single)
         last = node[maybe]
@@ -171,51 +211,153 @@ class NodeGrid:
         while step and maybe.size:
             candidate = last + step
             ahead = np.minimum(candidate, stride - 1)
-            last += step * ((mix(after, ahead, maybe) < signed_y[maybe]) & (candidate < stride))
+            last += step * ((mix(after, ahead, maybe) <= back_y[maybe]) & (candidate < stride))
             step >>= 1
         k = base[maybe] + last
-        back = sign[maybe] * (one[maybe] * flat[k] + w[maybe] * flat[k + stride]) < signed_y[maybe]
-        count[maybe[back]] = 2
+        back = sign[maybe] * (one[maybe] * flat[k] + w[maybe] * flat[k + stride]) <= back_y[maybe]
+        count[maybe[back]] = 3
         uncertain[maybe[~back]] = True
+        # no crossing, but v within tol of y somewhere (the bound over the whole line says it may
+        # be): a touch of y that the look-up's round-off may make a pair of roots
+        touch = np.flatnonzero(none & (mix(before, np.full(n, stride - 1)) >= signed_y - tol))
         root = np.full(n, np.nan)
         slope = np.full(n, np.nan)
         if uncertain.any():
-            node_u, count_u = self._count(line[uncertain], w[uncertain], y[uncertain])
+            node_u, count_u = self._count(line[uncertain], w[uncertain], y[uncertain], tol[uncertain])
             node[uncertain], count[uncertain] = node_u, count_u
-            settled[uncertain] = count_u > 0
+            settled[uncertain] = node_u > 0
+        if touch.size:
+            _, count_t = self._count(line[touch], w[touch], y[touch], tol[touch])
+            count[touch] = count_t
         found = np.flatnonzero(settled)
+        # a touch before the root: v within tol of y at a node before the root's segment, which the
+        # bound up to there rules out for most points; the first such node is the preferred root
+        # (round-off cannot tell it from one), and the line has several
+        lead = found[node[found] >= 2]
+        lead = lead[mix(before, node[lead] - 2, lead) >= signed_y[lead] - tol[lead]]
+        touch = np.full(n, -1, dtype=np.intp)
+        touch[lead] = self._first_near(line[lead], w[lead], y[lead], tol[lead], node[lead] - 1)
+        touched = found[touch[found] >= 0]
+        count[touched] += 2
+        node[touched] = np.maximum(touch[touched], 1)
         m = node[found]
         k = base[found] + m
         va = one[found] * flat[k - 1] + w[found] * flat[k - 1 + stride]
         vb = one[found] * flat[k] + w[found] * flat[k + stride]
-        # a plateau: v within ``plateau`` of y at a node beyond the root's segment, where the look-up's
-        # round-off cannot tell the roots along it apart (a two-phase plateau): several roots
-        tol = plateau * np.maximum(1.0, np.abs(y[found]))
-        for beyond in (m - 2, m + 1):
-            inside = (beyond >= 0) & (beyond < stride)
-            at = base[found] + np.clip(beyond, 0, stride - 1)
-            v = one[found] * flat[at] + w[found] * flat[at + stride]
-            count[found[inside & (np.abs(v - y[found]) <= tol)]] += 2
         xa, xb = self.x[m - 1], self.x[m]
         with np.errstate(invalid="ignore", divide="ignore"):
             frac = np.clip((y[found] - va) / (vb - va), 0.0, 1.0)
             root[found] = xa + frac * (xb - xa)
             slope[found] = (vb - va) / (xb - xa)
+        root[touched] = self.x[touch[touched]]
         node[~settled] = 0
         return root, slope, node, count
 
-    def _count(self, line: IntArray, w: FloatArray, y: FloatArray) -> tuple[IntArray, IntArray]:
-        """The first node past the first crossing of y, and the number of crossings, node by node."""
+    def _first_near(
+        self, line: IntArray, w: FloatArray, y: FloatArray, tol: FloatArray, end: IntArray
+    ) -> IntArray:
+        """The first node before ``end`` (per point) where v is within ``tol`` of y, node by node; -1
+        where none is."""
+        first = np.full(line.size, -1, dtype=np.intp)
+        nodes = np.arange(self.values.shape[1])
+        for start in range(0, line.size, COUNT_BLOCK):
+            part = slice(start, start + COUNT_BLOCK)
+            j = line[part]
+            v = (1.0 - w[part])[:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            near = (np.abs(v - y[part][:, None]) <= tol[part][:, None]) & (
+                nodes[None, :] < end[part][:, None]
+            )
+            first[part] = np.where(near.any(axis=1), np.argmax(near, axis=1), -1)
+        return first
+
+    def past_checks(
+        self, line: IntArray, w: FloatArray, y: FloatArray, node: IntArray, plateau: float
+    ) -> tuple[IntArray, FloatArray]:
+        """Where the look-up must be looked at to tell whether the line comes back to y past a root
+        whose segment ends at ``node``: up to :data:`CHECKS` nodes past it where v, within the grid's
+        error (and ``plateau``, as :meth:`roots`), may be back across y from its side at ``node`` or
+        that close to y, the furthest back first (in units of that allowance; the earlier node on a
+        tie), -1 beyond them (all of them where the grid has no error: it is exact); and each point's
+        far side of y: +1 where v at ``node`` is above y beyond the grid's error (or, within it, where
+        the line starts below y), else -1."""
+        n = line.size
+        checks = np.full((n, CHECKS), -1, dtype=np.intp)
+        far = np.ones(n)
+        if self.error is None or n == 0:
+            return checks, far
+        lines, stride = self.values.shape
+        tol = plateau * np.maximum(1.0, np.abs(y))
+        one = 1.0 - w
+        # the far side: v's at the node, where the grid's error leaves no doubt, else the side
+        # opposite the line's start
+        at = np.minimum(node, stride - 1)
+        gap = one * self.values[line, at] + w * self.values[line + 1, at] - y
+        start = one * self.values[line, 0] + w * self.values[line + 1, 0] > y
+        sure = np.abs(gap) > tol + self.error[line, at]
+        below = np.where(sure, gap < 0, start)
+        far = np.where(below, -1.0, 1.0)
+        # the bound of v - error (far side above) or of -(v + error) after the node
+        k = (below * lines + line) * stride + np.minimum(node + 1, stride - 1)
+        wide = self.wide_after.ravel()
+        bound = one * wide[k] + w * wide[k + stride]
+        maybe = np.flatnonzero((node > 0) & (node + 1 < stride) & (bound <= far * y + tol))
+        nodes = np.arange(stride)
+        for start_at in range(0, maybe.size, COUNT_BLOCK):
+            part = maybe[start_at : start_at + COUNT_BLOCK]
+            j = line[part]
+            v = one[part][:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            with np.errstate(invalid="ignore"):
+                back = far[part][:, None] * (v - y[part][:, None]) / (tol[part][:, None] + self.error[j])
+            back[(nodes[None, :] <= node[part][:, None]) | ~(back <= 1.0)] = np.inf
+            order = np.argsort(back, axis=1, kind="stable")[:, :CHECKS]
+            found = np.isfinite(np.take_along_axis(back, order, axis=1))
+            checks[part] = np.where(found, order, -1)
+        return checks, far
+        stride = self.values.shape[1]
+        tol = plateau * np.maximum(1.0, np.abs(y))
+        one = 1.0 - w
+        start = one * self.values[line, 0] + w * self.values[line + 1, 0]
+        above = start > y  # the start's side: the far side is the other
+        far = np.where(above, -1.0, 1.0)
+        signed_y = far * y
+        past = np.minimum(node + 1, stride - 1)
+        k = (above * self.values.shape[0] + line) * stride + past
+        wide = self.wide_after.ravel()
+        bound = one * wide[k] + w * wide[k + stride]
+        maybe = np.flatnonzero((node > 0) & (node + 1 < stride) & (bound <= signed_y + tol))
+        nodes = np.arange(stride)
+        for start_at in range(0, maybe.size, COUNT_BLOCK):
+            part = maybe[start_at : start_at + COUNT_BLOCK]
+            j = line[part]
+            v = one[part][:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            with np.errstate(invalid="ignore"):
+                near = np.abs(v - y[part][:, None]) / (tol[part][:, None] + self.error[j])
+            near[(nodes[None, :] <= node[part][:, None]) | ~(near <= 1.0)] = np.inf
+            order = np.argsort(near, axis=1, kind="stable")[:, :CHECKS]
+            found = np.isfinite(np.take_along_axis(near, order, axis=1))
+            checks[part] = np.where(found, order, -1)
+        return checks, far
+
+    def _count(
+        self, line: IntArray, w: FloatArray, y: FloatArray, tol: FloatArray
+    ) -> tuple[IntArray, IntArray]:
+        """The first node past the first crossing of y, and the number of roots, node by node: the
+        crossings, and 2 more where v is within ``tol`` of y at a node past the first crossing's
+        segment (or anywhere, where it does not cross)."""
         node = np.zeros(line.size, dtype=np.intp)
         count = np.zeros(line.size, dtype=np.intp)
+        nodes = np.arange(self.values.shape[1])
         for start in range(0, line.size, COUNT_BLOCK):
             part = slice(start, start + COUNT_BLOCK)
             j = line[part]
             v = (1.0 - w[part])[:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
             side = v > y[part][:, None]
             change = side[:, 1:] != side[:, :-1]
-            count[part] = change.sum(axis=1)
-            node[part] = np.argmax(change, axis=1) + 1
+            crossings = change.sum(axis=1)
+            node[part] = np.where(crossings > 0, np.argmax(change, axis=1) + 1, 0)
+            near = np.abs(v - y[part][:, None]) <= tol[part][:, None]
+            past = nodes > np.where(crossings > 0, node[part], -1)[:, None]
+            count[part] = crossings + 2 * (near & past).any(axis=1)
         return node, count
 
     def next_root(
@@ -254,10 +396,22 @@ class NodeGrid:
 
 #: Nodes checked one by one after the bisection on the running extremes.
 STEPS = 3
+#: Nodes past a root at most where the look-up checks whether the line comes back to the target.
+CHECKS = 4
 #: Nodes looked at a time for the next crossing.
 WINDOW = 64
 #: Points counted node by node at a time (each holds a row of the grid).
 COUNT_BLOCK = 4096
+
+
+def _running(low: FloatArray, high: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The running extremes of lines (lines x nodes): [running max of ``high``, -running min of
+    ``low``] up to each node, and [running min of ``low``, -running max of ``high``] from it on."""
+    before = np.stack([np.maximum.accumulate(high, axis=1), -np.minimum.accumulate(low, axis=1)])
+    after = np.stack(
+        [np.minimum.accumulate(low[:, ::-1], axis=1), -np.maximum.accumulate(high[:, ::-1], axis=1)]
+    )
+    return before, np.ascontiguousarray(after[:, :, ::-1])
 
 
 def grids(eos: Any, name: str, make: Callable[[], NodeGrid]) -> NodeGrid:
@@ -301,7 +455,7 @@ def polish(
     settled = NOISE_ULPS * ulp
     x_out = np.full(n, np.nan)
     ok = np.zeros(n, dtype=bool)
-    active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope) & (slope != 0))
+    active = np.flatnonzero(np.isfinite(t0) & np.isfinite(slope))  # slope 0: a touch, settled or not
     # what each point still looking needs, cut down with it
     t, s0 = t0[active], slope[active]
     s = s0
@@ -402,10 +556,12 @@ def solve_on_grid(
         """Solve the points ``on`` on the grid; the ones it settled."""
         # the grid a block at a time, so that its temporaries stay in cache (as the look-ups do);
         # the polish at once (the look-ups cut their inputs into blocks themselves)
-        parts = [grid.roots(line[b], w[b], y[b], plateau) for b in np.array_split(on, -(-on.size // BLOCK))]
+        blocks = np.array_split(on, -(-on.size // BLOCK))
+        parts = [grid.roots(line[b], w[b], y[b], plateau) for b in blocks]
         root, slope, node, count = (np.concatenate(group) for group in zip(*parts, strict=True))
         ok = polish_at(on, root, slope, node)
-        flags[on[ok & (count > 1)]] |= MULTIPLE_ROOTS
+        several[on] = count > 1
+        flags[on[ok & several[on]]] |= MULTIPLE_ROOTS
         # where the preferred crossing is a jump of the look-up, the next ones, as the scan tries them
         retry = np.flatnonzero(~ok & (count > 1) & np.isfinite(root))
         for _ in range(MAX_BRACKETS - 1):
@@ -420,12 +576,42 @@ def solve_on_grid(
             retry = retry[~ok_r & np.isfinite(root_r)]
         return on[ok]
 
+    def comes_back(solved: IntArray) -> IntArray:
+        """Of the points ``solved`` (answered, on the grid), the indices (into ``solved``) of those
+        where the look-up itself comes back to within ``plateau`` of y, or across it, at a node past
+        the answer's segment that the grid's error cannot rule out (NodeGrid.past_checks): a second
+        root that the grid's lines of the known input did not resolve."""
+        if grid.error is None or solved.size == 0:
+            return solved[:0]
+        # the first node past the answer (the nodes run from the search's end)
+        unknown = grid.unknown
+        x = x_out[solved]
+        if unknown[0] > unknown[-1]:  # how many nodes are at or before x
+            past = np.searchsorted(-unknown, -x, side="right")
+        else:
+            past = np.searchsorted(unknown, x, side="right")
+        checks, far = grid.past_checks(line[solved], w[solved], y[solved], past, plateau)
+        rows, cols = np.nonzero(checks >= 0)
+        where = solved[rows]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            got = np.log(f(where, unknown[checks[rows, cols]]))
+        back = far[rows] * (got - y[where]) <= plateau * np.maximum(1.0, np.abs(y[where]))
+        return np.unique(rows[back])
+
+    several = np.zeros(n, dtype=bool)  # the grid's count of roots is more than one
     on = np.flatnonzero(usable)
     settled = settle(on) if on.size else on
     rest = np.setdiff1d(np.arange(n), settled, assume_unique=True)
     if rest.size:
         x_rest, flags_rest = fallback(rest)
+        # the scan's samples are coarser than the grid: where the grid saw several roots, so many
+        # there are, whichever the scan settles on
+        found = np.isfinite(x_rest) & several[rest]
+        flags_rest[found] |= MULTIPLE_ROOTS
         x_out[rest], flags[rest] = x_rest, flags_rest
+    # the answers of one root: checked past them on the look-up, where the grid is not exact
+    solved = np.flatnonzero(usable & np.isfinite(x_out) & (flags & MULTIPLE_ROOTS == 0))
+    flags[solved[comes_back(solved)]] |= MULTIPLE_ROOTS
     return x_out, flags
 
 
@@ -441,11 +627,15 @@ def applies(eos: Any, pair: tuple[str, str]) -> bool:
     return pair in PAIRS and getattr(eos, "prepared", None) is not None and hasattr(eos, "num_T")
 
 
+#: The ln f that :func:`_log_finite` puts for a look-up's floor (0, NaN) or overflow (inf), by size.
+STAND_IN = 1e3
+
+
 def _log_finite(values: FloatArray) -> FloatArray:
     """ln of positive values; 0, inf and NaN (a look-up's floor or overflow) become finite stand-ins
     far outside any table's range, so that the runs stay defined."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.nan_to_num(np.log(values), nan=-1e3, posinf=1e3, neginf=-1e3)
+        return np.nan_to_num(np.log(values), nan=-STAND_IN, posinf=STAND_IN, neginf=-STAND_IN)
 
 
 def _samples(lo: float, hi: float) -> FloatArray:
@@ -499,7 +689,37 @@ def _make(eos: Any, name: str) -> NodeGrid:
             store.save(key, {"values": values})
     if name == "rho-P":
         return NodeGrid.build(values, _u_samples(eos), dtype=dtype)
-    return NodeGrid.build(values.T, log_rho, from_high=True, dtype=dtype)  # P-u, P-s
+    # P-u, P-s: lines of u (or s), nodes of rho
+    samples, vertices = (_s_samples(eos), prep.log_s) if name == "P-s" else (_u_samples(eos), prep.log_u)
+    error = _sampling_error(values, samples, np.asarray(vertices, np.float64), prep.log_P)
+    return NodeGrid.build(values.T, log_rho, from_high=True, dtype=dtype, error=error.T)
+
+
+def _sampling_error(values: FloatArray, samples: FloatArray, vertices: FloatArray, log_P: Any) -> FloatArray:
+    """How far each row's look-up strays from the grid between two samples of the known input
+    (rows x cells, ln P): at a density node the look-up of ln P is linear in ln u (or ln s) between
+    the row's own T nodes, ``vertices`` (rows x T nodes) with ln P ``log_P`` there, so between two
+    samples it departs from the grid's straight line most at those vertices.
+
+    ``values`` is the grid (rows x samples, ln P at the evenly spaced ``samples``); cells beside a
+    stand-in of the grid (a floor or an overflow) and vertices that are not finite are left at 0, and
+    so are the cells beyond a row's last T node, where the look-up extrapolates."""
+    rows, count = values.shape
+    error = np.zeros((rows, count - 1))
+    spacing = (samples[-1] - samples[0]) / (count - 1)
+    log_P = np.asarray(log_P, np.float64)
+    with np.errstate(invalid="ignore"):
+        place = (vertices - samples[0]) / spacing
+    inside = np.isfinite(place) & np.isfinite(log_P) & (place > 0) & (place < count - 1)
+    row, _ = np.nonzero(inside)
+    place = place[inside]
+    cell = np.minimum(place.astype(np.intp), count - 2)
+    t = place - cell
+    low, high = values[row, cell].astype(np.float64), values[row, cell + 1].astype(np.float64)
+    real = (np.abs(low) < STAND_IN) & (np.abs(high) < STAND_IN)
+    gap = np.abs(log_P[inside] - ((1.0 - t) * low + t * high))
+    np.maximum.at(error, (row[real], cell[real]), gap[real])
+    return error
 
 
 def grid_of(eos: Any, pair: tuple[str, str]) -> NodeGrid:

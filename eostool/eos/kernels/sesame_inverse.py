@@ -122,6 +122,12 @@ def _mix_of(table, side, j, m, one, w):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _mix_at(table, side, j, m, c, one, w):
+    """:func:`_mix_of` of a stacked pair of bounds held interleaved with another (``c`` 0 or 1)."""
+    return one * table[side, j, m, c] + w * table[side, j + 1, m, c]
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _clip01(v):
     """np.clip(v, 0, 1) (NaN stays NaN)."""
     if v < 0.0:
@@ -142,7 +148,7 @@ def _below(flat, at, gap, one, w, signed_y, stop):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope, node, count, work):
+def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope, node, count, clear, work):
     """NodeGrid.roots for the points ``use[:n_use]``: root ln x, slope, node past it and the number
     of roots (root NaN and node 0 where none).
 
@@ -153,7 +159,8 @@ def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope
     gives the same node in three short runs of reads (the first in a copy small enough for the
     cache), each over all the points."""
     signed_y, one, base, base_1 = work
-    values, before, after, nodes, by_1, by_2 = g
+    values, before, after, nodes, by_1, by_2 = g  # after: [..., 0] the extremes, [..., 1] widened
+    widened = after.shape[3] == 2
     lines, stride = values.shape
     width_1, width_2 = by_1.shape[2], by_2.shape[2]
     flat, flat_1, flat_2 = before.ravel(), by_1.ravel(), by_2.ravel()
@@ -194,14 +201,21 @@ def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope
                     node[k] += 1
                     if node[k] >= stride:
                         count[k] = NONE
-    # another root: the line back across y after it, ruled out where the extremes after it say so
+    # another root: the line back across y, or back within tol of it, past the first root's segment,
+    # ruled out where the extremes after it say so
+    # (and whether the widened extremes rule out a return within the grid's error: ``clear``)
     for q in range(n_use):
         k = use[q]
-        if count[k] == FOUND:
+        clear[k] = 0
+        if count[k] == FOUND and node[k] + 1 < stride:
             w, sign = weight[k], 1.0 - 2.0 * side[k]
-            m = min(node[k], stride - 1)
-            if not _mix_of(after, side[k], line[k], m, 1.0 - w, w) >= sign * y[k]:
+            back_y = sign * y[k] + plateau * max(1.0, abs(y[k]))
+            if not _mix_at(after, side[k], line[k], node[k] + 1, 0, 1.0 - w, w) > back_y:
                 count[k] = MAYBE
+            elif widened:
+                clear[k] = _mix_at(after, side[k], line[k], node[k] + 1, 1, 1.0 - w, w) > back_y
+        elif count[k] == FOUND:
+            clear[k] = 1
     for q in range(n_use):
         k = use[q]
         j, w, yk = line[k], weight[k], y[k]
@@ -209,8 +223,12 @@ def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope
         sign = 1.0 - 2.0 * side[k]
         signed_y = sign * yk
         m = node[k]
+        tol = plateau * max(1.0, abs(yk))
+        back_y = signed_y + tol
         settled = count[k] == FOUND or count[k] == MAYBE
         uncertain = count[k] == LOOKING
+        # no crossing, but the bound over the whole line lets v come within tol of y: a touch
+        touch = count[k] == NONE and _mix_of(before, side[k], j, stride - 1, one, w) >= signed_y - tol
         crossings = 0
         if settled:
             crossings = 1
@@ -220,40 +238,59 @@ def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope
                 step = top
                 while step:
                     candidate = at + step
-                    if candidate < stride and _mix_of(after, b, j, candidate, one, w) < signed_y:
+                    if candidate < stride and _mix_at(after, b, j, candidate, 0, one, w) <= back_y:
                         at = candidate
                     step >>= 1
-                if sign * _mix(values, j, at, one, w) < signed_y:
-                    crossings = 2
+                if sign * _mix(values, j, at, one, w) <= back_y:
+                    crossings = 3
                 else:
                     uncertain = True
-        if uncertain:  # counted node by node
+        if uncertain or touch:  # counted node by node, with the nodes past the first crossing's
+            # segment (all of them where there is none) within tol of y
             crossings = 0
             first = 0
+            near = False
             was_above = _mix(values, j, 0, one, w) > yk
+            if abs(_mix(values, j, 0, one, w) - yk) <= tol:
+                near = True
             for a in range(1, stride):
-                now = _mix(values, j, a, one, w) > yk
+                v = _mix(values, j, a, one, w)
+                now = v > yk
                 if now != was_above:
                     if crossings == 0:
                         first = a
+                        near = False  # only the nodes past it count
                     crossings += 1
                 was_above = now
+                if abs(v - yk) <= tol and (crossings == 0 or a > first):
+                    near = True
             m = first
             settled = crossings > 0
+            if near:
+                crossings += 2
         if not settled:
             root[k] = np.nan
             slope[k] = np.nan
             node[k] = 0
-            count[k] = 0
+            count[k] = crossings  # a touch: 2
             continue
+        # a touch before the root (the bound up to there lets v come within tol of y): its first
+        # node is the preferred root, and the line has several
+        touch = -1
+        if m >= 2 and _mix_of(before, side[k], j, m - 2, one, w) >= signed_y - tol:
+            for a in range(m - 1):
+                if abs(_mix(values, j, a, one, w) - yk) <= tol:
+                    touch = a
+                    break
+        if touch >= 0:
+            crossings += 2
+            m = max(touch, 1)
         va = _mix(values, j, m - 1, one, w)
         vb = _mix(values, j, m, one, w)
-        tol = plateau * max(1.0, abs(yk))
-        for beyond in (m - 2, m + 1):
-            if beyond >= 0 and beyond < stride and abs(_mix(values, j, beyond, one, w) - yk) <= tol:
-                crossings += 2
         xa, xb = nodes[m - 1], nodes[m]
         root[k] = xa + _clip01((yk - va) / (vb - va)) * (xb - xa)
+        if touch >= 0:
+            root[k] = nodes[touch]
         slope[k] = (vb - va) / (xb - xa)
         node[k] = m
         count[k] = crossings
@@ -457,7 +494,7 @@ def _polish(
             q += 1
             ok[k] = False
             t0, s0 = root[k], slope[k]
-            if not (math.isfinite(t0) and math.isfinite(s0) and s0 != 0 and max_polish > 0):
+            if not (math.isfinite(t0) and math.isfinite(s0) and max_polish > 0):  # s0 0: a touch
                 continue
             m = node[k]
             end_1, end_2 = nodes[max(m - 5, 0)], nodes[min(m + 4, stride - 1)]
@@ -559,13 +596,16 @@ def _polish(
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy")
-def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flags_out, settled_out):
+def settle(t, g, checks, kind, cell_nodes, known, target, r, float32, x_out, u_out, flags_out, settled_out):
     """The points the grid settles (inverse_grid.solve_on_grid): x (u for (rho, P), else rho) with
-    the pair's forward look-up at (x, known) equal to ``target`` (P, Pa), MULTIPLE_ROOTS in
-    ``flags_out``, and 1 in ``settled_out``; elsewhere x NaN, flags 0 and settled 0 (those points
-    are left to :func:`scan`); u_out is the state's u of (P, s) and (P, T) where settled. The points
-    go SUPER at a time through the grid, then through the polish: the grid and the tables then take
-    turns in the cache."""
+    the pair's forward look-up at (x, known) equal to ``target`` (P, Pa), and 1 in ``settled_out``
+    (2 where :func:`check_past` must look past the answer: the grid's error, ``checks``, does not
+    rule out a return); elsewhere x NaN and settled 0 (those points are left to :func:`scan`);
+    MULTIPLE_ROOTS in ``flags_out`` wherever the grid counts several roots, settled or not; u_out is
+    the state's u of (P, s) and (P, T) where settled. The points go SUPER at a time through the
+    grid, then through the polish: the grid and the tables then take turns in the cache."""
+    error, unknown = checks
+    has_error = error.shape[0] > 0
     values, nodes = g[0], g[3]
     stride = values.shape[1]
     top = 1
@@ -581,6 +621,7 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
     weight, y, known_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
     root, slope, x_b, u_b = np.empty(SUPER), np.empty(SUPER), np.empty(SUPER), np.empty(SUPER)
     ok = np.zeros(SUPER, np.bool_)
+    clear = np.zeros(SUPER, np.uint8)
     work = (np.empty(SUPER), np.empty(SUPER), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64))
     # the tables out of ``t`` before the loops (a tuple's arrays are counted each time it is used)
     grid, monotone, low, scale, grid_top, first = (
@@ -610,7 +651,9 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
                 n_use += 1
                 line[k], weight[k], y[k], known_b[k] = j, wk, yk, given
             ok[k] = False
-        _roots(g, top, use, n_use, line, weight, y, r.plateau, last, side, root, slope, node, count, work)
+        _roots(
+            g, top, use, n_use, line, weight, y, r.plateau, last, side, root, slope, node, count, clear, work
+        )
         # the polish in the order of the density (each point's answer is its own whatever the
         # order): points looked up one after the other then read nearby rows of the tables
         bins[:] = 0
@@ -679,11 +722,124 @@ def settle(t, g, kind, cell_nodes, known, target, r, float32, x_out, u_out, flag
             )
         for q in range(n_use):
             k = use[q]
+            flags_out[start + k] = MULTIPLE_ROOTS if count[k] > 1 else 0
             if ok[k]:
                 x_out[start + k] = x_b[k]
                 u_out[start + k] = u_b[k]
                 settled_out[start + k] = 1
-                flags_out[start + k] = MULTIPLE_ROOTS if count[k] > 1 else 0
+                if has_error and count[k] == 1 and not (clear[k] and _at_or_past(unknown, node[k], x_b[k])):
+                    settled_out[start + k] = 2
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _at_or_past(unknown, m, x):
+    """Whether the answer ``x`` is at or past node m - 1 (the start of the grid root's segment):
+    then :func:`check_past` looks from node m + 1 on at the most, where the widened extremes of
+    :func:`_roots` (``clear``) already rule a return out (no later bound is closer, and past one
+    root the far side is the side opposite the start)."""
+    if unknown[0] > unknown[unknown.size - 1]:
+        return unknown[m - 1] >= x
+    return unknown[m - 1] <= x
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy")
+def check_past(t, g, checks, kind, cell_nodes, known, target, r, float32, x, flags, settled):
+    """The last step of inverse_grid.solve_on_grid: MULTIPLE_ROOTS in ``flags`` at the answered
+    points ``x`` (finite, not flagged yet) where the look-up itself comes back to within the plateau
+    of y, or across it, at a node past the answer's segment that the grid's error cannot rule out
+    (NodeGrid.past_checks: up to r.checks such nodes, the furthest back first in units of that
+    allowance).
+    ``checks`` is the grid's (error, unknown); nothing to do where it has no error, nor
+    at the points :func:`settle` settled with 1 in ``settled`` (it ruled the nodes out)."""
+    error, unknown = checks
+    if error.shape[0] == 0:
+        return
+    values, wide = g[0], g[2]  # wide[..., 1]: the widened extremes after each node
+    stride = values.shape[1]
+    decreasing = unknown[0] > unknown[stride - 1]
+    c = _scratch(t.c_tiny)
+    w = _scratch_f()
+    owner = np.empty(BLOCK, np.int64)
+    y_of, far_of, tol_of = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
+    best_ratio, best_node = np.empty(r.checks), np.empty(r.checks, np.int64)
+    grid, monotone, low, scale, grid_top, first = (
+        t.log_rho,
+        t.rho_monotone,
+        t.rho_low,
+        t.rho_scale,
+        t.rho_top,
+        t.rho_start,
+    )
+    n_block = 0
+    for k in range(target.size + 1):
+        if k < target.size:  # the point's nodes to look at, if any
+            xk = x[k]
+            if settled[k] == 1 or not math.isfinite(xk) or flags[k] & MULTIPLE_ROOTS:
+                continue
+            given = known[k]
+            rounded = np.float64(np.float32(given)) if float32 else given
+            goal = target[k]
+            j, wk = _cell(kind, grid, monotone, low, scale, grid_top, first, cell_nodes, rounded)
+            yk = math.log(goal) if goal > 0 else np.nan
+            if not (math.isfinite(wk) and rounded > 0 and goal > 0 and math.isfinite(yk)):
+                continue
+            if not (wk >= 0 and wk <= 1):
+                continue
+            one = 1.0 - wk
+            tol = r.plateau * max(1.0, abs(yk))
+            lo, hi = 0, stride  # how many nodes are at or before the answer
+            while lo < hi:
+                mid = (lo + hi) >> 1
+                if (unknown[mid] >= xk) if decreasing else (unknown[mid] <= xk):
+                    lo = mid + 1
+                else:
+                    hi = mid
+            past = lo
+            if past == 0 or past + 1 >= stride:
+                continue
+            # the far side: v's at the node past the answer where the grid's error leaves no doubt,
+            # else the side opposite the line's start
+            gap = _mix(values, j, past, one, wk) - yk
+            below = _mix(values, j, 0, one, wk) > yk
+            if abs(gap) > tol + error[j, past]:
+                below = gap < 0
+            far = -1.0 if below else 1.0
+            if _mix_at(wide, 1 if below else 0, j, past + 1, 1, one, wk) > far * yk + tol:
+                continue
+            found = 0
+            for m in range(past + 1, stride):  # the furthest back first, the earlier on a tie
+                ratio = far * (_mix(values, j, m, one, wk) - yk) / (tol + error[j, m])
+                if not ratio <= 1.0:
+                    continue
+                at = found
+                while at > 0 and ratio < best_ratio[at - 1]:
+                    at -= 1
+                if at >= r.checks:
+                    continue
+                for b in range(min(found, r.checks - 1), at, -1):
+                    best_ratio[b], best_node[b] = best_ratio[b - 1], best_node[b - 1]
+                best_ratio[at], best_node[at] = ratio, m
+                found = min(found + 1, r.checks)
+            if n_block + found > BLOCK:  # no room: the block's look-ups first
+                _check_block(t, kind, c, w, n_block, owner, y_of, far_of, tol_of, flags)
+                n_block = 0
+            for b in range(found):
+                w.x[n_block], w.known[n_block] = unknown[best_node[b]], given
+                owner[n_block], y_of[n_block], far_of[n_block], tol_of[n_block] = k, yk, far, tol
+                n_block += 1
+        elif n_block:
+            _check_block(t, kind, c, w, n_block, owner, y_of, far_of, tol_of, flags)
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _check_block(t, kind, c, w, n, owner, y_of, far_of, tol_of, flags):
+    """The look-ups of :func:`check_past`'s block: MULTIPLE_ROOTS where one is back near y."""
+    _forward(t, kind, c, w, n, False)
+    for b in range(n):
+        f = w.f[b]
+        got = math.log(f) if f > 0 else (-np.inf if f == 0 else np.nan)
+        if far_of[b] * (got - y_of[b]) <= tol_of[b]:
+            flags[owner[b]] |= MULTIPLE_ROOTS
 
 
 _GRID_LOCK = threading.Lock()
@@ -691,16 +847,21 @@ _KERNEL_GRIDS: weakref.WeakKeyDictionary[Any, tuple] = weakref.WeakKeyDictionary
 
 
 def grid_arrays(grid: Any) -> tuple:
-    """The kernels' view of an :class:`~eostool.eos.inverse_grid.NodeGrid`: (values, before, after,
-    x, the running extremes before each node at every SPAN_1-th and every SPAN_2-th node), made once
-    per grid."""
+    """The kernels' view of an :class:`~eostool.eos.inverse_grid.NodeGrid`: (values, before, after
+    (with the widened extremes interleaved on a last axis where the grid has an error), x, the
+    running extremes before each node at every SPAN_1-th and every SPAN_2-th node), made once per
+    grid."""
     found = _KERNEL_GRIDS.get(grid)
     if found is None:
         with _GRID_LOCK:
             found = _KERNEL_GRIDS.get(grid)
             if found is None:
+                # the extremes after each node interleaved with the widened ones (one cache line)
+                after = grid.after[..., None]
+                if grid.wide_after is not None:
+                    after = np.stack([grid.after, grid.wide_after], axis=-1)
                 found = (
-                    *(frozen(a) for a in (grid.values, grid.before, grid.after)),
+                    *(frozen(a) for a in (grid.values, grid.before, after)),
                     frozen(grid.x, np.float64),
                 )
                 spans = (frozen(grid.before[:, :, ::SPAN_1]), frozen(grid.before[:, :, ::SPAN_2]))
@@ -712,6 +873,7 @@ class Prepared(NamedTuple):
     """What :func:`solve` reads for one pair of one table, made once (:func:`prepare`)."""
 
     grid: tuple  # grid_arrays of the pair's NodeGrid
+    checks: tuple  # its (error, unknown), empty where it has no error (check_past)
     cell_nodes: np.ndarray  # the nodes the known input's cell is found in
     scan_grid: np.ndarray  # the scan's values of the unknown (inverse.SCAN_POINTS over the limits)
     limits: tuple[float, float]
@@ -738,8 +900,10 @@ def prepare(eos: Any, pair: tuple[str, str], limits: tuple[float, float] | None 
     with _PREPARED_LOCK:
         tables_of(eos)
         lo, hi = limits
+        grid = inverse_grid.grid_of(eos, pair)
         found = Prepared(
-            grid_arrays(inverse_grid.grid_of(eos, pair)),
+            grid_arrays(grid),
+            _checks_of(grid),
             _cell_nodes(eos, pair),
             frozen(np.exp(np.linspace(np.log(lo), np.log(hi), inverse.SCAN_POINTS))),
             limits,
@@ -747,6 +911,13 @@ def prepare(eos: Any, pair: tuple[str, str], limits: tuple[float, float] | None 
         )
         _PREPARED.setdefault(eos, {})[(pair, limits)] = found
     return found
+
+
+def _checks_of(grid: Any) -> tuple:
+    """The grid's (error, unknown) for :func:`check_past`: empty where it has no error."""
+    if grid.error is None:
+        return frozen(np.zeros((0, 0), grid.values.dtype)), frozen(np.zeros(0))
+    return frozen(grid.error), frozen(grid.unknown, np.float64)
 
 
 def _cell_nodes(eos: Any, pair: tuple[str, str]) -> np.ndarray:
@@ -788,7 +959,8 @@ def solve(
     u = np.empty(target.size)
     flags = np.empty(target.size, np.int64)
     settled = np.empty(target.size, np.uint8)
-    settle(t, prepared.grid, kind, prepared.cell_nodes, known, target, r, float32, x, u, flags, settled)
+    checks, nodes = prepared.checks, prepared.cell_nodes
+    settle(t, prepared.grid, checks, kind, nodes, known, target, r, float32, x, u, flags, settled)
     rest = np.flatnonzero(settled == 0)
     if rest.size:
         x_rest = np.empty(rest.size)
@@ -808,7 +980,9 @@ def solve(
             x_rest,
             flags_rest,
         )
-        x[rest], flags[rest] = x_rest, flags_rest
+        # where the grid counted several roots, so many there are, whichever the scan settles on
+        several = (flags[rest] & MULTIPLE_ROOTS) * np.isfinite(x_rest)
+        x[rest], flags[rest] = x_rest, flags_rest | several
         if kind in (P_S, P_T):
             u_rest = np.empty(rest.size)
             if kind == P_S:
@@ -818,6 +992,8 @@ def solve(
                 from_temperature(t, t.log_u, frozen(np.where(solved, x_rest, 1.0)), known_rest, u_rest)
                 u_rest[~solved] = np.nan
             u[rest] = u_rest
+    # the answers of one root: checked past them on the look-up, where the grid is not exact
+    check_past(t, prepared.grid, checks, kind, nodes, known, target, r, float32, x, flags, settled)
     if kind == RHO_P:
         return x, flags, x
     if kind == P_U:

@@ -56,6 +56,7 @@ class Rules(NamedTuple):
     scan_brackets: int  # inverse.MAX_BRACKETS
     scan_accept: float  # inverse.ACCEPT
     noise_scale: float  # inverse_grid.noise_scale of the table
+    checks: int  # inverse_grid.CHECKS
 
 
 def rules(float32: bool, noise_scale: float = 1.0) -> Rules:
@@ -77,6 +78,7 @@ def rules(float32: bool, noise_scale: float = 1.0) -> Rules:
         inverse.MAX_BRACKETS,
         inverse.ACCEPT,
         noise_scale,
+        inverse_grid.CHECKS,
     )
 
 
