@@ -338,6 +338,22 @@ class NodeGrid:
             checks[part] = np.where(found, order, -1)
         return checks, far
 
+    def clear_past(
+        self, line: IntArray, w: FloatArray, y: FloatArray, node: IntArray, plateau: float
+    ) -> NDArray[np.bool_]:
+        """Whether the grid rules out a return of the line to within its error (and ``plateau``) of y
+        at every node after ``node`` (that of a single root's crossing, whose far side is the side
+        opposite the line's start), by the widened extremes after it: then :meth:`past_checks` finds
+        nothing from any later node either."""
+        lines, stride = self.values.shape
+        one = 1.0 - w
+        start = one * self.values[line, 0] + w * self.values[line + 1, 0] > y
+        far = np.where(start, -1.0, 1.0)
+        k = (start * lines + line) * stride + np.minimum(node + 1, stride - 1)
+        wide = self.wide_after.ravel()
+        bound = one * wide[k] + w * wide[k + stride]
+        return (node + 1 >= stride) | (bound > far * y + plateau * np.maximum(1.0, np.abs(y)))
+
     def _count(
         self, line: IntArray, w: FloatArray, y: FloatArray, tol: FloatArray
     ) -> tuple[IntArray, IntArray]:
@@ -574,6 +590,16 @@ def solve_on_grid(
             ok[retry[ok_r]] = True
             node[retry] = node_r
             retry = retry[~ok_r & np.isfinite(root_r)]
+        if grid.error is not None:
+            # one root, answered at or past its segment, which the grid's widened bound keeps
+            # single: comes_back would find no node to look at
+            single = np.flatnonzero(ok & (count == 1))
+            where, m = on[single], node[single]
+            keep = grid.clear_past(line[where], w[where], y[where], m, plateau)
+            start = grid.unknown[m - 1]
+            decreasing = grid.unknown[0] > grid.unknown[-1]
+            at_or_past = (start >= x_out[where]) if decreasing else (start <= x_out[where])
+            cleared[where[keep & at_or_past]] = True
         return on[ok]
 
     def comes_back(solved: IntArray) -> IntArray:
@@ -599,6 +625,7 @@ def solve_on_grid(
         return np.unique(rows[back])
 
     several = np.zeros(n, dtype=bool)  # the grid's count of roots is more than one
+    cleared = np.zeros(n, dtype=bool)  # settled with one root that the grid's bound keeps single
     on = np.flatnonzero(usable)
     settled = settle(on) if on.size else on
     rest = np.setdiff1d(np.arange(n), settled, assume_unique=True)
@@ -610,7 +637,7 @@ def solve_on_grid(
         flags_rest[found] |= MULTIPLE_ROOTS
         x_out[rest], flags[rest] = x_rest, flags_rest
     # the answers of one root: checked past them on the look-up, where the grid is not exact
-    solved = np.flatnonzero(usable & np.isfinite(x_out) & (flags & MULTIPLE_ROOTS == 0))
+    solved = np.flatnonzero(usable & ~cleared & np.isfinite(x_out) & (flags & MULTIPLE_ROOTS == 0))
     flags[solved[comes_back(solved)]] |= MULTIPLE_ROOTS
     return x_out, flags
 
