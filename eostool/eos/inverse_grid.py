@@ -313,30 +313,6 @@ class NodeGrid:
             found = np.isfinite(np.take_along_axis(back, order, axis=1))
             checks[part] = np.where(found, order, -1)
         return checks, far
-        stride = self.values.shape[1]
-        tol = plateau * np.maximum(1.0, np.abs(y))
-        one = 1.0 - w
-        start = one * self.values[line, 0] + w * self.values[line + 1, 0]
-        above = start > y  # the start's side: the far side is the other
-        far = np.where(above, -1.0, 1.0)
-        signed_y = far * y
-        past = np.minimum(node + 1, stride - 1)
-        k = (above * self.values.shape[0] + line) * stride + past
-        wide = self.wide_after.ravel()
-        bound = one * wide[k] + w * wide[k + stride]
-        maybe = np.flatnonzero((node > 0) & (node + 1 < stride) & (bound <= signed_y + tol))
-        nodes = np.arange(stride)
-        for start_at in range(0, maybe.size, COUNT_BLOCK):
-            part = maybe[start_at : start_at + COUNT_BLOCK]
-            j = line[part]
-            v = one[part][:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
-            with np.errstate(invalid="ignore"):
-                near = np.abs(v - y[part][:, None]) / (tol[part][:, None] + self.error[j])
-            near[(nodes[None, :] <= node[part][:, None]) | ~(near <= 1.0)] = np.inf
-            order = np.argsort(near, axis=1, kind="stable")[:, :CHECKS]
-            found = np.isfinite(np.take_along_axis(near, order, axis=1))
-            checks[part] = np.where(found, order, -1)
-        return checks, far
 
     def clear_past(
         self, line: IntArray, w: FloatArray, y: FloatArray, node: IntArray, plateau: float

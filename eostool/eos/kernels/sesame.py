@@ -173,6 +173,13 @@ def _locate(t, rho, u, start, count, c):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _density_index(t):
+    """The density grid and its bucket index out of ``t`` (ln rho, monotone, low, scale, top, start:
+    :func:`eostool.eos.kernels.search.find_cell`'s arguments), to unpack before a kernel's loops."""
+    return t.log_rho, t.rho_monotone, t.rho_low, t.rho_scale, t.rho_top, t.rho_start
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _locate_in(t, log_u, monotone, low, scale, top, u_start, rho, u, start, count, c, density):
     """Cells and weights of the points start .. start + count into ``c``, in the rows ``log_u``
     (ln u, or ln s for u(rho, s)) with their index; the density's cell too with ``density``, else
@@ -181,14 +188,7 @@ def _locate_in(t, log_u, monotone, low, scale, top, u_start, rho, u, start, coun
     out of ``t`` and ``c`` before the loops: passing a tuple of arrays to a function inside a loop
     costs a reference count per array and per point.)"""
     real = t.log_u.dtype.type
-    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
-        t.log_rho,
-        t.rho_monotone,
-        t.rho_low,
-        t.rho_scale,
-        t.rho_top,
-        t.rho_start,
-    )
+    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = _density_index(t)
     u_of, log_rho_of, log_u_of, i_rho, w_rho = c.u, c.log_rho, c.log_u, c.i_rho, c.w_rho
     i_1_of, w_1_of, i_2_of, w_2_of = c.i_1, c.w_1, c.i_2, c.w_2
     first_1, stop_1, first_2, stop_2 = c.first_1, c.stop_1, c.first_2, c.stop_2
@@ -405,14 +405,7 @@ def _from_T_block(t, L, rho, T, start, count, c, out):
     real = t.log_u.dtype.type
     zero = real(0.0)
     one = real(1.0)
-    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = (
-        t.log_rho,
-        t.rho_monotone,
-        t.rho_low,
-        t.rho_scale,
-        t.rho_top,
-        t.rho_start,
-    )
+    grid, rho_monotone, rho_low, rho_scale, rho_top, rho_start = _density_index(t)
     T_grid, T_monotone, T_low, T_scale, T_top, T_start = (
         t.T_grid,
         t.T_monotone,

@@ -40,6 +40,7 @@ from eostool.eos.kernels.sesame import (
     FIX_NONE,
     FIX_ZERO,
     _bilinear,
+    _density_index,
     _finish,
     _scratch,
     _weight,
@@ -110,6 +111,18 @@ def _cell(kind, grid, monotone, low, scale, top, first, nodes, known):
 
 
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def _grid_point(kind, grid, monotone, low, scale, top, first, nodes, given, goal, float32):
+    """Whether a point (its known input ``given``, its target P ``goal``) is solved on the grid (as
+    inverse_grid.sesame_solve and solve_on_grid decide it), its line and weight (:func:`_cell`,
+    whose arguments ``grid`` .. ``nodes`` are), and y = ln P."""
+    rounded = np.float64(np.float32(given)) if float32 else given
+    j, wk = _cell(kind, grid, monotone, low, scale, top, first, nodes, rounded)
+    yk = math.log(goal) if goal > 0 else np.nan
+    usable = math.isfinite(wk) and rounded > 0 and goal > 0 and math.isfinite(yk) and wk >= 0 and wk <= 1
+    return usable, j, wk, yk
+
+
+@numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _mix(table, j, m, one, w):
     """The weighted line (1 - w) V[j] + w V[j + 1] at node m, in float64 as numpy promotes it."""
     return one * table[j, m] + w * table[j + 1, m]
@@ -150,7 +163,8 @@ def _below(flat, at, gap, one, w, signed_y, stop):
 @numba.njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def _roots(g, top, use, n_use, line, weight, y, plateau, last, side, root, slope, node, count, clear, work):
     """NodeGrid.roots for the points ``use[:n_use]``: root ln x, slope, node past it and the number
-    of roots (root NaN and node 0 where none).
+    of roots (root NaN and node 0 where none), and ``clear`` 1 where one root was found at once and
+    the widened extremes after its node rule out a return within the grid's error (NodeGrid.clear_past).
 
     The last node before the weighted bound reaches y is the one the numpy path's bisection finds,
     found here by counting: the weighted running extreme never falls (rounding keeps the order of
@@ -624,14 +638,7 @@ def settle(t, g, checks, kind, cell_nodes, known, target, r, float32, x_out, u_o
     clear = np.zeros(SUPER, np.uint8)
     work = (np.empty(SUPER), np.empty(SUPER), np.empty(SUPER, np.int64), np.empty(SUPER, np.int64))
     # the tables out of ``t`` before the loops (a tuple's arrays are counted each time it is used)
-    grid, monotone, low, scale, grid_top, first = (
-        t.log_rho,
-        t.rho_monotone,
-        t.rho_low,
-        t.rho_scale,
-        t.rho_top,
-        t.rho_start,
-    )
+    grid, monotone, low, scale, grid_top, first = _density_index(t)  # unpacked before the loops
     for start in range(0, target.size, SUPER):
         size = min(SUPER, target.size - start)
         n_use = 0
@@ -642,11 +649,10 @@ def settle(t, g, checks, kind, cell_nodes, known, target, r, float32, x_out, u_o
             flags_out[at] = 0
             settled_out[at] = 0
             given = known[at]
-            rounded = np.float64(np.float32(given)) if float32 else given
-            goal = target[at]
-            j, wk = _cell(kind, grid, monotone, low, scale, grid_top, first, cell_nodes, rounded)
-            yk = math.log(goal) if goal > 0 else np.nan
-            if math.isfinite(wk) and rounded > 0 and goal > 0 and math.isfinite(yk) and wk >= 0 and wk <= 1:
+            usable, j, wk, yk = _grid_point(
+                kind, grid, monotone, low, scale, grid_top, first, cell_nodes, given, target[at], float32
+            )
+            if usable:
                 use[n_use] = k
                 n_use += 1
                 line[k], weight[k], y[k], known_b[k] = j, wk, yk, given
@@ -762,14 +768,7 @@ def check_past(t, g, checks, kind, cell_nodes, known, target, r, float32, x, fla
     owner = np.empty(BLOCK, np.int64)
     y_of, far_of, tol_of = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
     best_ratio, best_node = np.empty(r.checks), np.empty(r.checks, np.int64)
-    grid, monotone, low, scale, grid_top, first = (
-        t.log_rho,
-        t.rho_monotone,
-        t.rho_low,
-        t.rho_scale,
-        t.rho_top,
-        t.rho_start,
-    )
+    grid, monotone, low, scale, grid_top, first = _density_index(t)  # unpacked before the loops
     n_block = 0
     for k in range(target.size + 1):
         if k < target.size:  # the point's nodes to look at, if any
@@ -777,13 +776,10 @@ def check_past(t, g, checks, kind, cell_nodes, known, target, r, float32, x, fla
             if settled[k] == 1 or not math.isfinite(xk) or flags[k] & MULTIPLE_ROOTS:
                 continue
             given = known[k]
-            rounded = np.float64(np.float32(given)) if float32 else given
-            goal = target[k]
-            j, wk = _cell(kind, grid, monotone, low, scale, grid_top, first, cell_nodes, rounded)
-            yk = math.log(goal) if goal > 0 else np.nan
-            if not (math.isfinite(wk) and rounded > 0 and goal > 0 and math.isfinite(yk)):
-                continue
-            if not (wk >= 0 and wk <= 1):
+            usable, j, wk, yk = _grid_point(
+                kind, grid, monotone, low, scale, grid_top, first, cell_nodes, given, target[k], float32
+            )
+            if not usable:
                 continue
             one = 1.0 - wk
             tol = r.plateau * max(1.0, abs(yk))
@@ -804,10 +800,14 @@ def check_past(t, g, checks, kind, cell_nodes, known, target, r, float32, x, fla
             if abs(gap) > tol + error[j, past]:
                 below = gap < 0
             far = -1.0 if below else 1.0
-            if _mix_at(wide, 1 if below else 0, j, past + 1, 1, one, wk) > far * yk + tol:
+            side, back_y = (1 if below else 0), far * yk + tol
+            if _mix_at(wide, side, j, past + 1, 1, one, wk) > back_y:
                 continue
             found = 0
             for m in range(past + 1, stride):  # the furthest back first, the earlier on a tie
+                # none from here on where the widened extremes after m keep the line away
+                if (m - past) % 16 == 0 and _mix_at(wide, side, j, m, 1, one, wk) > back_y:
+                    break
                 ratio = far * (_mix(values, j, m, one, wk) - yk) / (tol + error[j, m])
                 if not ratio <= 1.0:
                     continue
