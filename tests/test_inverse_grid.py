@@ -254,12 +254,12 @@ def shaped_table(rho: np.ndarray, rho_shape: np.ndarray) -> SesameTable:
     return SesameTable(rho, T, CV * temp, P, np.ones_like(P), np.ones_like(P), 20250101)
 
 
-@pytest.fixture(params=["numpy", "compiled"])
-def kernels(request, monkeypatch):
-    if request.param == "compiled":
-        pytest.importorskip("numba", reason="the compiled kernels need numba (the fast extra)")
-    monkeypatch.setenv("EOSTOOL_KERNELS", request.param)
-    return request.param
+@pytest.fixture
+def kernels(monkeypatch):
+    """The numpy path (tests/test_kernels_inverse.py runs the same cases compiled, late in the suite,
+    once tests/kernel_warmup.py has compiled the kernels on the other core)."""
+    monkeypatch.setenv("EOSTOOL_KERNELS", "numpy")
+    return "numpy"
 
 
 @pytest.mark.parametrize("precision", ["float64", "float32"])

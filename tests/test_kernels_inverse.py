@@ -18,6 +18,7 @@ import pytest
 
 pytest.importorskip("numba", reason="the compiled kernels need numba (the fast extra)")
 
+import test_inverse_grid as grid_tests
 from test_inverse_grid import loop_table, power_law_table
 
 from eostool.eos import compiled, inverse_grid, parallel
@@ -275,3 +276,16 @@ def test_the_kernels_flag_bits_are_the_flags():
 
     assert sesame_scan.MULTIPLE_ROOTS == Flag.MULTIPLE_ROOTS
     assert sesame_scan.NO_ROOT == Flag.NO_ROOT
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+@pytest.mark.parametrize("pair", [("P", "T"), ("P", "u")])
+def test_compiled_solve_flags_the_hand_made_plateaus_and_touches(monkeypatch, precision, pair):
+    # tests/test_inverse_grid.py's hand-made returns, flat tops and touches, on the compiled solve
+    monkeypatch.setenv(KERNELS_ENV, "compiled")
+    grid_tests.test_a_line_that_comes_back_to_the_target_without_crossing_it_has_two_roots(
+        "compiled", precision, pair
+    )
+    grid_tests.test_a_flat_top_narrower_than_the_scans_spacing_is_several_roots("compiled", precision, pair)
+    if pair == ("P", "T"):
+        grid_tests.test_a_target_met_before_the_crossing_is_the_root_returned("compiled", precision)
