@@ -219,16 +219,15 @@ class NodeGrid:
         uncertain[maybe[~back]] = True
         # no crossing, but v within tol of y somewhere (the bound over the whole line says it may
         # be): a touch of y that the look-up's round-off may make a pair of roots
-        touch = np.flatnonzero(none & (mix(before, np.full(n, stride - 1)) >= signed_y - tol))
+        touching = np.flatnonzero(none & (mix(before, np.full(n, stride - 1)) >= signed_y - tol))
         root = np.full(n, np.nan)
         slope = np.full(n, np.nan)
         if uncertain.any():
             node_u, count_u = self._count(line[uncertain], w[uncertain], y[uncertain], tol[uncertain])
             node[uncertain], count[uncertain] = node_u, count_u
             settled[uncertain] = node_u > 0
-        if touch.size:
-            _, count_t = self._count(line[touch], w[touch], y[touch], tol[touch])
-            count[touch] = count_t
+        if touching.size:
+            count[touching] = self._count(line[touching], w[touching], y[touching], tol[touching])[1]
         found = np.flatnonzero(settled)
         # a touch before the root: v within tol of y at a node before the root's segment, which the
         # bound up to there rules out for most points; the first such node is the preferred root
@@ -253,6 +252,20 @@ class NodeGrid:
         node[~settled] = 0
         return root, slope, node, count
 
+    def _lines(self, line: IntArray, w: FloatArray) -> FloatArray:
+        """The weighted lines v = (1 - w) V[j] + w V[j + 1] of the points, node by node (points x nodes)."""
+        return (1.0 - w)[:, None] * self.values[line] + w[:, None] * self.values[line + 1]
+
+    def _wide_bound(
+        self, line: IntArray, w: FloatArray, below: NDArray[np.bool_], node: IntArray
+    ) -> FloatArray:
+        """The widened extremes after ``node`` + 1, weighted as the line: a lower bound of v - error
+        where the far side is above y (``below`` False), of -(v + error) where it is below."""
+        lines, stride = self.values.shape
+        k = (below * lines + line) * stride + np.minimum(node + 1, stride - 1)
+        wide = self.wide_after.ravel()
+        return (1.0 - w) * wide[k] + w * wide[k + stride]
+
     def _first_near(
         self, line: IntArray, w: FloatArray, y: FloatArray, tol: FloatArray, end: IntArray
     ) -> IntArray:
@@ -262,8 +275,7 @@ class NodeGrid:
         nodes = np.arange(self.values.shape[1])
         for start in range(0, line.size, COUNT_BLOCK):
             part = slice(start, start + COUNT_BLOCK)
-            j = line[part]
-            v = (1.0 - w[part])[:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            v = self._lines(line[part], w[part])
             near = (np.abs(v - y[part][:, None]) <= tol[part][:, None]) & (
                 nodes[None, :] < end[part][:, None]
             )
@@ -285,7 +297,7 @@ class NodeGrid:
         far = np.ones(n)
         if self.error is None or n == 0:
             return checks, far
-        lines, stride = self.values.shape
+        stride = self.values.shape[1]
         tol = plateau * np.maximum(1.0, np.abs(y))
         one = 1.0 - w
         # the far side: v's at the node, where the grid's error leaves no doubt, else the side
@@ -296,16 +308,13 @@ class NodeGrid:
         sure = np.abs(gap) > tol + self.error[line, at]
         below = np.where(sure, gap < 0, start)
         far = np.where(below, -1.0, 1.0)
-        # the bound of v - error (far side above) or of -(v + error) after the node
-        k = (below * lines + line) * stride + np.minimum(node + 1, stride - 1)
-        wide = self.wide_after.ravel()
-        bound = one * wide[k] + w * wide[k + stride]
+        bound = self._wide_bound(line, w, below, node)
         maybe = np.flatnonzero((node > 0) & (node + 1 < stride) & (bound <= far * y + tol))
         nodes = np.arange(stride)
         for start_at in range(0, maybe.size, COUNT_BLOCK):
             part = maybe[start_at : start_at + COUNT_BLOCK]
             j = line[part]
-            v = one[part][:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            v = self._lines(j, w[part])
             with np.errstate(invalid="ignore"):
                 back = far[part][:, None] * (v - y[part][:, None]) / (tol[part][:, None] + self.error[j])
             back[(nodes[None, :] <= node[part][:, None]) | ~(back <= 1.0)] = np.inf
@@ -321,14 +330,10 @@ class NodeGrid:
         at every node after ``node`` (that of a single root's crossing, whose far side is the side
         opposite the line's start), by the widened extremes after it: then :meth:`past_checks` finds
         nothing from any later node either."""
-        lines, stride = self.values.shape
-        one = 1.0 - w
-        start = one * self.values[line, 0] + w * self.values[line + 1, 0] > y
+        start = (1.0 - w) * self.values[line, 0] + w * self.values[line + 1, 0] > y
         far = np.where(start, -1.0, 1.0)
-        k = (start * lines + line) * stride + np.minimum(node + 1, stride - 1)
-        wide = self.wide_after.ravel()
-        bound = one * wide[k] + w * wide[k + stride]
-        return (node + 1 >= stride) | (bound > far * y + plateau * np.maximum(1.0, np.abs(y)))
+        bound = self._wide_bound(line, w, start, node)
+        return (node + 1 >= self.values.shape[1]) | (bound > far * y + plateau * np.maximum(1.0, np.abs(y)))
 
     def _count(
         self, line: IntArray, w: FloatArray, y: FloatArray, tol: FloatArray
@@ -341,8 +346,7 @@ class NodeGrid:
         nodes = np.arange(self.values.shape[1])
         for start in range(0, line.size, COUNT_BLOCK):
             part = slice(start, start + COUNT_BLOCK)
-            j = line[part]
-            v = (1.0 - w[part])[:, None] * self.values[j] + w[part][:, None] * self.values[j + 1]
+            v = self._lines(line[part], w[part])
             side = v > y[part][:, None]
             change = side[:, 1:] != side[:, :-1]
             crossings = change.sum(axis=1)
